@@ -1,0 +1,76 @@
+// The analysis interface: what one grid point computes and the fixed-shape fields it fills.
+//
+// An analysis is built once per job (from the job's [analysis] section and the model's
+// registry entry) and is immutable; Run() is called concurrently for different points.
+// Fields are float64 arrays whose shapes are fixed for the whole job (histories have a fixed
+// length and a valid-count field), so the store can lay them out as grid-shaped datasets.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/params.hpp"
+#include "common/status.hpp"
+#include "hybrid/options.hpp"
+#include "models/model.hpp"
+#include "models/registry.hpp"
+
+namespace hopstab::analyses {
+
+struct FieldSpec {
+  std::string name;            // dataset name under /results
+  std::string units;           // "m", "rad", "1", ...
+  std::string doc;             // one line
+  std::vector<size_t> shape;   // per-point shape; {} for a scalar
+  size_t size() const {
+    size_t n = 1;
+    for (size_t d : shape) n *= d;
+    return n;
+  }
+};
+
+// Everything one point needs: its model (built from this point's parameters), the analysis
+// parameters of this point ([analysis] keys, with grid overrides applied) and the options.
+struct PointContext {
+  const models::Model& model;
+  const ParamSet& params;  // [analysis] values of this point, including initial-state keys
+  std::uint64_t point_index;  // linear index in the grid (for seeding per-point randomness)
+  std::uint64_t seed;         // the job's seed ([job] seed)
+};
+
+class Analysis {
+ public:
+  virtual ~Analysis() = default;
+  virtual const std::vector<FieldSpec>& Fields() const = 0;
+  // Computes one point into `out` (sum of field sizes, in Fields() order, pre-filled with NaN).
+  // Returns kOk or the failure that makes this point's result invalid; partial results that
+  // are meaningful (e.g. a history up to a failure) may still be written.
+  virtual Status Run(const PointContext& ctx, double* out) const = 0;
+};
+
+// Registry entry. `params` lists the [analysis] keys of this analysis for a given model (the
+// model's state components appear as initial-state keys, e.g. y, xdot).
+struct AnalysisEntry {
+  std::string name;
+  std::string doc;
+  std::function<ParamTable(const models::ModelEntry&)> params;
+  // Builds the analysis for a job. `base` holds the [analysis] values without grid overrides;
+  // `probe` is the model built from the base parameters (to learn dimensions and names).
+  // Throws ConfigError for combinations the analysis cannot do with this model.
+  std::function<std::unique_ptr<Analysis>(const ParamSet& base, const models::Model& probe,
+                                          const std::string& file)>
+      make;
+};
+
+const std::vector<AnalysisEntry>& AnalysisRegistry();
+const AnalysisEntry* FindAnalysis(const std::string& name);
+
+// Helpers shared by analyses.
+// The section state given by the [analysis] initial-state keys, in the model's order.
+models::Vec InitialState(const models::Model& m, const ParamSet& p);
+// Table rows for the model's state components: the initial (or guessed) apex state keys.
+ParamTable StateKeys(const models::ModelEntry& e);
+
+}  // namespace hopstab::analyses

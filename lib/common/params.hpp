@@ -1,0 +1,64 @@
+// Parameters declared once in a table (STYLE.md rule 3): key, unit, default, valid range and a
+// one-line doc. The table drives job parsing, validation messages, `hopstab list` and the
+// attributes written to HDF5.
+#pragma once
+
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace hopstab {
+
+struct ParamSpec {
+  std::string key;   // as written in the job file, e.g. "gamma"
+  std::string unit;  // SI unit of the stored value ("kg", "rad", "1" for dimensionless)
+  // Default value; NaN means required (or, with `alternative`, one of the pair is required).
+  double default_value = std::numeric_limits<double>::quiet_NaN();
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_inclusive = true;
+  bool max_inclusive = true;
+  std::string doc;
+  // For enumerated parameters: the allowed words; the stored value is the index.
+  std::vector<std::string> choices = {};
+  // Integer-valued parameter (counts, seeds, caps).
+  bool integer = false;
+  // For a required pair (e.g. gamma or k): the other key. Exactly one of the two must be
+  // given; the one not given stays NaN.
+  std::string alternative = {};
+
+  bool required() const { return default_value != default_value && choices.empty(); }
+  // "(0, inf) kg" style description of the valid range, for messages and `hopstab list`.
+  std::string RangeText() const;
+  // Empty when `v` is allowed, else what is wrong ("must be > 0, got -1").
+  std::string Check(double v) const;
+};
+
+using ParamTable = std::vector<ParamSpec>;
+
+// Values for one table: every key resolved (explicit or default), plus which were explicit.
+class ParamSet {
+ public:
+  ParamSet() = default;
+  // Fills in defaults; throws ConfigError(file, section.key) for unknown keys, bad values and
+  // missing required ones. `given` maps key -> numeric value (already unit-converted).
+  static ParamSet Resolve(const ParamTable& table, const std::map<std::string, double>& given,
+                          const std::string& file, const std::string& section);
+
+  double Get(const std::string& key) const;  // throws std::out_of_range on an unknown key
+  bool Has(const std::string& key) const { return values_.count(key) != 0; }
+  bool IsExplicit(const std::string& key) const { return explicit_.count(key) != 0; }
+  void Set(const std::string& key, double v) { values_[key] = v; explicit_.insert(key); }
+  const std::map<std::string, double>& values() const { return values_; }
+
+ private:
+  std::map<std::string, double> values_;
+  std::set<std::string> explicit_;
+};
+
+const ParamSpec* FindParam(const ParamTable& table, const std::string& key);
+
+}  // namespace hopstab

@@ -1,0 +1,178 @@
+#include "models/slip.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "common/errors.hpp"
+
+namespace hopstab::models {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+const ParamTable& SlipParams::Table() {
+  static const ParamTable t = {
+      {"mass", "kg", 80.0, 0, kInf, false, false, "point mass M"},
+      {"l0", "m", 1.0, 0, kInf, false, false, "leg rest length"},
+      {"g", "m/s^2", 9.81, 0, kInf, false, false, "gravitational acceleration"},
+      {"gamma", "1", kNaN, 0, kInf, false, false, "relative stiffness k l0 / (M g)", {}, false,
+       "k"},
+      {"k", "N/m", kNaN, 0, kInf, false, false, "leg stiffness", {}, false, "gamma"},
+      {"theta_td", "rad", 110.0 * kPi / 180.0, 0, kPi, false, false,
+       "touch-down leg angle from the +x axis (110 deg = foot ahead of the mass)"},
+      {"l_min_frac", "1", 0.1, 0, 1, true, false,
+       "leg bottoms out below this fraction of l0"},
+  };
+  return t;
+}
+
+SlipParams SlipParams::FromParams(const ParamSet& p, const std::string& file) {
+  (void)file;  // all checks are table checks (the gamma/k pair included)
+  SlipParams s;
+  s.mass = p.Get("mass");
+  s.l0 = p.Get("l0");
+  s.g = p.Get("g");
+  s.k = p.IsExplicit("k") ? p.Get("k") : p.Get("gamma") * s.mass * s.g / s.l0;
+  s.theta_td = p.Get("theta_td");
+  s.l_min = p.Get("l_min_frac") * s.l0;
+  return s;
+}
+
+SlipModel::SlipModel(const SlipParams& p, const hybrid::IntegratorOptions& opt)
+    : p_(p), opt_(opt), stance_(p) {}
+
+const std::string& SlipModel::Name() const {
+  static const std::string n = "slip";
+  return n;
+}
+const std::vector<Component>& SlipModel::State() const {
+  static const std::vector<Component> c = {{"y", "m", "apex height"},
+                                           {"xdot", "m/s", "forward speed at apex"}};
+  return c;
+}
+const std::vector<Component>& SlipModel::Inputs() const {
+  static const std::vector<Component> c = {{"theta_td", "rad", "touch-down leg angle"}};
+  return c;
+}
+const std::vector<Component>& SlipModel::Extras() const {
+  static const std::vector<Component> c = {
+      {"td_time", "s", "apex to touch-down"},
+      {"td_x", "m", "mass x from the foot at touch-down"},
+      {"td_y", "m", "height at touch-down"},
+      {"td_ydot", "m/s", "vertical velocity at touch-down"},
+      {"stance_time", "s", "touch-down to take-off"},
+      {"to_x", "m", "mass x from the foot at take-off"},
+      {"to_y", "m", "height at take-off"},
+      {"to_xdot", "m/s", "forward velocity at take-off"},
+      {"to_ydot", "m/s", "vertical velocity at take-off"},
+      {"theta_to", "rad", "take-off leg angle"},
+      {"step_time", "s", "apex to apex"},
+      {"step_length", "m", "apex to apex horizontal distance"},
+  };
+  return c;
+}
+Vec SlipModel::NominalInput() const { return Vec::Constant(1, p_.theta_td); }
+
+double SlipModel::Energy(const SlipStance::State& x) const {
+  const double r = std::hypot(x[0], x[1]);
+  const double v2 = x[2] * x[2] + x[3] * x[3];
+  return 0.5 * p_.mass * v2 + p_.mass * p_.g * x[1] + 0.5 * p_.k * (p_.l0 - r) * (p_.l0 - r);
+}
+
+std::vector<Vec> SlipModel::NeutralLeftVectors(const Vec& s, const Vec&) const {
+  Vec w(2);
+  w << p_.g, s[kXdot];  // gradient of the apex energy per unit mass, g y + xdot^2 / 2
+  return {w};
+}
+
+namespace {
+// Records engine steps into a Trajectory (time offset to the start of the map).
+struct TrajectoryRecorder {
+  Trajectory* traj;
+  double t_offset;
+  void Step(int domain, double t, const SlipStance::State& x) {
+    traj->t.push_back(t + t_offset);
+    traj->x.push_back({x[0], x[1], x[2], x[3]});
+    traj->domain.push_back(domain + 1);
+  }
+  void Event(int, int, double, const SlipStance::State&) {}
+};
+}  // namespace
+
+MapResult SlipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
+  MapResult r;
+  r.extras.assign(kNumExtras, kNaN);
+  const double y = s[kY], xd = s[kXdot], th = u[0];
+  const double g = p_.g;
+  if (!std::isfinite(y) || !std::isfinite(xd) || !std::isfinite(th)) {
+    r.status = Status::Fail(Outcome::kNonFinite, "non-finite apex state or input");
+    return r;
+  }
+  if (xd < 0) {
+    r.status = Status::Fail(Outcome::kWentBackwards, "negative forward speed at apex");
+    return r;
+  }
+  // Ballistic fall from the apex to touch-down height l0 sin(theta_td).
+  const double y_td = p_.l0 * std::sin(th);
+  if (y <= y_td) {
+    r.status = Status::Fail(Outcome::kNoTouchdown, "apex below touch-down height");
+    return r;
+  }
+  const double t_fall = std::sqrt(2.0 * (y - y_td) / g);
+  SlipStance::State x0 = {p_.l0 * std::cos(th), y_td, xd, -g * t_fall};
+  r.extras[kTdTime] = t_fall;
+  r.extras[kTdX] = x0[0];
+  r.extras[kTdY] = y_td;
+  r.extras[kTdYdot] = x0[3];
+  if (traj) {
+    traj->names = {"x_foot", "y", "xdot", "ydot"};
+    traj->t.push_back(0.0);
+    traj->x.push_back({x0[0] - xd * t_fall, y, xd, 0.0});
+    traj->domain.push_back(0);
+  }
+  // The leg must compress at touch-down; a leg that would lengthen leaves the ground at once.
+  if (x0[0] * x0[2] + x0[1] * x0[3] >= 0.0) {
+    r.status = Status::Fail(Outcome::kNoApex, "leg lengthens at touch-down");
+    return r;
+  }
+  hybrid::SimResult<4> sim;
+  if (traj) {
+    sim = hybrid::Simulate(stance_, 0, 0.0, x0, opt_, TrajectoryRecorder{traj, t_fall});
+  } else {
+    sim = hybrid::Simulate(stance_, 0, 0.0, x0, opt_);
+  }
+  r.rhs_evals = sim.rhs_evals;
+  if (sim.outcome != Outcome::kSectionReached) {
+    r.status = Status::Fail(sim.outcome, "stance ended before take-off");
+    return r;
+  }
+  const SlipStance::State& xt = sim.x;
+  r.extras[kStanceTime] = sim.t;
+  r.extras[kToX] = xt[0];
+  r.extras[kToY] = xt[1];
+  r.extras[kToXdot] = xt[2];
+  r.extras[kToYdot] = xt[3];
+  r.extras[kThetaTo] = std::atan2(xt[1], xt[0]);
+  if (xt[3] <= 0.0) {
+    r.status = Status::Fail(Outcome::kNoApex, "take-off moving down");
+    return r;
+  }
+  // Ballistic rise from take-off to the next apex.
+  const double t_rise = xt[3] / g;
+  r.next = Vec(2);
+  r.next[kY] = xt[1] + 0.5 * xt[3] * xt[3] / g;
+  r.next[kXdot] = xt[2];
+  r.extras[kStepTime] = t_fall + sim.t + t_rise;
+  r.extras[kStepLength] = (xt[0] + xt[2] * t_rise) - (x0[0] - xd * t_fall);
+  if (traj) {
+    traj->t.push_back(r.extras[kStepTime]);
+    traj->x.push_back({xt[0] + xt[2] * t_rise, r.next[kY], xt[2], 0.0});
+    traj->domain.push_back(2);
+  }
+  r.status = Status::Ok();
+  return r;
+}
+
+}  // namespace hopstab::models

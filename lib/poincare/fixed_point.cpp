@@ -1,0 +1,95 @@
+#include "poincare/fixed_point.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+namespace hopstab::poincare {
+
+FixedPointResult FindFixedPoint(const models::Model& m, const Vec& s0, const Vec& u,
+                                const std::vector<int>& pinned, const NewtonOptions& opt) {
+  FixedPointResult r;
+  r.s = s0;
+  const int n = int(s0.size());
+  std::vector<int> free;
+  for (int i = 0; i < n; ++i)
+    if (std::find(pinned.begin(), pinned.end(), i) == pinned.end()) free.push_back(i);
+  const int nf = int(free.size());
+
+  auto residual = [&](const Vec& s, Vec* res, Vec* full) -> Status {
+    models::MapResult mr = m.Map(s, u);
+    if (!mr.status.ok()) return mr.status;
+    Vec d = mr.next - s;
+    if (full) *full = d;
+    res->resize(nf);
+    for (int k = 0; k < nf; ++k) (*res)[k] = d[free[k]];
+    return Status::Ok();
+  };
+
+  Vec f, full;
+  Status st = residual(r.s, &f, &full);
+  if (!st.ok()) {
+    r.status = st;
+    return r;
+  }
+  for (r.iterations = 0; r.iterations <= opt.max_iter; ++r.iterations) {
+    r.residual = full.cwiseAbs().maxCoeff();
+    if (f.size() == 0 || f.cwiseAbs().maxCoeff() <= opt.tol) {
+      r.status = Status::Ok();
+      r.status.iterations = r.iterations;
+      r.status.residual = r.residual;
+      return r;
+    }
+    if (r.iterations == opt.max_iter) break;
+    // Jacobian of the residual on the free components by central differences.
+    Mat Jf(nf, nf);
+    for (int c = 0; c < nf; ++c) {
+      const int i = free[c];
+      const double h = opt.fd_step * std::max(1.0, std::fabs(r.s[i]));
+      Vec sp = r.s, sm = r.s, fp, fm;
+      sp[i] += h;
+      sm[i] -= h;
+      Status a = residual(sp, &fp, nullptr);
+      Status b = residual(sm, &fm, nullptr);
+      if (!a.ok() || !b.ok()) {
+        r.status = a.ok() ? b : a;
+        return r;
+      }
+      Jf.col(c) = (fp - fm) / (2 * h);
+    }
+    Eigen::FullPivLU<Mat> lu(Jf);
+    if (!lu.isInvertible()) {
+      r.status = Status::Fail(Outcome::kSingular, "singular Newton Jacobian");
+      return r;
+    }
+    Vec step = -lu.solve(f);
+    // Backtracking: halve the step until the residual decreases (or the map succeeds).
+    const double scale = opt.max_step * std::max(1.0, r.s.cwiseAbs().maxCoeff());
+    const double norm = step.cwiseAbs().maxCoeff();
+    if (norm > scale) step *= scale / norm;
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int ls = 0; ls < 12 && !accepted; ++ls, alpha *= 0.5) {
+      Vec trial = r.s;
+      for (int k = 0; k < nf; ++k) trial[free[k]] += alpha * step[k];
+      Vec ft, fullt;
+      if (!residual(trial, &ft, &fullt).ok()) continue;
+      if (ft.cwiseAbs().maxCoeff() < f.cwiseAbs().maxCoeff() || ls == 11) {
+        r.s = trial;
+        f = ft;
+        full = fullt;
+        accepted = true;
+      }
+    }
+    if (!accepted) {
+      r.status = Status::Fail(Outcome::kNoConvergence, "Newton line search failed");
+      return r;
+    }
+  }
+  r.status = Status::Fail(Outcome::kNoConvergence, "Newton did not converge");
+  r.status.iterations = r.iterations;
+  r.status.residual = r.residual;
+  return r;
+}
+
+}  // namespace hopstab::poincare
