@@ -14,6 +14,7 @@ function(hopstab_layer name)
     set(kind INTERFACE)
   endif()
   target_link_libraries(hopstab_${name} ${kind} ${ARGN})
+  set(kind_${name} ${kind} PARENT_SCOPE)
 endfunction()
 
 file(GLOB common_srcs CONFIGURE_DEPENDS common/*.cpp)
@@ -34,12 +35,7 @@ hopstab_layer(control hopstab_poincare NLopt::nlopt PkgConfig::IPOPT)
 
 hopstab_layer(analyses hopstab_control)
 
-file(GLOB io_srcs CONFIGURE_DEPENDS io/*.cpp)
-add_library(hopstab_io STATIC ${io_srcs})
-target_include_directories(hopstab_io PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(hopstab_io PUBLIC hopstab_common ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
+hopstab_layer(io hopstab_common ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
+target_include_directories(hopstab_io ${kind_io} ${HDF5_INCLUDE_DIRS})
 
-file(GLOB jobs_srcs CONFIGURE_DEPENDS jobs/*.cpp)
-add_library(hopstab_jobs STATIC ${jobs_srcs})
-target_link_libraries(hopstab_jobs PUBLIC hopstab_analyses hopstab_io Boost::program_options
-                      TBB::tbb Threads::Threads)
+hopstab_layer(jobs hopstab_analyses hopstab_io Boost::program_options TBB::tbb Threads::Threads)

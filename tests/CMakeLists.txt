@@ -13,10 +13,12 @@ foreach(dir ${test_dirs})
       target_link_libraries(test_${name} PRIVATE hopstab_jobs GTest::gtest_main)
       target_compile_definitions(test_${name} PRIVATE
         HOPSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-        HOPSTAB_BINARY="$<TARGET_FILE:hopstab>")
+        HOPSTAB_BINARY="${PROJECT_BINARY_DIR}/apps/hopstab")
       gtest_discover_tests(test_${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                            DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-      add_dependencies(test_${name} hopstab)
+      if(TARGET hopstab)
+        add_dependencies(test_${name} hopstab)
+      endif()
     endif()
   endif()
 endforeach()

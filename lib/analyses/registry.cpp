@@ -1,0 +1,22 @@
+#include "analyses/analysis.hpp"
+#include "analyses/map_analysis.hpp"
+#include "analyses/stability_analysis.hpp"
+
+namespace hopstab::analyses {
+
+const std::vector<AnalysisEntry>& AnalysisRegistry() {
+  // One line per analysis kind.
+  static const std::vector<AnalysisEntry> r = {
+      MapAnalysis::Entry(),
+      StabilityAnalysis::Entry(),
+  };
+  return r;
+}
+
+const AnalysisEntry* FindAnalysis(const std::string& name) {
+  for (const AnalysisEntry& e : AnalysisRegistry())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+}  // namespace hopstab::analyses

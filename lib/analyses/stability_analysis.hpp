@@ -1,0 +1,25 @@
+// `stability`: fixed point of the return map (Newton, neutral directions pinned), its
+// Jacobian by central differences, all eigenvalues, the effective ones, lambda_max and a
+// stable flag. Usable with any model; the model declares its neutral directions.
+#pragma once
+
+#include "analyses/analysis.hpp"
+#include "poincare/options.hpp"
+
+namespace hopstab::analyses {
+
+class StabilityAnalysis : public Analysis {
+ public:
+  StabilityAnalysis(const models::Model& probe, const poincare::NewtonOptions& opt);
+  const std::vector<FieldSpec>& Fields() const override { return fields_; }
+  Status Run(const PointContext& ctx, double* out) const override;
+
+  static AnalysisEntry Entry();
+
+ private:
+  poincare::NewtonOptions opt_;
+  size_t n_ = 0, n_eff_ = 0;
+  std::vector<FieldSpec> fields_;
+};
+
+}  // namespace hopstab::analyses
