@@ -1,6 +1,7 @@
 #include "models/registry.hpp"
 
 #include "models/slip.hpp"
+#include "models/tslip.hpp"
 
 namespace hopstab::models {
 namespace {
@@ -15,6 +16,7 @@ const std::vector<ModelEntry>& ModelRegistry() {
   static const std::vector<ModelEntry> r = {
       {"slip", "passive SLIP (Piovan & Byl, sec. II-A)", SlipParams::Table(),
        {{"y", "m", "apex height"}, {"xdot", "m/s", "forward speed at apex"}}, MakeSlip},
+      {"tslip", "trunk-SLIP with VBLA and VPP posture control (Sharbafi et al., sec. II)", TslipParams::Table(), {{"y", "m", "CoM apex height"}, {"phi", "rad", "trunk angle (pi/2 upright)"}, {"xdot", "m/s", "forward speed at apex"}, {"phidot", "rad/s", "trunk angular velocity at apex"}}, [](const ParamSet& p, const hybrid::IntegratorOptions& o, const std::string& f) -> std::unique_ptr<Model> { return std::make_unique<TslipModel>(TslipParams::FromParams(p, f), o); }},
   };
   return r;
 }

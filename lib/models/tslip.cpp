@@ -1,0 +1,288 @@
+#include "models/tslip.hpp"
+
+#include <algorithm>
+#include <boost/math/tools/toms748_solve.hpp>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "common/errors.hpp"
+
+namespace hopstab::models {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+const ParamTable& TslipParams::Table() {
+  static const TslipParams d;
+  static const ParamTable t = {
+      {"mass", "kg", d.mass, 0, kInf, false, false, "trunk mass m (Table I)"},
+      {"inertia", "kg m^2", d.inertia, 0, kInf, false, false,
+       "trunk moment of inertia J about the CoM (Table I)"},
+      {"r_com", "m", d.r_com, 0, kInf, true, false, "hip-CoM distance along the trunk axis"},
+      {"l0", "m", d.l0, 0, kInf, false, false, "leg rest length"},
+      {"g", "m/s^2", d.g, 0, kInf, false, false, "gravitational acceleration"},
+      {"k_tilde",
+       "1",
+       kNaN,
+       0,
+       kInf,
+       false,
+       false,
+       "dimensionless stiffness k l0 / (m g)",
+       {},
+       false,
+       "k"},
+      {"k", "N/m", kNaN, 0, kInf, false, false, "leg stiffness", {}, false, "k_tilde"},
+      {"mu", "1", d.mu, 0, 1, true, true,
+       "VBLA weight of gravity vs velocity in the leg direction (eq. 1)"},
+      {"r_vpp", "m", d.r_vpp, 0, kInf, true, false, "CoM-VPP distance"},
+      {"gamma", "rad", d.gamma, -kPi, kPi, true, true,
+       "nominal VPP angle, clockwise from the trunk axis"},
+      {"l_min_frac", "1", 0.1, 0, 1, true, false, "leg bottoms out below this fraction of l0"},
+      {"vbla_timing",
+       "1",
+       0.0,
+       0,
+       1,
+       true,
+       true,
+       "when the VBLA direction is taken: continuously during the descent, or frozen at apex",
+       {"continuous", "apex"}},
+      {"flight_scan_step", "s", d.flight_scan_step, 0, kInf, false, false,
+       "scan step of the touch-down sign search in flight"},
+      {"flight_root_tol", "s", d.flight_root_tol, 0, kInf, false, false,
+       "bracket width of the touch-down time"},
+      {"flight_max_time", "s", d.flight_max_time, 0, kInf, false, false,
+       "longest apex -> touch-down time searched"},
+      {"traj_flight_dt", "s", d.traj_flight_dt, 0, kInf, false, false,
+       "sampling step of flight phases in recorded trajectories"},
+  };
+  return t;
+}
+
+TslipParams TslipParams::FromParams(const ParamSet& p, const std::string& file) {
+  (void)file;  // all checks are table checks (the k / k_tilde pair included)
+  TslipParams s;
+  s.mass = p.Get("mass");
+  s.inertia = p.Get("inertia");
+  s.r_com = p.Get("r_com");
+  s.l0 = p.Get("l0");
+  s.g = p.Get("g");
+  s.k = p.IsExplicit("k") ? p.Get("k") : p.Get("k_tilde") * s.mass * s.g / s.l0;
+  s.mu = p.Get("mu");
+  s.r_vpp = p.Get("r_vpp");
+  s.gamma = p.Get("gamma");
+  s.l_min = p.Get("l_min_frac") * s.l0;
+  s.vbla_timing = int(p.Get("vbla_timing"));
+  s.flight_scan_step = p.Get("flight_scan_step");
+  s.flight_root_tol = p.Get("flight_root_tol");
+  s.flight_max_time = p.Get("flight_max_time");
+  s.traj_flight_dt = p.Get("traj_flight_dt");
+  return s;
+}
+
+TslipModel::TslipModel(const TslipParams& p, const hybrid::IntegratorOptions& opt)
+    : p_(p), opt_(opt) {}
+
+const std::string& TslipModel::Name() const {
+  static const std::string n = "tslip";
+  return n;
+}
+const std::vector<Component>& TslipModel::State() const {
+  static const std::vector<Component> c = {{"y", "m", "CoM height at apex"},
+                                           {"phi", "rad", "trunk angle from +x (pi/2 upright)"},
+                                           {"xdot", "m/s", "CoM forward speed at apex"},
+                                           {"phidot", "rad/s", "trunk angular velocity at apex"}};
+  return c;
+}
+const std::vector<Component>& TslipModel::Inputs() const {
+  static const std::vector<Component> c = {
+      {"gamma", "rad", "VPP angle for the next stance (clockwise from the trunk axis)"}};
+  return c;
+}
+const std::vector<Component>& TslipModel::Extras() const {
+  static const std::vector<Component> c = {
+      {"td_time", "s", "apex to touch-down"},
+      {"td_leg_angle", "rad", "leg angle (foot to hip) from +x at touch-down"},
+      {"stance_time", "s", "touch-down to take-off"},
+      {"to_leg_angle", "rad", "leg angle at take-off"},
+      {"to_ydot", "m/s", "vertical CoM velocity at take-off"},
+      {"max_torque", "N m", "largest |hip torque| over the stance steps"},
+      {"min_leg", "m", "shortest leg over the stance steps"},
+      {"step_time", "s", "apex to apex"},
+      {"step_length", "m", "apex to apex CoM displacement"},
+  };
+  return c;
+}
+Vec TslipModel::NominalInput() const { return Vec::Constant(1, p_.gamma); }
+
+void TslipModel::LegDirection(double vx, double vy, double* ox, double* oy) const {
+  const double s = (1.0 - p_.mu) / std::sqrt(p_.g * p_.l0);  // eq. (1)
+  const double a = s * vx, b = s * vy - p_.mu;
+  const double n = std::hypot(a, b);
+  *ox = a / n;
+  *oy = b / n;
+}
+
+double TslipModel::Energy(const TslipStance::State& x) const {
+  const double l = TslipStance(p_, 0.0).LegLength(x);
+  const double v2 =
+      x[TslipStance::kXd] * x[TslipStance::kXd] + x[TslipStance::kYd] * x[TslipStance::kYd];
+  return 0.5 * p_.mass * v2 + 0.5 * p_.inertia * x[TslipStance::kPhid] * x[TslipStance::kPhid] +
+         p_.mass * p_.g * x[TslipStance::kY] + 0.5 * p_.k * (p_.l0 - l) * (p_.l0 - l);
+}
+
+std::vector<Vec> TslipModel::NeutralLeftVectors(const Vec&, const Vec&) const {
+  // The first row of the block structure of eq. (7): y_{k+1} = y_k to first order.
+  Vec w = Vec::Zero(4);
+  w[kY] = 1.0;
+  return {w};
+}
+
+namespace {
+// Stance observer: peak torque and shortest leg; optionally records the trajectory with the
+// time and foot-position offsets of the stance within the map.
+struct StanceObserver {
+  const TslipStance* stance;
+  Trajectory* traj;
+  double t_offset, x_offset;
+  double max_torque = 0.0, min_leg = kInf;
+  void Step(int, double t, const TslipStance::State& x) {
+    const TslipStance::Forces f = stance->Compute(x);
+    max_torque = std::max(max_torque, std::fabs(f.tau));
+    min_leg = std::min(min_leg, f.l);
+    if (traj) {
+      traj->t.push_back(t + t_offset);
+      traj->x.push_back({x[0] + x_offset, x[1], x[2], x[3], x[4], x[5]});
+      traj->domain.push_back(1);
+    }
+  }
+  void Event(int, int, double, const TslipStance::State&) {}
+};
+}  // namespace
+
+MapResult TslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
+  MapResult r;
+  r.extras.assign(kNumExtras, kNaN);
+  const double y0 = s[kY], phi0 = s[kPhi], vx = s[kXdot], w = s[kPhidot], gamma = u[0];
+  const double g = p_.g;
+  if (!s.allFinite() || !std::isfinite(gamma)) {
+    r.status = Status::Fail(Outcome::kNonFinite, "non-finite apex state or input");
+    return r;
+  }
+  // Foot height during the descent from the apex (t = 0), with the VBLA leg direction.
+  const bool frozen = p_.vbla_timing == 1;
+  auto foot_height = [&](double t) {
+    double ox, oy;
+    LegDirection(vx, frozen ? 0.0 : -g * t, &ox, &oy);
+    return y0 - 0.5 * g * t * t - p_.r_com * std::sin(phi0 + w * t) + p_.l0 * oy;
+  };
+  const double h0 = foot_height(0.0);
+  if (!std::isfinite(h0)) {
+    r.status = Status::Fail(Outcome::kNonFinite, "VBLA leg direction undefined");
+    return r;
+  }
+  if (h0 <= 0.0) {
+    r.status = Status::Fail(Outcome::kApexTooLow, "foot below the ground at apex");
+    return r;
+  }
+  double ta = 0.0, tb = p_.flight_scan_step, ha = h0, hb = foot_height(tb);
+  while (hb > 0.0) {
+    if (tb > p_.flight_max_time) {
+      r.status = Status::Fail(Outcome::kNoTouchdown, "no touch-down within flight_max_time");
+      return r;
+    }
+    ta = tb;
+    ha = hb;
+    tb += p_.flight_scan_step;
+    hb = foot_height(tb);
+  }
+  double t_td = tb;
+  if (hb != 0.0) {
+    std::uintmax_t iters = static_cast<std::uintmax_t>(opt_.event_max_iter);
+    const double tol = p_.flight_root_tol;
+    auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
+    auto br = boost::math::tools::toms748_solve(foot_height, ta, tb, ha, hb, done, iters);
+    t_td = 0.5 * (br.first + br.second);
+  }
+  // Touch-down state; the foot is placed at hip + l0 O so the leg starts at exactly l0.
+  double ox, oy;
+  LegDirection(vx, frozen ? 0.0 : -g * t_td, &ox, &oy);
+  const double phi_td = phi0 + w * t_td;
+  const double vy_td = -g * t_td;
+  TslipStance::State x0 = {p_.r_com * std::cos(phi_td) - p_.l0 * ox,
+                           p_.r_com * std::sin(phi_td) - p_.l0 * oy,
+                           phi_td,
+                           vx,
+                           vy_td,
+                           w};
+  const double x_com_td = vx * t_td;       // CoM x from its apex position
+  const double foot_x = x_com_td - x0[0];  // foot x in the same frame
+  r.extras[kTdTime] = t_td;
+  r.extras[kTdLegAngle] = std::atan2(-oy, -ox);
+  if (traj) {
+    traj->names = {"x", "y", "phi", "xdot", "ydot", "phidot"};
+    for (double t = 0.0; t < t_td; t += p_.traj_flight_dt) {
+      traj->t.push_back(t);
+      traj->x.push_back({vx * t, y0 - 0.5 * g * t * t, phi0 + w * t, vx, -g * t, w});
+      traj->domain.push_back(0);
+    }
+  }
+  // The leg must compress at touch-down: hip velocity along e_l = -O must be negative.
+  const double hvx = vx + p_.r_com * w * std::sin(phi_td);
+  const double hvy = vy_td - p_.r_com * w * std::cos(phi_td);
+  if (-(hvx * ox + hvy * oy) >= 0.0) {
+    r.status = Status::Fail(Outcome::kNoTouchdown, "leg lengthens at touch-down");
+    return r;
+  }
+  const TslipStance stance(p_, gamma);
+  StanceObserver obs{&stance, traj, t_td, foot_x};
+  const hybrid::SimResult<6> sim = hybrid::Simulate(stance, 0, 0.0, x0, opt_, obs);
+  r.rhs_evals = sim.rhs_evals;
+  r.extras[kMaxTorque] = obs.max_torque;
+  r.extras[kMinLeg] = obs.min_leg;
+  if (sim.outcome != Outcome::kSectionReached) {
+    r.status = Status::Fail(sim.outcome, "stance ended before take-off");
+    return r;
+  }
+  const TslipStance::State& xt = sim.x;
+  r.extras[kStanceTime] = sim.t;
+  {
+    const double hx = xt[0] - p_.r_com * std::cos(xt[2]);
+    const double hy = xt[1] - p_.r_com * std::sin(xt[2]);
+    r.extras[kToLegAngle] = std::atan2(hy, hx);
+  }
+  r.extras[kToYdot] = xt[4];
+  if (xt[4] <= 0.0) {
+    r.status = Status::Fail(Outcome::kNoApex, "take-off moving down");
+    return r;
+  }
+  const double t_rise = xt[4] / g;
+  const double t_to = t_td + sim.t;
+  r.next = Vec(4);
+  r.next[kY] = xt[1] + 0.5 * xt[4] * xt[4] / g;
+  r.next[kPhi] = xt[2] + xt[5] * t_rise;
+  r.next[kXdot] = xt[3];
+  r.next[kPhidot] = xt[5];
+  r.extras[kStepTime] = t_to + t_rise;
+  const double x_apex = foot_x + xt[0] + xt[3] * t_rise;
+  r.extras[kStepLength] = x_apex;
+  if (traj) {
+    for (double t = p_.traj_flight_dt; t < t_rise; t += p_.traj_flight_dt) {
+      traj->t.push_back(t_to + t);
+      traj->x.push_back({foot_x + xt[0] + xt[3] * t, xt[1] + xt[4] * t - 0.5 * g * t * t,
+                         xt[2] + xt[5] * t, xt[3], xt[4] - g * t, xt[5]});
+      traj->domain.push_back(2);
+    }
+    traj->t.push_back(t_to + t_rise);
+    traj->x.push_back({x_apex, r.next[kY], r.next[kPhi], xt[3], 0.0, xt[5]});
+    traj->domain.push_back(2);
+  }
+  r.status = Status::Ok();
+  return r;
+}
+
+}  // namespace hopstab::models
