@@ -118,9 +118,10 @@ wait_job() {
     sleep 0.5
   done
 }
-# "N" from `hopstab status F` (N = done|pending), or empty when unreadable.
+# A count from `hopstab status F` ("points: 10 ok, 0 failed, 3 pending"): KEY is ok|pending;
+# empty when the file cannot be read.
 count() {
-  "$hopstab" status "$2" 2>/dev/null | grep -ioE "$1[^0-9]{0,20}[0-9]+" | head -1 | grep -oE '[0-9]+$' || true
+  "$hopstab" status "$2" 2>/dev/null | grep -ioE "[0-9]+ $1|$1[:= ]+[0-9]+" | head -1 | grep -oE '[0-9]+' || true
 }
 field() { awk -v k="$1" '$1 == k { print $2; exit }' <<<"$2"; }
 
@@ -176,7 +177,7 @@ while :; do
   terminal "$st" && fail "task ${aj}_2 ended ($st) before it could be cancelled: the smoke job is too small for this test"
   if [[ $st == RUNNING ]]; then
     [[ -n $run_since ]] || run_since=$SECONDS
-    d=$(count "done" "$shard2")
+    d=$(count ok "$shard2")
     [[ -n $d && $d -gt 0 ]] && break
     ((SECONDS - run_since >= 2)) && break
   fi
@@ -187,8 +188,8 @@ scancel "${aj}_2"
 wait_job "${aj}_2"
 [[ $st == CANCELLED ]] || fail "task ${aj}_2 ended $st after scancel"
 p=$(count pending "$shard2")
-d=$(count "done" "$shard2")
-step "task 2 cancelled: shard 2 has done=${d:-?} pending=${p:-?}"
+d=$(count ok "$shard2")
+step "task 2 cancelled: shard 2 has ok=${d:-?} pending=${p:-?}"
 [[ -n $p && $p -gt 0 ]] || fail "shard 2 was complete before the cancel took effect; nothing to resume"
 before=()
 for i in 1 3; do
