@@ -1,0 +1,117 @@
+// `hopstab inspect` and `hopstab status`: what a result file holds and how far its sweep is.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+#include "common/errors.hpp"
+#include "common/status.hpp"
+#include "io/lock.hpp"
+#include "jobs/sweep_state.hpp"
+
+namespace hopstab::cli {
+namespace fs = std::filesystem;
+
+namespace {
+std::string OneFile(const std::vector<std::string>& args, const char* cmd) {
+  if (args.size() != 1)
+    throw ConfigError("", "", std::string("usage: hopstab ") + cmd + " FILE.h5");
+  if (!fs::exists(args[0])) throw ConfigError(args[0], "", "no such file");
+  return args[0];
+}
+
+void PrintCounts(const io::ResultData& data, std::ostream& out) {
+  std::uint64_t ok = 0, pending = 0, failed = 0, other = 0;
+  std::map<int, std::uint64_t> failures;
+  for (const auto& [code, n] : jobs::CountStatus(data)) {
+    const Outcome o = Outcome(code);
+    if (o == Outcome::kOk) ok += n;
+    else if (o == Outcome::kPending) pending += n;
+    else if (o == Outcome::kNotInShard) other += n;
+    else {
+      failed += n;
+      failures[code] += n;
+    }
+  }
+  out << "points: " << ok << " ok, " << failed << " failed, " << pending << " pending";
+  if (other) out << ", " << other << " in other shards";
+  out << "\n";
+  for (const auto& [code, n] : failures)
+    out << "  failed " << OutcomeName(Outcome(code)) << ": " << n << " ("
+        << OutcomeDescription(Outcome(code)) << ")\n";
+}
+
+std::map<std::string, std::string> ReadProgress(const std::string& path) {
+  std::map<std::string, std::string> kv;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    const size_t eq = line.find(" = ");
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return kv;
+}
+}  // namespace
+
+int Inspect(const std::vector<std::string>& args) {
+  const std::string path = OneFile(args, "inspect");
+  io::ResultLayout L;
+  io::ResultData D;
+  io::Provenance P;
+  std::uint64_t jr = 0;
+  jobs::LoadSweep(path, &L, &D, &P, &jr);
+  std::cout << path << ": job " << L.job_name << " (hash " << L.job_hash << "), analysis "
+            << L.analysis << ", model " << L.model;
+  if (L.shard_count) std::cout << ", shard " << L.shard_index << "/" << L.shard_count;
+  std::cout << "\n";
+  if (!L.description.empty()) std::cout << "description: " << L.description << "\n";
+  std::cout << "job (canonical):\n";
+  std::istringstream cj(L.canonical);
+  for (std::string l; std::getline(cj, l);) std::cout << "  " << l << "\n";
+  std::cout << "grid (" << L.grid_mode << ", " << L.points() << " points, shape [";
+  for (size_t i = 0; i < L.shape.size(); ++i) std::cout << (i ? ", " : "") << L.shape[i];
+  std::cout << "]):\n";
+  for (const io::AxisLayout& a : L.axes)
+    std::cout << "  /grid/" << a.name << " [" << a.values.size() << "] " << a.units << "  "
+              << a.key << " = " << a.spec << "\n";
+  std::cout << "datasets:\n  /results/status " << "[grid] int8 outcome codes\n";
+  for (const io::FieldLayout& f : L.fields) {
+    std::cout << "  /results/" << f.name << " [grid";
+    for (auto s : f.shape) std::cout << ", " << s;
+    std::cout << "] " << f.units << "  " << f.doc << "\n";
+  }
+  PrintCounts(D, std::cout);
+  if (jr) std::cout << "(" << jr << " points from the journal " << path << ".journal not yet in the snapshot)\n";
+  if (P.text.count("state")) std::cout << "state: " << P.text["state"] << ", updated " << P.text["updated_utc"] << "\n";
+  return kExitOk;
+}
+
+int Status(const std::vector<std::string>& args) {
+  const std::string path = OneFile(args, "status");
+  io::ResultLayout L;
+  io::ResultData D;
+  io::Provenance P;
+  std::uint64_t jr = 0;
+  jobs::LoadSweep(path, &L, &D, &P, &jr);
+  std::cout << path << ": job " << L.job_name << ", hash " << L.job_hash;
+  if (L.shard_count) std::cout << ", shard " << L.shard_index << "/" << L.shard_count;
+  std::cout << "\n";
+  PrintCounts(D, std::cout);
+  std::uint64_t pending = 0;
+  for (auto s : D.status) pending += Outcome(s) == Outcome::kPending;
+  const bool running = io::OutputLock::IsHeld(path);
+  auto prog = ReadProgress(path + ".progress");
+  std::string state = running ? "running" : (pending == 0 ? "complete" : "stopped (resumable)");
+  std::cout << "state: " << state;
+  if (prog.count("rate_points_per_second")) {
+    const double rate = std::stod(prog["rate_points_per_second"]);
+    std::cout << "; last rate " << rate << " points/s (" << prog["threads"] << " threads, "
+              << prog["updated_utc"] << ")";
+    if (pending && rate > 0) std::cout << "; ETA " << double(pending) / rate << " s at that rate";
+  }
+  std::cout << "\n";
+  return kExitOk;
+}
+
+}  // namespace hopstab::cli

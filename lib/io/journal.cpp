@@ -1,0 +1,194 @@
+#include "io/journal.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include "common/errors.hpp"
+
+namespace hopstab::io {
+namespace {
+constexpr char kMagic[8] = {'H', 'O', 'P', 'J', 'R', 'N', 'L', '1'};
+constexpr size_t kHeaderSize = 64;
+
+std::string Errno(const std::string& what, const std::string& path) {
+  return what + " " + path + ": " + std::strerror(errno);
+}
+
+std::vector<char> EncodeHeader(const JournalHeader& h) {
+  std::vector<char> b(kHeaderSize, 0);
+  std::memcpy(b.data(), kMagic, 8);
+  std::memcpy(b.data() + 8, h.job_hash.data(), std::min<size_t>(16, h.job_hash.size()));
+  std::memcpy(b.data() + 24, &h.payload, 4);
+  std::memcpy(b.data() + 28, &h.points, 8);
+  const std::uint32_t crc = Journal::Crc32(b.data(), 60);
+  std::memcpy(b.data() + 60, &crc, 4);
+  return b;
+}
+
+bool DecodeHeader(const char* b, JournalHeader* h) {
+  if (std::memcmp(b, kMagic, 8) != 0) return false;
+  std::uint32_t crc;
+  std::memcpy(&crc, b + 60, 4);
+  if (crc != Journal::Crc32(b, 60)) return false;
+  h->job_hash.assign(b + 8, 16);
+  std::memcpy(&h->payload, b + 24, 4);
+  std::memcpy(&h->points, b + 28, 8);
+  return true;
+}
+
+// Replays records from an open fd; returns the offset after the last valid one.
+long long Replay(int fd, const JournalHeader& h, const std::function<void(const JournalRecord&)>& fn) {
+  const size_t rs = 8 + 4 + 8 * size_t(h.payload) + 4;
+  std::vector<char> buf(rs * 4096);
+  long long off = kHeaderSize;
+  std::vector<double> payload(h.payload);
+  if (lseek(fd, off, SEEK_SET) < 0) return off;
+  size_t have = 0;
+  while (true) {
+    ssize_t n = read(fd, buf.data() + have, buf.size() - have);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    have += size_t(n);
+    size_t pos = 0;
+    for (; pos + rs <= have; pos += rs) {
+      const char* r = buf.data() + pos;
+      std::uint32_t crc;
+      std::memcpy(&crc, r + rs - 4, 4);
+      if (crc != Journal::Crc32(r, rs - 4)) return off;  // torn or corrupt: stop here
+      JournalRecord rec;
+      std::memcpy(&rec.index, r, 8);
+      std::memcpy(&rec.status, r + 8, 4);
+      std::memcpy(payload.data(), r + 12, 8 * h.payload);
+      rec.payload = payload.data();
+      if (rec.index >= h.points) return off;
+      fn(rec);
+      off += rs;
+    }
+    std::memmove(buf.data(), buf.data() + pos, have - pos);
+    have -= pos;
+  }
+  return off;
+}
+}  // namespace
+
+std::uint32_t Journal::Crc32(const void* data, size_t n, std::uint32_t crc) {
+  static const auto table = [] {
+    std::vector<std::uint32_t> t(256);
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  const auto* p = static_cast<const unsigned char*>(data);
+  crc = ~crc;
+  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  return ~crc;
+}
+
+Journal::~Journal() { Close(); }
+
+void Journal::Open(const std::string& path, const JournalHeader& header,
+                   const std::function<void(const JournalRecord&)>& on_record) {
+  path_ = path;
+  header_ = header;
+  record_size_ = 8 + 4 + 8 * size_t(header.payload) + 4;
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw RuntimeFailure(Errno("cannot open journal", path));
+  struct stat st;
+  fstat(fd_, &st);
+  if (st.st_size < static_cast<off_t>(kHeaderSize)) {
+    // New (or torn before its header was complete): write the header.
+    std::vector<char> h = EncodeHeader(header);
+    if (ftruncate(fd_, 0) != 0 || pwrite(fd_, h.data(), h.size(), 0) != ssize_t(h.size()) ||
+        fsync(fd_) != 0)
+      throw RuntimeFailure(Errno("cannot write journal header", path));
+    end_ = kHeaderSize;
+  } else {
+    char b[kHeaderSize];
+    if (pread(fd_, b, kHeaderSize, 0) != ssize_t(kHeaderSize))
+      throw RuntimeFailure(Errno("cannot read journal", path));
+    JournalHeader h;
+    if (!DecodeHeader(b, &h))
+      throw OutputConflict("journal " + path + " is not a hopstab journal (bad header)");
+    if (h.job_hash != header.job_hash || h.payload != header.payload || h.points != header.points)
+      throw OutputConflict("journal " + path + " belongs to another job (hash " + h.job_hash +
+                           ", this job " + header.job_hash + ")");
+    end_ = Replay(fd_, h, on_record);
+    if (end_ != st.st_size && ftruncate(fd_, end_) != 0)  // drop a torn last record
+      throw RuntimeFailure(Errno("cannot truncate torn journal record in", path));
+  }
+  if (lseek(fd_, end_, SEEK_SET) < 0) throw RuntimeFailure(Errno("cannot seek journal", path));
+}
+
+void Journal::Encode(std::uint64_t index, std::int32_t status, const double* payload,
+                     std::vector<char>* buf) const {
+  const size_t at = buf->size();
+  buf->resize(at + record_size_);
+  char* r = buf->data() + at;
+  std::memcpy(r, &index, 8);
+  std::memcpy(r + 8, &status, 4);
+  std::memcpy(r + 12, payload, 8 * size_t(header_.payload));
+  const std::uint32_t crc = Crc32(r, record_size_ - 4);
+  std::memcpy(r + record_size_ - 4, &crc, 4);
+}
+
+void Journal::Append(const std::vector<char>& encoded) {
+  size_t done = 0;
+  while (done < encoded.size()) {
+    ssize_t n = ::write(fd_, encoded.data() + done, encoded.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = Errno("cannot append to journal", path_);
+      // Keep the file a whole number of records.
+      if (ftruncate(fd_, end_) == 0) lseek(fd_, end_, SEEK_SET);
+      throw RuntimeFailure(why);
+    }
+    done += size_t(n);
+  }
+  end_ += static_cast<long long>(encoded.size());
+  written_ += encoded.size() / record_size_;
+}
+
+void Journal::Sync() {
+  if (fd_ >= 0 && fsync(fd_) != 0) throw RuntimeFailure(Errno("cannot fsync journal", path_));
+}
+
+void Journal::Truncate() {
+  if (fd_ < 0) return;
+  if (ftruncate(fd_, kHeaderSize) != 0 || lseek(fd_, kHeaderSize, SEEK_SET) < 0)
+    throw RuntimeFailure(Errno("cannot truncate journal", path_));
+  end_ = kHeaderSize;
+  Sync();
+}
+
+void Journal::Close() {
+  if (fd_ >= 0) {
+    fsync(fd_);
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+bool ReadJournal(const std::string& path, JournalHeader* header,
+                 const std::function<void(const JournalRecord&)>& on_record) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  char b[kHeaderSize];
+  JournalHeader h;
+  const bool ok = pread(fd, b, kHeaderSize, 0) == ssize_t(kHeaderSize) && DecodeHeader(b, &h);
+  if (ok) {
+    if (header) *header = h;
+    Replay(fd, h, on_record);
+  }
+  ::close(fd);
+  return ok;
+}
+
+}  // namespace hopstab::io

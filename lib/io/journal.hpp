@@ -1,0 +1,71 @@
+// The completion journal: an append-only binary file that is the source of truth for the
+// points finished since the last HDF5 snapshot (docs/ARCHITECTURE.md, "Crash safety").
+//
+// Layout: a 64-byte header (magic "HOPJRNL1", job hash, record payload size, point count,
+// header CRC), then fixed-size records [u64 index | i32 status | f64 payload[n] | u32 crc32].
+// A process killed mid-write leaves at most one torn record at the end; Open() detects it by
+// size or CRC and truncates it away. Records are written with write(2) as each chunk of
+// points finishes (so a SIGKILL loses only the points in flight: the kernel keeps what was
+// written) and fsync'd at most every `sync_seconds` (against power loss).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hopstab::io {
+
+struct JournalHeader {
+  std::string job_hash;        // 16 hex digits
+  std::uint32_t payload = 0;   // doubles per record
+  std::uint64_t points = 0;    // grid size
+};
+
+struct JournalRecord {
+  std::uint64_t index;
+  std::int32_t status;
+  const double* payload;  // `payload` doubles
+};
+
+class Journal {
+ public:
+  Journal() = default;
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  // Opens (creating if absent) and replays every valid record through `on_record`. Throws
+  // OutputConflict if the file exists with another header, RuntimeFailure on I/O errors.
+  void Open(const std::string& path, const JournalHeader& header,
+            const std::function<void(const JournalRecord&)>& on_record);
+  // Appends records (one write(2) call); throws RuntimeFailure (e.g. disk full) after
+  // truncating a partial write away.
+  void Append(const std::vector<char>& encoded);
+  // Encodes one record into `buf` (for batching by the caller without holding a lock).
+  void Encode(std::uint64_t index, std::int32_t status, const double* payload,
+              std::vector<char>* buf) const;
+  void Sync();  // fsync
+  // Empties the journal (after a snapshot holds its records).
+  void Truncate();
+  void Close();
+  std::uint64_t records_written() const { return written_; }
+  size_t record_size() const { return record_size_; }
+
+  static std::uint32_t Crc32(const void* data, size_t n, std::uint32_t crc = 0);
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+  JournalHeader header_;
+  size_t record_size_ = 0;
+  std::uint64_t written_ = 0;
+  long long end_ = 0;  // file size after the last complete record
+};
+
+// Reads a journal without opening it for writing (for `hopstab status` / `inspect`).
+// Returns false if there is no journal; throws on another job's journal.
+bool ReadJournal(const std::string& path, JournalHeader* header,
+                 const std::function<void(const JournalRecord&)>& on_record);
+
+}  // namespace hopstab::io

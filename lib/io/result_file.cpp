@@ -1,0 +1,406 @@
+#include "io/result_file.hpp"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "common/errors.hpp"
+#include "common/status.hpp"
+
+namespace hopstab::io {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr const char* kFormat = "hopstab-result";
+constexpr int kFormatVersion = 1;
+
+// RAII for HDF5 ids.
+struct Id {
+  hid_t id = -1;
+  herr_t (*close)(hid_t) = nullptr;
+  Id(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
+  ~Id() {
+    if (id >= 0 && close) close(id);
+  }
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  operator hid_t() const { return id; }
+};
+
+void Check(herr_t e, const std::string& what) {
+  if (e < 0) throw RuntimeFailure("HDF5 error: " + what);
+}
+hid_t CheckId(hid_t id, const std::string& what) {
+  if (id < 0) throw RuntimeFailure("HDF5 error: " + what);
+  return id;
+}
+
+void StringAttr(hid_t obj, const char* name, const std::string& v) {
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  Id a(CheckId(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  const char* p = v.c_str();
+  Check(H5Awrite(a, type, &p), name);
+}
+void DoubleAttr(hid_t obj, const char* name, double v) {
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  Id a(CheckId(H5Acreate2(obj, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  Check(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), name);
+}
+void IntAttr(hid_t obj, const char* name, long long v) {
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  Id a(CheckId(H5Acreate2(obj, name, H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  Check(H5Awrite(a, H5T_NATIVE_LLONG, &v), name);
+}
+void StringListAttr(hid_t obj, const char* name, const std::vector<std::string>& v) {
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, H5T_VARIABLE);
+  hsize_t n = v.size();
+  Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Id a(CheckId(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  std::vector<const char*> p;
+  for (const auto& s : v) p.push_back(s.c_str());
+  Check(H5Awrite(a, type, p.data()), name);
+}
+void IntListAttr(hid_t obj, const char* name, const std::vector<long long>& v) {
+  hsize_t n = v.size();
+  Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Id a(CheckId(H5Acreate2(obj, name, H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  Check(H5Awrite(a, H5T_NATIVE_LLONG, v.data()), name);
+}
+
+bool HasAttr(hid_t obj, const char* name) { return H5Aexists(obj, name) > 0; }
+std::string ReadStringAttr(hid_t obj, const char* name) {
+  if (!HasAttr(obj, name)) return {};
+  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Id ftype(H5Aget_type(a), H5Tclose);
+  if (H5Tis_variable_str(ftype) > 0) {
+    Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(type, H5T_VARIABLE);
+    char* p = nullptr;
+    Check(H5Aread(a, type, &p), name);
+    std::string s = p ? p : "";
+    Id space(H5Aget_space(a), H5Sclose);
+    H5Dvlen_reclaim(type, space, H5P_DEFAULT, &p);
+    return s;
+  }
+  const size_t n = H5Tget_size(ftype);
+  std::string s(n, '\0');
+  Check(H5Aread(a, ftype, s.data()), name);
+  return s.substr(0, s.find('\0'));
+}
+double ReadDoubleAttr(hid_t obj, const char* name, double dflt = NAN) {
+  if (!HasAttr(obj, name)) return dflt;
+  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  double v;
+  Check(H5Aread(a, H5T_NATIVE_DOUBLE, &v), name);
+  return v;
+}
+long long ReadIntAttr(hid_t obj, const char* name, long long dflt = 0) {
+  if (!HasAttr(obj, name)) return dflt;
+  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  long long v;
+  Check(H5Aread(a, H5T_NATIVE_LLONG, &v), name);
+  return v;
+}
+
+std::vector<std::string> AttrNames(hid_t obj) {
+  std::vector<std::string> names;
+  H5O_info_t info;
+  H5Oget_info(obj, &info);
+  for (hsize_t i = 0; i < info.num_attrs; ++i) {
+    char buf[512];
+    H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT);
+    names.push_back(buf);
+  }
+  return names;
+}
+
+std::vector<std::string> LinkNames(hid_t group) {
+  std::vector<std::string> names;
+  H5G_info_t info;
+  H5Gget_info(group, &info);
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    char buf[512];
+    H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT);
+    names.push_back(buf);
+  }
+  return names;
+}
+
+hid_t CreateGroup(hid_t parent, const char* name) {
+  // Track creation order so readers list axes and fields in the order they were written.
+  Id gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  H5Pset_link_creation_order(gcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  return CheckId(H5Gcreate2(parent, name, H5P_DEFAULT, gcpl, H5P_DEFAULT), name);
+}
+
+hid_t WriteDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
+                   const std::vector<hsize_t>& dims, const void* data) {
+  Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose);
+  hid_t d = CheckId(H5Dcreate2(loc, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                    name);
+  Check(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+  return d;
+}
+
+void Fsync(const std::string& path) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    fsync(fd);
+    ::close(fd);
+  }
+}
+
+void WriteAll(const std::string& path, const ResultLayout& L, const ResultData& D,
+              const Provenance& P) {
+  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  Id f(CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "create " + path), H5Fclose);
+
+  StringAttr(f, "format", kFormat);
+  IntAttr(f, "format_version", kFormatVersion);
+  StringAttr(f, "job_name", L.job_name);
+  StringAttr(f, "analysis", L.analysis);
+  StringAttr(f, "model", L.model);
+  StringAttr(f, "job_hash", L.job_hash);
+  StringAttr(f, "description", L.description);
+  StringAttr(f, "grid_mode", L.grid_mode);
+  IntAttr(f, "shard_index", (long long)L.shard_index);
+  IntAttr(f, "shard_count", (long long)L.shard_count);
+
+  {
+    Id job(CreateGroup(f, "job"), H5Gclose);
+    StringAttr(job, "canonical", L.canonical);
+    StringAttr(job, "hash", L.job_hash);
+    StringAttr(job, "sources", L.sources);
+    StringAttr(job, "overrides", L.overrides);
+  }
+
+  std::vector<hsize_t> gshape(L.shape.begin(), L.shape.end());
+  const std::uint64_t np = L.points();
+
+  // Grid axes, as dimension scales.
+  Id grid(CreateGroup(f, "grid"), H5Gclose);
+  std::vector<hid_t> scales;      // per result dim 0..rank-1: scales to attach
+  std::vector<int> scale_dim;
+  std::vector<std::unique_ptr<Id>> keep;
+  if (L.grid_mode != "cartesian" || L.axes.empty()) {
+    std::vector<double> idx(np);
+    for (std::uint64_t i = 0; i < np; ++i) idx[i] = double(i);
+    hid_t d = WriteDataset(grid, "index", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {hsize_t(np)}, idx.data());
+    keep.emplace_back(new Id(d, H5Dclose));
+    StringAttr(d, "units", "1");
+    StringAttr(d, "key", "index");
+    Check(H5DSset_scale(d, "index"), "set scale index");
+    scales.push_back(d);
+    scale_dim.push_back(0);
+  }
+  for (size_t a = 0; a < L.axes.size(); ++a) {
+    const AxisLayout& ax = L.axes[a];
+    hid_t d = WriteDataset(grid, ax.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                           {hsize_t(ax.values.size())}, ax.values.data());
+    keep.emplace_back(new Id(d, H5Dclose));
+    StringAttr(d, "units", ax.units);
+    StringAttr(d, "key", ax.key);
+    StringAttr(d, "spec", ax.spec);
+    StringAttr(d, "written_unit", ax.written_unit);
+    DoubleAttr(d, "written_factor", ax.written_factor);
+    Check(H5DSset_scale(d, ax.name.c_str()), "set scale " + ax.name);
+    scales.push_back(d);
+    scale_dim.push_back(L.grid_mode == "cartesian" ? int(a) : 0);
+  }
+
+  Id results(CreateGroup(f, "results"), H5Gclose);
+  auto attach = [&](hid_t d) {
+    for (size_t i = 0; i < scales.size(); ++i)
+      Check(H5DSattach_scale(d, scales[i], unsigned(scale_dim[i])), "attach scale");
+  };
+  {
+    hid_t d = WriteDataset(results, "status", H5T_STD_I8LE, H5T_NATIVE_INT8, gshape, D.status.data());
+    Id keep_d(d, H5Dclose);
+    StringAttr(d, "units", "1");
+    StringAttr(d, "doc", "per-point outcome code; see reason_codes / reason_names");
+    std::vector<long long> codes;
+    std::vector<std::string> names, docs;
+    for (Outcome o : AllOutcomes()) {
+      codes.push_back(int(o));
+      names.push_back(OutcomeName(o));
+      docs.push_back(OutcomeDescription(o));
+    }
+    IntListAttr(d, "reason_codes", codes);
+    StringListAttr(d, "reason_names", names);
+    StringListAttr(d, "reason_descriptions", docs);
+    attach(d);
+  }
+  for (size_t k = 0; k < L.fields.size(); ++k) {
+    const FieldLayout& fl = L.fields[k];
+    std::vector<hsize_t> dims = gshape;
+    for (auto s : fl.shape) dims.push_back(hsize_t(s));
+    hid_t d = WriteDataset(results, fl.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, D.fields[k].data());
+    Id keep_d(d, H5Dclose);
+    StringAttr(d, "units", fl.units);
+    StringAttr(d, "doc", fl.doc);
+    attach(d);
+  }
+
+  {
+    Id opts(CreateGroup(f, "options"), H5Gclose);
+    for (const auto& [group, values] : L.options) {
+      Id g(CreateGroup(opts, group.c_str()), H5Gclose);
+      for (const auto& [k, v] : values) DoubleAttr(g, k.c_str(), v);
+    }
+  }
+  {
+    Id prov(CreateGroup(f, "provenance"), H5Gclose);
+    for (const auto& [k, v] : P.text) StringAttr(prov, k.c_str(), v);
+    for (const auto& [k, v] : P.numbers) DoubleAttr(prov, k.c_str(), v);
+  }
+  Check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+}
+
+}  // namespace
+
+std::string Hdf5Version() {
+  unsigned maj, min, rel;
+  H5get_libversion(&maj, &min, &rel);
+  return "HDF5 " + std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);
+}
+
+bool IsHdf5File(const std::string& path) {
+  if (!fs::exists(path)) return false;
+  htri_t r;
+  H5E_BEGIN_TRY { r = H5Fis_hdf5(path.c_str()); }
+  H5E_END_TRY;
+  return r > 0;
+}
+
+void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
+                     const Provenance& prov) {
+  const std::string tmp = path + ".tmp";
+  try {
+    H5E_BEGIN_TRY { WriteAll(tmp, layout, data, prov); }
+    H5E_END_TRY;
+  } catch (const RuntimeFailure& e) {
+    std::remove(tmp.c_str());
+    throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp +
+                         " (disk full or not writable?); " + path + " is unchanged");
+  }
+  Fsync(tmp);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw RuntimeFailure("cannot rename " + tmp + " to " + path + ": " + why);
+  }
+  const std::string dir = fs::absolute(path).parent_path().string();
+  Fsync(dir);
+}
+
+void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Provenance* P,
+                    bool with_data) {
+  if (!IsHdf5File(path)) throw RuntimeFailure(path + " is not an HDF5 file");
+  hid_t fid;
+  H5E_BEGIN_TRY { fid = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT); }
+  H5E_END_TRY;
+  if (fid < 0) throw RuntimeFailure("cannot open " + path);
+  Id f(fid, H5Fclose);
+  H5E_BEGIN_TRY {
+    if (ReadStringAttr(f, "format") != kFormat)
+      throw RuntimeFailure(path + " is not a hopstab result file");
+    L->job_name = ReadStringAttr(f, "job_name");
+    L->analysis = ReadStringAttr(f, "analysis");
+    L->model = ReadStringAttr(f, "model");
+    L->job_hash = ReadStringAttr(f, "job_hash");
+    L->description = ReadStringAttr(f, "description");
+    L->grid_mode = ReadStringAttr(f, "grid_mode");
+    L->shard_index = std::uint64_t(ReadIntAttr(f, "shard_index"));
+    L->shard_count = std::uint64_t(ReadIntAttr(f, "shard_count"));
+    {
+      Id job(H5Gopen2(f, "job", H5P_DEFAULT), H5Gclose);
+      L->canonical = ReadStringAttr(job, "canonical");
+      L->sources = ReadStringAttr(job, "sources");
+      L->overrides = ReadStringAttr(job, "overrides");
+    }
+    Id grid(H5Gopen2(f, "grid", H5P_DEFAULT), H5Gclose);
+    L->axes.clear();
+    for (const std::string& n : LinkNames(grid)) {
+      if (n == "index") continue;
+      Id d(H5Dopen2(grid, n.c_str(), H5P_DEFAULT), H5Dclose);
+      AxisLayout ax;
+      ax.name = n;
+      ax.units = ReadStringAttr(d, "units");
+      ax.key = ReadStringAttr(d, "key");
+      ax.spec = ReadStringAttr(d, "spec");
+      ax.written_unit = ReadStringAttr(d, "written_unit");
+      ax.written_factor = ReadDoubleAttr(d, "written_factor", 1.0);
+      Id sp(H5Dget_space(d), H5Sclose);
+      hsize_t len = 0;
+      H5Sget_simple_extent_dims(sp, &len, nullptr);
+      ax.values.resize(len);
+      Check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ax.values.data()), n);
+      L->axes.push_back(std::move(ax));
+    }
+    Id results(H5Gopen2(f, "results", H5P_DEFAULT), H5Gclose);
+    Id st(H5Dopen2(results, "status", H5P_DEFAULT), H5Dclose);
+    Id sts(H5Dget_space(st), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(sts);
+    std::vector<hsize_t> gdims(rank);
+    H5Sget_simple_extent_dims(sts, gdims.data(), nullptr);
+    L->shape.assign(gdims.begin(), gdims.end());
+    L->fields.clear();
+    for (const std::string& n : LinkNames(results)) {
+      if (n == "status") continue;
+      Id d(H5Dopen2(results, n.c_str(), H5P_DEFAULT), H5Dclose);
+      FieldLayout fl;
+      fl.name = n;
+      fl.units = ReadStringAttr(d, "units");
+      fl.doc = ReadStringAttr(d, "doc");
+      Id sp(H5Dget_space(d), H5Sclose);
+      const int r = H5Sget_simple_extent_ndims(sp);
+      std::vector<hsize_t> dims(r);
+      H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
+      for (int i = rank; i < r; ++i) fl.shape.push_back(dims[i]);
+      L->fields.push_back(fl);
+      if (with_data && D) {
+        D->fields.emplace_back(L->points() * fl.size());
+        Check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->fields.back().data()), n);
+      }
+    }
+    if (with_data && D) {
+      D->status.resize(L->points());
+      Check(H5Dread(st, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->status.data()), "status");
+    }
+    L->options.clear();
+    if (H5Lexists(f, "options", H5P_DEFAULT) > 0) {
+      Id opts(H5Gopen2(f, "options", H5P_DEFAULT), H5Gclose);
+      for (const std::string& g : LinkNames(opts)) {
+        Id grp(H5Gopen2(opts, g.c_str(), H5P_DEFAULT), H5Gclose);
+        for (const std::string& a : AttrNames(grp)) L->options[g][a] = ReadDoubleAttr(grp, a.c_str());
+      }
+    }
+    if (P && H5Lexists(f, "provenance", H5P_DEFAULT) > 0) {
+      Id prov(H5Gopen2(f, "provenance", H5P_DEFAULT), H5Gclose);
+      for (const std::string& a : AttrNames(prov)) {
+        Id at(H5Aopen(prov, a.c_str(), H5P_DEFAULT), H5Aclose);
+        Id t(H5Aget_type(at), H5Tclose);
+        if (H5Tget_class(t) == H5T_STRING)
+          P->text[a] = ReadStringAttr(prov, a.c_str());
+        else
+          P->numbers[a] = ReadDoubleAttr(prov, a.c_str());
+      }
+    }
+  }
+  H5E_END_TRY;
+}
+
+}  // namespace hopstab::io

@@ -1,0 +1,90 @@
+// The HDF5 result file: layout, writer and reader (the schema is docs/SCHEMA.md).
+//
+// Files are written whole: to PATH.tmp, fsync'd, then renamed over PATH, so a reader (or a
+// kill at any moment) only ever sees a complete file. During a run the journal holds what is
+// newer than the last snapshot (io/journal.hpp).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace hopstab::io {
+
+struct AxisLayout {
+  std::string name;   // dataset name under /grid
+  std::string key;    // "model.theta_td"
+  std::string units;  // SI unit of the stored values
+  std::string written_unit;  // unit the job file used ("deg"), "" if none
+  double written_factor = 1.0;
+  std::string spec;   // axis text as written
+  std::vector<double> values;
+};
+
+struct FieldLayout {
+  std::string name, units, doc;
+  std::vector<std::uint64_t> shape;  // per point
+  std::uint64_t size() const {
+    std::uint64_t n = 1;
+    for (auto d : shape) n *= d;
+    return n;
+  }
+};
+
+struct ResultLayout {
+  // Root attributes.
+  std::string job_name, analysis, model, job_hash, description;
+  // /job attributes: identity and the job as read.
+  std::string canonical;        // canonical job text (its hash is job_hash)
+  std::string sources;          // every file read, concatenated with headers
+  std::string overrides;        // --set arguments, one per line
+  std::string grid_mode;        // cartesian | zip | random
+  std::vector<std::uint64_t> shape;  // grid shape
+  std::vector<AxisLayout> axes;
+  std::vector<FieldLayout> fields;
+  // /options/<group> attributes (integrator, analysis, model parameter values used).
+  std::map<std::string, std::map<std::string, double>> options;
+  // Sharding: shard_index in 1..shard_count, or 0 / 0 for a whole-grid file.
+  std::uint64_t shard_index = 0, shard_count = 0;
+
+  std::uint64_t points() const {
+    std::uint64_t n = 1;
+    for (auto d : shape) n *= d;
+    return n;
+  }
+  std::uint64_t payload() const {  // doubles per point over all fields
+    std::uint64_t n = 0;
+    for (const auto& f : fields) n += f.size();
+    return n;
+  }
+};
+
+struct ResultData {
+  std::vector<std::int8_t> status;           // per point (Outcome codes)
+  std::vector<std::vector<double>> fields;   // per field: points * field size, point-major
+};
+
+// Provenance: not part of the result's identity (excluded from determinism comparisons).
+struct Provenance {
+  std::map<std::string, std::string> text;
+  std::map<std::string, double> numbers;
+};
+
+// Writes PATH.tmp, fsyncs it and renames it to PATH. Throws RuntimeFailure on I/O errors
+// (PATH is then untouched).
+void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
+                     const Provenance& prov);
+
+// Reads a result file. Throws RuntimeFailure if it cannot be opened or is not a hopstab file.
+// With `with_data` false, only the layout (and provenance) are read.
+void ReadResultFile(const std::string& path, ResultLayout* layout, ResultData* data,
+                    Provenance* prov, bool with_data = true);
+
+// True if PATH exists and is an HDF5 file (cheap check).
+bool IsHdf5File(const std::string& path);
+
+// "HDF5 1.10.8"
+std::string Hdf5Version();
+
+}  // namespace hopstab::io

@@ -1,0 +1,57 @@
+// The parameter grid of a job: axes over [model] or [analysis] keys, combined as a cartesian
+// product (default), zipped lists, or seeded random samples.
+//
+// Axis syntax in [grid] (values converted to SI; the unit may follow the closing bracket):
+//   model.theta_td = linspace(100, 130, 31) deg
+//   analysis.xdot  = 1, 2, 3.5
+//   model.gamma    = uniform(20, 200)          (random mode only; needs `samples = N`)
+// Point order: row-major over the axes in file order (the last axis varies fastest).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hopstab::jobs {
+
+enum class GridMode { kCartesian, kZip, kRandom };
+
+struct Axis {
+  std::string key;      // "model.theta_td"
+  std::string section;  // "model"
+  std::string name;     // "theta_td"
+  std::string spec;     // the text as written (for provenance)
+  std::string unit;     // unit as written ("deg"), "" if none
+  double factor = 1.0;  // SI value = written value * factor
+  std::vector<double> values;  // SI values (random mode: filled by Grid::Expand)
+  double lo = 0, hi = 0;       // random mode: uniform bounds (SI)
+};
+
+class Grid {
+ public:
+  GridMode mode = GridMode::kCartesian;
+  std::vector<Axis> axes;
+  std::uint64_t samples = 0;  // random mode
+  std::uint64_t seed = 0;     // random mode: [job] seed
+
+  // Number of points.
+  std::uint64_t Size() const;
+  // Shape of the result datasets: one dim per axis (cartesian) or a single dim.
+  std::vector<std::uint64_t> Shape() const;
+  // Value of axis `a` at point `index` (SI).
+  double Value(std::uint64_t index, size_t a) const;
+  // Random mode: draw the samples (deterministic in seed and index).
+  void Expand();
+};
+
+// Parses one axis spec; throws ConfigError(file, "grid.<key>", ...) when malformed.
+Axis ParseAxis(const std::string& file, const std::string& key, const std::string& text,
+               GridMode mode);
+GridMode ParseGridMode(const std::string& file, const std::string& text);
+
+// SplitMix64: a counter-based generator, so the i-th random sample does not depend on how
+// many threads drew the others.
+std::uint64_t SplitMix64(std::uint64_t x);
+double UniformAt(std::uint64_t seed, std::uint64_t index, std::uint64_t stream);
+
+}  // namespace hopstab::jobs

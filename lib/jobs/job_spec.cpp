@@ -1,0 +1,262 @@
+#include "jobs/job_spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "common/errors.hpp"
+#include "common/units.hpp"
+
+namespace hopstab::jobs {
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::set<std::string> kSections = {"job", "model", "grid", "analysis", "integrator"};
+const std::set<std::string> kJobKeys = {"name", "analysis", "description", "seed", "max_points",
+                                        "output", "journal_sync_seconds", "snapshot_seconds",
+                                        "chunk"};
+
+std::string Num17(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+// A value for `spec` from text: a number with an optional unit, or one of its choices.
+double ParseValue(const ParamSpec& spec, const IniEntry& e, const std::string& where) {
+  if (!spec.choices.empty()) {
+    for (size_t i = 0; i < spec.choices.size(); ++i)
+      if (e.value == spec.choices[i]) return double(i);
+    throw ConfigError(e.file, where, "'" + e.value + "' is not allowed; " + spec.RangeText());
+  }
+  std::string err;
+  auto q = ParseQuantity(e.value, &err);
+  if (!q) throw ConfigError(e.file, where, err + " (expected " + spec.RangeText() + ")");
+  return q->si_value;
+}
+
+std::uint64_t PositiveInteger(const IniEntry& e, const std::string& where, double lo, double hi) {
+  std::string err;
+  auto q = ParseQuantity(e.value, &err);
+  if (!q || !q->unit.empty() || q->si_value != std::floor(q->si_value) || q->si_value < lo ||
+      q->si_value > hi)
+    throw ConfigError(e.file, where, "'" + e.value + "' must be an integer in [" + Num17(lo) +
+                                         ", " + Num17(hi) + "]");
+  return static_cast<std::uint64_t>(q->si_value);
+}
+
+double PositiveReal(const IniEntry& e, const std::string& where) {
+  std::string err;
+  auto q = ParseQuantity(e.value, &err);
+  if (!q || !(q->si_value > 0))
+    throw ConfigError(e.file, where, "'" + e.value + "' must be a number > 0");
+  return q->si_value;
+}
+
+// Resolves one section against its table; `skip` keys are handled by the caller.
+ParamSet ResolveSection(const IniDoc& doc, const std::string& section, const ParamTable& table,
+                        const std::set<std::string>& skip, const std::map<std::string, double>& axis_first,
+                        const std::string& file) {
+  std::map<std::string, double> given;
+  std::string last_file = file;
+  for (const IniEntry* e : doc.Section(section)) {
+    if (skip.count(e->key)) continue;
+    const ParamSpec* spec = FindParam(table, e->key);
+    const std::string where = section + "." + e->key;
+    if (!spec) {
+      std::string allowed;
+      for (const ParamSpec& p : table) allowed += (allowed.empty() ? "" : ", ") + p.key;
+      throw ConfigError(e->file, where, "unknown key; allowed keys: " + allowed);
+    }
+    given[e->key] = ParseValue(*spec, *e, where);
+    std::string why = spec->Check(given[e->key]);
+    if (!why.empty()) throw ConfigError(e->file, where, why);
+    last_file = e->file;
+  }
+  // Grid axes supply values too (the first value stands in for the check of required keys).
+  for (const auto& [k, v] : axis_first)
+    if (!given.count(k)) given[k] = v;
+  return ParamSet::Resolve(table, given, file, section);
+}
+
+}  // namespace
+
+std::string Fnv1a64Hex(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+std::vector<std::string> DiffCanonical(const std::string& a, const std::string& b) {
+  auto lines = [](const std::string& s) {
+    std::set<std::string> out;
+    std::istringstream in(s);
+    std::string l;
+    while (std::getline(in, l)) out.insert(l);
+    return out;
+  };
+  std::set<std::string> la = lines(a), lb = lines(b);
+  std::vector<std::string> d;
+  for (const std::string& l : la)
+    if (!lb.count(l)) d.push_back("- " + l);
+  for (const std::string& l : lb)
+    if (!la.count(l)) d.push_back("+ " + l);
+  return d;
+}
+
+JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrides) {
+  JobSpec job;
+  job.file = path;
+  job.doc = ReadIni(path);
+  for (const std::string& o : overrides) ApplyOverride(job.doc, o);
+  const IniDoc& doc = job.doc;
+
+  for (const IniEntry& e : doc.entries)
+    if (!kSections.count(e.section))
+      throw ConfigError(e.file, e.section + "." + e.key,
+                        "unknown section [" + e.section +
+                            "]; allowed: [job], [model], [grid], [analysis], [integrator]");
+
+  // [job]
+  for (const IniEntry* e : doc.Section("job"))
+    if (!kJobKeys.count(e->key))
+      throw ConfigError(e->file, "job." + e->key,
+                        "unknown key; allowed keys: analysis, name, description, seed, "
+                        "max_points, output, chunk, journal_sync_seconds, snapshot_seconds");
+  const IniEntry* an = doc.Find("job", "analysis");
+  if (!an) throw ConfigError(path, "job.analysis", "missing required key");
+  job.analysis = analyses::FindAnalysis(an->value);
+  if (!job.analysis) {
+    std::string names;
+    for (const auto& a : analyses::AnalysisRegistry()) names += (names.empty() ? "" : ", ") + a.name;
+    throw ConfigError(an->file, "job.analysis", "'" + an->value + "' is not an analysis; one of {" + names + "}");
+  }
+  const IniEntry* nm = doc.Find("job", "name");
+  job.name = nm ? nm->value : fs::path(path).stem().string();
+  if (job.name.empty() || job.name.find('/') != std::string::npos)
+    throw ConfigError(nm ? nm->file : path, "job.name", "must be a non-empty name without '/'");
+  if (const IniEntry* e = doc.Find("job", "description")) job.description = e->value;
+  if (const IniEntry* e = doc.Find("job", "seed")) job.seed = PositiveInteger(*e, "job.seed", 0, 1.8e19);
+  if (const IniEntry* e = doc.Find("job", "max_points"))
+    job.max_points = PositiveInteger(*e, "job.max_points", 1, 1e12);
+  if (const IniEntry* e = doc.Find("job", "chunk")) job.chunk = PositiveInteger(*e, "job.chunk", 1, 1e6);
+  if (const IniEntry* e = doc.Find("job", "journal_sync_seconds"))
+    job.journal_sync_seconds = PositiveReal(*e, "job.journal_sync_seconds");
+  if (const IniEntry* e = doc.Find("job", "snapshot_seconds"))
+    job.snapshot_seconds = PositiveReal(*e, "job.snapshot_seconds");
+  job.output = "results/" + job.name + ".h5";
+  if (const IniEntry* e = doc.Find("job", "output")) job.output = e->value;
+
+  // [model]
+  const IniEntry* mn = doc.Find("model", "name");
+  if (!mn) throw ConfigError(path, "model.name", "missing required key (the model kind)");
+  job.model = models::FindModel(mn->value);
+  if (!job.model) {
+    std::string names;
+    for (const auto& m : models::ModelRegistry()) names += (names.empty() ? "" : ", ") + m.name;
+    throw ConfigError(mn->file, "model.name", "'" + mn->value + "' is not a model; one of {" + names + "}");
+  }
+
+  // [grid]
+  const IniEntry* gm = doc.Find("grid", "mode");
+  job.grid.mode = gm ? ParseGridMode(gm->file, gm->value) : GridMode::kCartesian;
+  job.grid.seed = job.seed;
+  const ParamTable analysis_table = job.analysis->params(*job.model);
+  std::map<std::string, double> model_first, analysis_first;
+  for (const IniEntry* e : doc.Section("grid")) {
+    if (e->key == "mode") continue;
+    if (e->key == "samples") {
+      if (job.grid.mode != GridMode::kRandom)
+        throw ConfigError(e->file, "grid.samples", "only used with mode = random");
+      job.grid.samples = PositiveInteger(*e, "grid.samples", 1, 1e12);
+      continue;
+    }
+    Axis a = ParseAxis(e->file, e->key, e->value, job.grid.mode);
+    const ParamTable& table = a.section == "model" ? job.model->params : analysis_table;
+    const ParamSpec* spec = FindParam(table, a.name);
+    if (!spec || a.name == "name")
+      throw ConfigError(e->file, "grid." + e->key, "'" + a.section + "." + a.name + "' is not a key of [" + a.section + "]");
+    if (!spec->choices.empty())
+      throw ConfigError(e->file, "grid." + e->key, "an enumerated key cannot be a grid axis (yet)");
+    for (double v : a.values) {
+      std::string why = spec->Check(v);
+      if (!why.empty()) throw ConfigError(e->file, "grid." + e->key, "axis value " + why);
+    }
+    if (job.grid.mode == GridMode::kRandom) {
+      for (double v : {a.lo, a.hi}) {
+        std::string why = spec->Check(v);
+        if (!why.empty()) throw ConfigError(e->file, "grid." + e->key, "uniform bound " + why);
+      }
+    }
+    for (const Axis& b : job.grid.axes)
+      if (b.key == a.key) throw ConfigError(e->file, "grid." + e->key, "duplicate axis");
+    const double first = job.grid.mode == GridMode::kRandom ? a.lo : a.values.front();
+    (a.section == "model" ? model_first : analysis_first)[a.name] = first;
+    job.grid.axes.push_back(std::move(a));
+  }
+  if (job.grid.mode == GridMode::kRandom && job.grid.samples == 0)
+    throw ConfigError(path, "grid.samples", "random mode needs samples = N (N >= 1)");
+  if (job.grid.mode == GridMode::kZip)
+    for (const Axis& a : job.grid.axes)
+      if (a.values.size() != job.grid.axes.front().values.size())
+        throw ConfigError(path, "grid." + a.key, "zip mode needs lists of equal length");
+  if (job.grid.mode != GridMode::kCartesian && job.grid.axes.empty())
+    throw ConfigError(path, "grid.mode", "zip and random modes need at least one axis");
+  if (job.grid.Size() == 0) throw ConfigError(path, "grid", "the grid is empty");
+  if (job.grid.Size() > job.max_points)
+    throw ConfigError(path, "grid", "the grid has " + std::to_string(job.grid.Size()) +
+                                        " points, more than job.max_points = " +
+                                        std::to_string(job.max_points));
+  job.grid.Expand();
+
+  // [model], [analysis], [integrator] against their tables.
+  job.model_params = ResolveSection(doc, "model", job.model->params, {"name"}, model_first, path);
+  job.analysis_params = ResolveSection(doc, "analysis", analysis_table, {}, analysis_first, path);
+  job.integrator_params =
+      ResolveSection(doc, "integrator", hybrid::IntegratorOptions::Table(), {}, {}, path);
+  job.integrator = hybrid::IntegratorOptions::FromParams(job.integrator_params);
+
+  // The model and analysis must accept the base point (catches invalid combinations now).
+  std::unique_ptr<models::Model> probe = MakeModel(job, job.model_params);
+  job.analysis->make(job.analysis_params, *probe, path);
+
+  // Identity.
+  std::vector<std::string> lines;
+  lines.push_back("job.name = " + job.name);
+  lines.push_back("job.analysis = " + job.analysis->name);
+  lines.push_back("job.seed = " + std::to_string(job.seed));
+  lines.push_back("model.name = " + job.model->name);
+  auto add = [&](const std::string& sec, const ParamSet& ps, const std::set<std::string>& axis_keys) {
+    for (const auto& [k, v] : ps.values())
+      if (!axis_keys.count(k)) lines.push_back(sec + "." + k + " = " + Num17(v));
+  };
+  std::set<std::string> m_axes, a_axes;
+  for (const Axis& a : job.grid.axes) (a.section == "model" ? m_axes : a_axes).insert(a.name);
+  add("model", job.model_params, m_axes);
+  add("analysis", job.analysis_params, a_axes);
+  add("integrator", job.integrator_params, {});
+  lines.push_back("grid.mode = " + std::string(job.grid.mode == GridMode::kCartesian ? "cartesian"
+                                               : job.grid.mode == GridMode::kZip ? "zip" : "random"));
+  if (job.grid.mode == GridMode::kRandom) lines.push_back("grid.samples = " + std::to_string(job.grid.samples));
+  for (size_t i = 0; i < job.grid.axes.size(); ++i)
+    lines.push_back("grid.axis" + std::to_string(i) + " = " + job.grid.axes[i].key + " = " + job.grid.axes[i].spec);
+  std::sort(lines.begin(), lines.end());
+  for (const std::string& l : lines) job.canonical += l + "\n";
+  job.hash = Fnv1a64Hex(job.canonical);
+  return job;
+}
+
+std::unique_ptr<models::Model> MakeModel(const JobSpec& job, const ParamSet& model_params) {
+  return job.model->make(model_params, job.integrator, job.file);
+}
+
+}  // namespace hopstab::jobs

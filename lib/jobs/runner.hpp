@@ -1,0 +1,35 @@
+// Running a job: resume from the snapshot + journal, fan the pending points across threads
+// (oneTBB), journal each finished chunk, snapshot the HDF5 file, stop cleanly on a signal.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+#include "jobs/job_spec.hpp"
+
+namespace hopstab::jobs {
+
+struct RunOptions {
+  int threads = 0;            // 0 = all cores
+  std::string output;         // overrides [job] output
+  bool restart = false;       // discard previous results of the same job
+  bool retry_failed = false;  // recompute points whose status is a failure
+  bool quiet = false;
+  bool dry_run = false;
+  bool progress = false;      // draw the in-place progress line (a TTY and not quiet)
+  std::uint64_t shard_index = 0, shard_count = 0;  // 1-based I of N, or 0/0
+  std::string resume_command;  // printed after an interruption
+  std::string command_line;    // for provenance
+};
+
+// Output path for a job and options (default results/<name>.h5, or .shardI-of-N.h5).
+std::string OutputPath(const JobSpec& job, const RunOptions& opt);
+
+// Returns the process exit code (errors.hpp); messages go to `out` / `err`.
+int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::ostream& err);
+
+// Installs SIGINT/SIGTERM handlers that ask a running job to stop.
+void InstallStopHandlers();
+
+}  // namespace hopstab::jobs

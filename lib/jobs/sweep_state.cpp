@@ -1,0 +1,108 @@
+#include "jobs/sweep_state.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "common/errors.hpp"
+#include "common/status.hpp"
+#include "io/journal.hpp"
+
+namespace hopstab::jobs {
+namespace fs = std::filesystem;
+
+io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index, std::uint64_t shard_count) {
+  io::ResultLayout L;
+  L.job_name = job.name;
+  L.analysis = job.analysis->name;
+  L.model = job.model->name;
+  L.job_hash = job.hash;
+  L.description = job.description;
+  L.canonical = job.canonical;
+  for (const IniSource& s : job.doc.sources) L.sources += "### " + s.path + "\n" + s.text + "\n";
+  for (const std::string& o : job.doc.overrides) L.overrides += o + "\n";
+  L.grid_mode = job.grid.mode == GridMode::kCartesian ? "cartesian"
+                : job.grid.mode == GridMode::kZip     ? "zip"
+                                                      : "random";
+  L.shape = job.grid.Shape();
+  for (const Axis& a : job.grid.axes) {
+    io::AxisLayout ax;
+    ax.key = a.key;
+    ax.name = a.name;
+    for (const Axis& b : job.grid.axes)
+      if (&b != &a && b.name == a.name) ax.name = a.section + "_" + a.name;
+    const auto& table = a.section == "model" ? job.model->params : job.analysis->params(*job.model);
+    const ParamSpec* spec = FindParam(table, a.name);
+    ax.units = spec ? spec->unit : "";
+    ax.written_unit = a.unit;
+    ax.written_factor = a.factor;
+    ax.spec = a.spec;
+    ax.values = a.values;
+    L.axes.push_back(std::move(ax));
+  }
+  auto probe = MakeModel(job, job.model_params);
+  auto analysis = job.analysis->make(job.analysis_params, *probe, job.file);
+  for (const analyses::FieldSpec& f : analysis->Fields()) {
+    io::FieldLayout fl;
+    fl.name = f.name;
+    fl.units = f.units;
+    fl.doc = f.doc;
+    for (size_t d : f.shape) fl.shape.push_back(d);
+    L.fields.push_back(fl);
+  }
+  L.options["model"] = job.model_params.values();
+  L.options["analysis"] = job.analysis_params.values();
+  L.options["integrator"] = job.integrator_params.values();
+  L.shard_index = shard_index;
+  L.shard_count = shard_count;
+  return L;
+}
+
+io::ResultData EmptyData(const io::ResultLayout& L) {
+  io::ResultData D;
+  const std::uint64_t n = L.points();
+  D.status.assign(n, std::int8_t(Outcome::kPending));
+  if (L.shard_count)
+    for (std::uint64_t i = 0; i < n; ++i)
+      if (!InShard(i, L.shard_index, L.shard_count)) D.status[i] = std::int8_t(Outcome::kNotInShard);
+  for (const io::FieldLayout& f : L.fields)
+    D.fields.emplace_back(n * f.size(), std::numeric_limits<double>::quiet_NaN());
+  return D;
+}
+
+void ApplyRecord(const io::ResultLayout& L, std::uint64_t index, std::int32_t status,
+                 const double* payload, io::ResultData* D) {
+  D->status[index] = std::int8_t(status);
+  const double* p = payload;
+  for (size_t k = 0; k < L.fields.size(); ++k) {
+    const std::uint64_t sz = L.fields[k].size();
+    std::copy(p, p + sz, D->fields[k].begin() + std::ptrdiff_t(index * sz));
+    p += sz;
+  }
+}
+
+std::map<int, std::uint64_t> CountStatus(const io::ResultData& D) {
+  std::map<int, std::uint64_t> c;
+  for (std::int8_t s : D.status) ++c[s];
+  return c;
+}
+
+bool LoadSweep(const std::string& path, io::ResultLayout* L, io::ResultData* D,
+               io::Provenance* prov, std::uint64_t* journal_records) {
+  OutputPaths paths(path);
+  const bool have_h5 = fs::exists(paths.h5);
+  if (have_h5) io::ReadResultFile(paths.h5, L, D, prov, true);
+  std::uint64_t n = 0;
+  if (have_h5 && fs::exists(paths.journal)) {
+    io::JournalHeader h;
+    io::ReadJournal(paths.journal, &h, [&](const io::JournalRecord& r) {
+      if (h.job_hash != L->job_hash || r.index >= L->points()) return;  // another job's
+      ApplyRecord(*L, r.index, r.status, r.payload, D);
+      ++n;
+    });
+  }
+  if (journal_records) *journal_records = n;
+  return have_h5;
+}
+
+}  // namespace hopstab::jobs
