@@ -45,7 +45,7 @@ case $mode in
     # Merge into a temporary name and rename: RESULTS_DIR/NAME.h5 exists only when complete.
     "$hopstab" merge "$tmp" "${shards[@]}"
     mv -f "$tmp" "$out"
-    "$hopstab" status "$out"
+    "$hopstab" status "$out" || true
     ;;
   *)
     echo "slurm-array.sbatch: unknown mode '$mode' (shard|merge)" >&2

@@ -4,14 +4,14 @@
 #
 #  1. installs slurm-wlm + munge if missing (needs root; otherwise prints SKIPPED and exits 77)
 #  2. starts munge + slurmctld + slurmd in a temporary state dir; a trap stops them, by pid, always
-#  3. runs the smoke job on one machine (hopstab run) as the reference
+#  3. runs the test sweep (tests/cluster/slurm_test.ini) on one machine (hopstab run) as the reference
 #  4. submits it as 3 array tasks + a dependent merge; waits; compares the merged file with the
 #     reference, dataset by dataset (scripts/h5compare.py)
 #  5. submits again into a fresh results dir, scancels array task 2 while it runs, runs submit
 #     again (it must resubmit shard 2, resumed, and only unfinished shards), waits, compares again;
 #     a third submit must find nothing to do
 #
-# Environment (all optional): HOPSTAB_SLURM_TEST_JOB (job file; default jobs/smoke/slip_map.ini),
+# Environment (all optional): HOPSTAB_SLURM_TEST_JOB (job file; default tests/cluster/slurm_test.ini),
 # HOPSTAB_SLURM_TEST_BUDGET (seconds for the whole test; default 270), HOPSTAB_H5COMPARE (compare
 # command; default /usr/bin/python3 scripts/h5compare.py), KEEP_TMP=1 (keep the temp dir).
 # Exit: 0 pass, 1 fail, 77 skipped (with the reason on stdout).
@@ -20,7 +20,10 @@ set -euo pipefail
 t0=$SECONDS
 src=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd -P)
 build=${1:-$src/build}
-job=${HOPSTAB_SLURM_TEST_JOB:-$src/jobs/smoke/slip_map.ini}
+# The sweep: tests/cluster/slurm_test.ini, a passive SLIP stability map sized so that a shard runs
+# for a few seconds (jobs/smoke/slip_map.ini finishes a shard in well under a second, too fast to
+# scancel a task mid-run).
+job=${HOPSTAB_SLURM_TEST_JOB:-$src/tests/cluster/slurm_test.ini}
 budget=${HOPSTAB_SLURM_TEST_BUDGET:-270}
 if [[ -n ${HOPSTAB_H5COMPARE:-} ]]; then
   read -r -a compare <<<"$HOPSTAB_H5COMPARE"
@@ -47,8 +50,9 @@ left() { echo $((budget - (SECONDS - t0))); }
 build=$(cd "$build" && pwd -P)
 hopstab=$build/apps/hopstab
 [[ -x $hopstab ]] || fail "$hopstab not built"
-"$hopstab" run --help 2>&1 | grep -q -- --shard || fail "$hopstab run has no --shard option"
-[[ -f $job ]] || fail "smoke job $job not found"
+usage=$("$hopstab" run --help 2>&1 || true)
+[[ $usage == *--shard* ]] || fail "$hopstab run has no --shard option"
+[[ -f $job ]] || fail "test job $job not found"
 
 missing=()
 for b in sbatch squeue scancel scontrol sinfo slurmctld slurmd munged; do
@@ -174,7 +178,7 @@ shard2=$tmp/r2/$name.shard2-of-3.h5
 run_since=""
 while :; do
   st=$(job_state "${aj}_2")
-  terminal "$st" && fail "task ${aj}_2 ended ($st) before it could be cancelled: the smoke job is too small for this test"
+  terminal "$st" && fail "task ${aj}_2 ended ($st) before it could be cancelled: the test job is too small for this test"
   if [[ $st == RUNNING ]]; then
     [[ -n $run_since ]] || run_since=$SECONDS
     d=$(count ok "$shard2")
