@@ -215,6 +215,13 @@ st=$(job_state "$mj")
 wait_job "$mj2"
 [[ $st == COMPLETED ]] || fail "merge job $mj2 ended $st"
 [[ -f $tmp/r2/$name.h5 ]] || fail "merged file $tmp/r2/$name.h5 missing"
+# The resubmitted task resumed shard 2: it computed only the points that were pending.
+aj2=$(field array "$out")
+log2=$tmp/r2/logs/$name.shard2-of-3.job$aj2.log
+c=$(grep -oE '[0-9]+ computed now' "$log2" | grep -oE '[0-9]+' | tail -1 || true)
+[[ -n $c ]] || fail "no 'N computed now' line in $log2"
+((c > 0 && c <= p)) || fail "resumed shard 2 computed $c points; $p were pending"
+step "resumed shard 2 computed $c points (pending after the cancel: $p)"
 step "resumed array + merge done in $((SECONDS - ts)) s; comparing with the reference"
 "${compare[@]}" "$tmp/single.h5" "$tmp/r2/$name.h5" || fail "merged file after cancel+resubmit differs from the single run"
 
