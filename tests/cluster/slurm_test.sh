@@ -153,7 +153,7 @@ echo "$out"
 aj=$(field array "$out")
 mj=$(field merge "$out")
 [[ -n $aj && -n $mj ]] || fail "submit printed no job ids"
-[[ $(awk '$1 == "array" { print $3 }' <<<"$out") == 1,2,3 ]] || fail "first submit must run shards 1,2,3"
+[[ $(awk '$1 == "array" { print $3 }' <<<"$out") == 1-3 ]] || fail "first submit must run shards 1-3"
 wait_job "$mj"
 [[ $st == COMPLETED ]] || fail "merge job $mj ended $st"
 for i in 1 2 3; do
@@ -197,18 +197,22 @@ step "task 2 cancelled: shard 2 has ok=${d:-?} pending=${p:-?}"
 [[ -n $p && $p -gt 0 ]] || fail "shard 2 was complete before the cancel took effect; nothing to resume"
 before=()
 for i in 1 3; do
-  [[ $(count pending "$tmp/r2/$name.shard$i-of-3.h5") == 0 ]] && before+=("$i")
+  if [[ $(count pending "$tmp/r2/$name.shard$i-of-3.h5") == 0 ]]; then before+=("$i"); fi
 done
 
 step "submit again (complete before: ${before[*]:-none})"
 out=$("${submit[@]}" --results "$tmp/r2") || fail "resubmit failed"
 echo "$out"
-list=$(awk '$1 == "array" { print $3 }' <<<"$out")
+# The array list (sbatch --array syntax, e.g. 1-2,5) as ",1,2,5,".
+list=,
+for r in $(awk '$1 == "array" { print $3 }' <<<"$out" | tr , ' '); do
+  for ((i = ${r%-*}; i <= ${r#*-}; i++)); do list+=$i,; done
+done
 mj2=$(field merge "$out")
 [[ -n $mj2 ]] || fail "resubmit printed no merge job"
-[[ ,$list, == *,2,* ]] || fail "resubmit did not resubmit the cancelled shard 2 (array list '$list')"
+[[ $list == *,2,* ]] || fail "resubmit did not resubmit the cancelled shard 2 (array list '$list')"
 for i in "${before[@]}"; do
-  [[ ,$list, == *,$i,* ]] && fail "resubmit resubmitted shard $i, which was complete"
+  if [[ $list == *,$i,* ]]; then fail "resubmit resubmitted shard $i, which was complete"; fi
 done
 st=$(job_state "$mj")
 [[ $st == CANCELLED ]] || fail "the first merge job $mj was not cancelled (state $st)"
