@@ -216,6 +216,10 @@ for i in "${before[@]}"; do
 done
 st=$(job_state "$mj")
 [[ $st == CANCELLED ]] || fail "the first merge job $mj was not cancelled (state $st)"
+# Submitting again while that runs must not submit anything new: it reports the waiting merge.
+out3=$("${submit[@]}" --results "$tmp/r2") || fail "submit while the resubmitted shard runs failed"
+[[ $out3 == "merge $mj2" || $out3 == complete ]] ||
+  fail "submit while the resubmitted shard runs should report merge $mj2, printed: $out3"
 wait_job "$mj2"
 [[ $st == COMPLETED ]] || fail "merge job $mj2 ended $st"
 [[ -f $tmp/r2/$name.h5 ]] || fail "merged file $tmp/r2/$name.h5 missing"
