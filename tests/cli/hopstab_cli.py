@@ -114,9 +114,9 @@ class TempDirTest(unittest.TestCase):
     def setUp(self):
         self._tmp = tempfile.TemporaryDirectory(prefix="hopstab-cli-")
         self.dir = self._tmp.name
-
-    def tearDown(self):
-        self._tmp.cleanup()
+        # A cleanup, not tearDown: cleanups run last-in first-out, so mounts a test makes
+        # inside the folder (registered later) are undone before the folder is removed.
+        self.addCleanup(self._tmp.cleanup)
 
     def path(self, *parts):
         return os.path.join(self.dir, *parts)
@@ -133,3 +133,74 @@ class Timer:
 
     def __exit__(self, *a):
         self.seconds = time.monotonic() - self.t0
+
+
+def field_order(f):
+    """The /results datasets other than status, in creation order (the journal's payload order)."""
+    import h5py
+    names = []
+    group = f["results"]  # keep the group open while iterating
+    group.id.links.iterate(lambda n: names.append(n.decode()), idx_type=h5py.h5.INDEX_CRT_ORDER)
+    return [n for n in names if n != "status"]
+
+
+def read_journal(path, job_hash=None):
+    """Reads OUT.h5.journal independently of hopstab (docs: lib/io/journal.hpp): a 64-byte
+    header, then records [u64 index | i32 status | f64 payload[n] | u32 crc32]. Returns
+    (header dict, list of (index, status, payload bytes)), stopping at the first torn or
+    corrupt record, as a resume does."""
+    import struct
+    import zlib
+    with open(path, "rb") as fh:
+        data = fh.read()
+    if len(data) < 64:
+        return None, []
+    if data[:8] != b"HOPJRNL1" or zlib.crc32(data[:60]) != struct.unpack_from("<I", data, 60)[0]:
+        raise ValueError("bad journal header in " + path)
+    header = {"job_hash": data[8:24].decode(), "payload": struct.unpack_from("<I", data, 24)[0],
+              "points": struct.unpack_from("<Q", data, 28)[0]}
+    if job_hash is not None and header["job_hash"] != job_hash:
+        raise ValueError("journal of another job")
+    rs = 8 + 4 + 8 * header["payload"] + 4
+    recs = []
+    off = 64
+    while off + rs <= len(data):
+        r = data[off:off + rs]
+        if zlib.crc32(r[:-4]) != struct.unpack_from("<I", r, rs - 4)[0]:
+            break
+        idx, st = struct.unpack_from("<Qi", r, 0)
+        if idx >= header["points"]:
+            break
+        recs.append((idx, st, r[12:-4]))
+        off += rs
+    return header, recs
+
+
+def persisted_points(out):
+    """What a resume would start from: {flat index: (status, payload bytes)} of every point
+    whose status is not pending in the snapshot OUT.h5 with OUT.h5.journal replayed on top.
+    Opening the snapshot must succeed (a kill must never leave it unreadable)."""
+    import h5py
+    import numpy as np
+    with h5py.File(out, "r") as f:
+        fields = field_order(f)
+        job_hash = f.attrs["job_hash"]
+        status = f["results/status"][()].reshape(-1)
+        arrays = []
+        for n in fields:
+            a = f["results/" + n][()]
+            arrays.append(a.reshape(status.size, -1))
+    done = {}
+    for i in np.nonzero(status != -1)[0]:
+        done[int(i)] = (int(status[i]), b"".join(a[i].tobytes() for a in arrays))
+    jpath = out + ".journal"
+    if os.path.exists(jpath):
+        _h, recs = read_journal(jpath, job_hash)
+        for idx, st, payload in recs:
+            done[int(idx)] = (int(st), payload)
+    return done
+
+
+def reference_points(out):
+    """{flat index: (status, payload bytes)} of every point of a complete result file."""
+    return persisted_points(out)

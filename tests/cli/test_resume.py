@@ -1,0 +1,482 @@
+"""Resumable, crash-safe, deterministic sweeps and sharding (issue 4), through the real CLI.
+
+- SIGINT / SIGTERM: exit 130 / 143, a printed resume command; resuming completes and the
+  file equals an uninterrupted single-thread run (scripts/h5compare.py).
+- A changed job is refused (exit 4, differing keys listed, nothing written); a concurrent run
+  is refused at once (exit 4) and the lock does not outlive a killed run.
+- --restart recomputes everything; --retry-failed recomputes the failed points only.
+- Kill test: SIGKILL at seeded random moments (>= 5 times), resume each time; after every kill
+  the snapshot opens and snapshot + journal (read here independently) still hold every point
+  held before, with the reference's values; the final file equals the reference.
+- Disk full (a small tmpfs, else `ulimit -f`): exit 3 with a clear error; the file left is
+  readable and resumes to the reference once there is space.
+- Shards: 1, 2 and 3 shards merged equal the single run; a missing, a duplicated or a foreign
+  shard is reported and nothing is written.
+"""
+
+import importlib.machinery
+import importlib.util
+import os
+import re
+import resource
+import shlex
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+import unittest
+
+import h5py
+import numpy as np
+
+from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, popen, run,
+                         snapshot, status_counts)
+
+
+def _load_kill_test():
+    path = os.path.join(SOURCE_DIR, "scripts", "kill-test")
+    loader = importlib.machinery.SourceFileLoader("kill_test", path)
+    spec = importlib.util.spec_from_loader("kill_test", loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+kill_test = _load_kill_test()
+persisted_points = kill_test.persisted_points
+
+SMOKE_MAP = os.path.join(SOURCE_DIR, "jobs", "smoke", "slip_map.ini")
+# The smoke map made slow enough to stop mid-run: 30000 points at rtol = atol = 1e-12, with
+# snapshots every 0.2 s (not part of the job's identity).
+SLOW_SETS = kill_test.DEFAULT_SETS
+PENDING = -1
+
+
+def sets(extra=()):
+    out = []
+    for s in list(SLOW_SETS) + list(extra):
+        out += ["--set", s]
+    return out
+
+
+def lock_held(output):
+    """True if some process holds the flock on OUTPUT.lock (checked like `hopstab status`)."""
+    import fcntl
+    try:
+        fd = os.open(output + ".lock", os.O_RDONLY)
+    except FileNotFoundError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+
+
+def wait_for(cond, timeout, step=0.01):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if cond():
+            return True
+        time.sleep(step)
+    return False
+
+
+@unittest.skipUnless(binary_available(), "hopstab binary not built: " + BINARY)
+class ResumeTest(TempDirTest):
+
+    @classmethod
+    def setUpClass(cls):
+        # The uninterrupted single-thread runs every test compares against.
+        cls._ref = tempfile.TemporaryDirectory(prefix="hopstab-cli-ref-")
+        cls.slow_ref = os.path.join(cls._ref.name, "slow.h5")
+        r = run(["run", SMOKE_MAP, "--threads", "1", "--quiet", "--output", cls.slow_ref] + sets(),
+                timeout=300)
+        assert r.returncode == 0, r.stderr
+        cls.map_ref = os.path.join(cls._ref.name, "map.h5")
+        r = run(["run", SMOKE_MAP, "--threads", "1", "--quiet", "--output", cls.map_ref])
+        assert r.returncode == 0, r.stderr
+        cls.slow_points = status_counts(cls.slow_ref)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls._ref.cleanup()
+
+    def assert_same_as(self, ref, out):
+        diffs = compare(ref, out)
+        self.assertEqual(diffs, [], "differs from the uninterrupted single-thread run:\n" +
+                         "\n".join(diffs[:20]))
+
+    def start_slow(self, out, *extra, threads=2):
+        return popen(["run", SMOKE_MAP, "--threads", threads, "--quiet", "--output", out] +
+                     sets() + list(extra), cwd=self.dir)
+
+    def wait_progress(self, out, p, timeout=30):
+        """Waits until some points are persisted (journal records) while p still runs."""
+        def some():
+            j = out + ".journal"
+            return p.poll() is not None or (os.path.exists(j) and os.path.getsize(j) > 64 + 4096)
+        self.assertTrue(wait_for(some, timeout), "no progress within %d s" % timeout)
+        self.assertIsNone(p.poll(), "the run finished before it could be interrupted; "
+                          "the job is too fast for this machine")
+
+    # ---- signals ----
+
+    def _signal_then_resume(self, sig, code, name):
+        out = self.path("sig.h5")
+        p = self.start_slow(out)
+        self.wait_progress(out, p)
+        t0 = time.monotonic()
+        p.send_signal(sig)
+        stdout, stderr = p.communicate(timeout=30)
+        stop_seconds = time.monotonic() - t0
+        self.assertEqual(p.returncode, code, stderr)
+        self.assertLess(stop_seconds, 10, "took %.1f s to stop" % stop_seconds)
+        self.assertIn(name, stderr)
+        m = re.search(r"[Rr]esume with: (.*)$", stderr, re.M)
+        self.assertTrue(m, "no resume command printed: " + stderr)
+        cmd = shlex.split(m.group(1))
+        self.assertEqual(cmd[:2], ["hopstab", "run"])
+        # After a clean stop the snapshot alone holds everything (journal emptied or absent).
+        self.assertFalse(lock_held(out))
+        with h5py.File(out, "r") as f:
+            st = f["results/status"][()]
+            self.assertEqual(f["provenance"].attrs["state"], "stopped")
+        pending = int(np.sum(st == PENDING))
+        self.assertGreater(pending, 0)
+        self.assertIn("%d points pending" % pending, stderr)
+        s = run(["status", out], cwd=self.dir)
+        self.assertEqual(s.returncode, 0, s.stderr)
+        self.assertRegex(s.stdout, r"\b%d pending\b" % pending)
+        self.assertRegex(s.stdout, r"stopped|resumable")
+        self.assertRegex(s.stdout, r"ETA")
+        # The printed command resumes and completes; the file equals the reference.
+        r = subprocess.run([BINARY] + cmd[1:] + ["--quiet"], capture_output=True, text=True,
+                           timeout=300, cwd=self.dir)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stdout, r"\b%d computed now\b" % pending)
+        self.assert_same_as(self.slow_ref, out)
+        self.assertFalse(os.path.exists(out + ".journal"), "journal left after a complete run")
+
+    def test_sigint_resume(self):
+        self._signal_then_resume(signal.SIGINT, 130, "SIGINT")
+
+    def test_sigterm_resume(self):
+        self._signal_then_resume(signal.SIGTERM, 143, "SIGTERM")
+
+    # ---- refusals ----
+
+    def test_changed_job_refused(self):
+        out = self.path("part.h5")
+        p = self.start_slow(out)
+        self.wait_progress(out, p)
+        p.kill()
+        p.communicate()
+        before = snapshot(self.dir)
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", out] +
+                sets(["model.gamma=25", "analysis.y=1.3"]), cwd=self.dir)
+        self.assertEqual(r.returncode, 4, r.stderr)
+        for k in ("model.gamma", "analysis.y"):
+            self.assertIn(k, r.stderr)
+        self.assertNotIn("model.mass", r.stderr)
+        after = snapshot(self.dir)
+        for k in set(before) | set(after):
+            if not k.endswith(".lock"):
+                self.assertEqual(after.get(k), before.get(k), "%s changed" % k)
+        # The unchanged job still resumes to the reference.
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", out] + sets(), cwd=self.dir, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assert_same_as(self.slow_ref, out)
+
+    def test_concurrent_run_refused_and_lock_dies_with_its_process(self):
+        out = self.path("busy.h5")
+        p = self.start_slow(out)
+        self.assertTrue(wait_for(lambda: lock_held(out) or p.poll() is not None, 20))
+        self.assertIsNone(p.poll(), "first run ended too early")
+        t0 = time.monotonic()
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", out] + sets(), cwd=self.dir, timeout=30)
+        secs = time.monotonic() - t0
+        self.assertEqual(r.returncode, 4, r.stderr)
+        self.assertLess(secs, 3.0, "the refusal was not immediate (%.1f s)" % secs)
+        self.assertRegex(r.stderr, r"another hopstab run")
+        self.assertIn(str(p.pid), r.stderr, "the lock holder's pid is not named")
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        s = run(["status", out])
+        self.assertRegex(s.stdout, r"state: running")
+        # SIGKILL the holder: the lock goes with it and a new run resumes.
+        p.kill()
+        p.communicate()
+        self.assertFalse(lock_held(out))
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", out] + sets(), cwd=self.dir, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assert_same_as(self.slow_ref, out)
+
+    def test_file_independent_of_job_path_and_runtime_knobs(self):
+        """Issue 4: the final file equals the uninterrupted run whatever the resumes looked
+        like. A resume (or a shard on a cluster node) may name the job file by another path,
+        or use other snapshot / chunk / sync settings (not part of the job's identity: the
+        hash is the same); the file outside /provenance must not change with them."""
+        a, b, c = self.path("abs.h5"), self.path("rel.h5"), self.path("knobs.h5")
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", a])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run(["run", os.path.relpath(SMOKE_MAP, SOURCE_DIR), "--quiet", "--output", b],
+                cwd=SOURCE_DIR)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", c, "--set", "job.snapshot_seconds=30",
+                 "--set", "job.chunk=16", "--set", "job.journal_sync_seconds=5"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with h5py.File(a, "r") as fa, h5py.File(c, "r") as fc:
+            self.assertEqual(fa.attrs["job_hash"], fc.attrs["job_hash"])
+        self.assertEqual(compare(a, b), [], "the job file's path changes the result file")
+        self.assertEqual(compare(a, c), [], "runtime knobs change the result file")
+
+    # ---- --restart, --retry-failed ----
+
+    def test_restart(self):
+        out = self.path("restart.h5")
+        n = sum(status_counts(self.map_ref).values())
+        # On a complete file: a plain run computes nothing, --restart everything.
+        shutil.copyfile(self.map_ref, out)
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stdout, r"\b0 computed now\b")
+        r = run(["run", SMOKE_MAP, "--quiet", "--restart", "--output", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stdout, r"\b%d computed now\b" % n)
+        self.assertNotIn("recovered from the journal", r.stdout)
+        self.assert_same_as(self.map_ref, out)
+        # On a killed partial run of the slow job: --restart discards snapshot and journal.
+        out2 = self.path("restart2.h5")
+        p = self.start_slow(out2)
+        self.wait_progress(out2, p)
+        p.kill()
+        p.communicate()
+        self.assertGreater(len(persisted_points(out2)), 0)
+        r = run(["run", SMOKE_MAP, "--quiet", "--restart", "--output", out2] + sets(),
+                timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stdout, r"\b%d computed now\b" % sum(self.slow_points.values()))
+        self.assert_same_as(self.slow_ref, out2)
+
+    def test_retry_failed(self):
+        out = self.path("retry.h5")
+        shutil.copyfile(self.map_ref, out)
+        counts = status_counts(self.map_ref)
+        failed = sum(n for c, n in counts.items() if c > 0)
+        self.assertGreater(failed, 0, "the smoke map has no failed points to retry")
+        r = run(["run", SMOKE_MAP, "--quiet", "--retry-failed", "--output", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stdout, r"\b%d computed now\b" % failed)
+        self.assert_same_as(self.map_ref, out)
+        # Make some good points look failed (wrong status, garbage values): --retry-failed
+        # must recompute exactly those and the failed ones, restoring the reference.
+        with h5py.File(out, "r+") as f:
+            st = f["results/status"]
+            s = st[()]
+            ok_idx = np.argwhere(s == 0)[::97]
+            for i in ok_idx:
+                s[tuple(i)] = 8  # no_convergence
+            st[...] = s
+            for n in f["results"]:
+                if n != "status":
+                    d = f["results"][n]
+                    a = d[()]
+                    for i in ok_idx:
+                        a[tuple(i)] = -12345.0
+                    d[...] = a
+        self.assertNotEqual(compare(self.map_ref, out), [])
+        r = run(["run", SMOKE_MAP, "--quiet", "--output", out])
+        self.assertRegex(r.stdout, r"\b0 computed now\b", "a plain resume recomputed failures")
+        r = run(["run", SMOKE_MAP, "--quiet", "--retry-failed", "--output", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stdout, r"\b%d computed now\b" % (failed + len(ok_idx)))
+        self.assert_same_as(self.map_ref, out)
+
+    # ---- SIGKILL at random moments ----
+
+    def test_kill_at_random_moments(self):
+        kt = kill_test.KillTest(BINARY, SMOKE_MAP, self.dir, SLOW_SETS, threads=2,
+                                log=lambda s: print("  " + s))
+        # The class reference is the same job and options on 1 thread.
+        kt.ref = self.slow_ref
+        kt.ref_points = persisted_points(self.slow_ref)
+        kt.npoints = len(kt.ref_points)
+        kt.cpu0, kt.cpu_per_point, kt.calibration_diffs = 0.0, None, []  # no CPU estimate
+        stats = kt.loop(kills=6, seed=20261214, min_delay=0.02, max_delay=0.6, timeout=150)
+        print("  " + kill_test.summarize(stats))
+        self.assertGreaterEqual(stats["kills"], 6)
+        self.assertEqual(stats["unreadable"], 0, "a snapshot or journal was unreadable after a kill")
+        self.assertEqual(stats["lost"], 0, "finished points were lost by a kill")
+        self.assertEqual(stats["wrong"], 0, "persisted points differ from the reference")
+        self.assertEqual(stats["resume_failures"], 0)
+        self.assertEqual(stats["mismatches"], 0, "the final file differs from the reference")
+        self.assertGreater(sum(stats["persisted_gain"]), 0, "no kill landed after progress")
+
+    # ---- disk full ----
+
+    def _disk_full(self, out, mount_point=None, preexec=None, extra_sets=(), grow=None):
+        r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
+                            out] + [a for s in extra_sets for a in ("--set", s)],
+                           capture_output=True, text=True, timeout=60, preexec_fn=preexec)
+        first = r
+        self.assertRegex(r.stderr, r"(?i)no space left|disk full|file too large")
+        self.assertRegex(r.stderr, r"[Rr]esume with: hopstab run")
+        self.assertNotIn("internal error", r.stderr)
+        # The file left is a readable result file; snapshot + journal hold what was done.
+        done = persisted_points(out)
+        ref_points = persisted_points(self.map_ref)
+        for i, v in done.items():
+            self.assertEqual(v, ref_points[i], "persisted point %d differs" % i)
+        s = run(["status", out])
+        self.assertEqual(s.returncode, 0, s.stderr)
+        self.assertRegex(s.stdout, r"\bpending\b")
+        self.assertFalse(os.path.exists(out + ".tmp"), "a partial snapshot was left behind")
+        grow()
+        r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out] +
+                [a for s in extra_sets for a in ("--set", s)])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        ref = self.map_ref
+        if extra_sets:  # the overrides are recorded in /job: compare with the same overrides
+            ref = self.path("ref_" + os.path.basename(out))
+            r = run(["run", SMOKE_MAP, "--threads", "1", "--quiet", "--output", ref] +
+                    [a for s in extra_sets for a in ("--set", s)])
+            self.assertEqual(r.returncode, 0, r.stderr)
+        self.assert_same_as(ref, out)
+        # Checked last so that a wrong code does not hide whether the file resumes.
+        self.assertEqual(first.returncode, 3, "the run that hit the full disk exited %d "
+                         "(-11: segfault), not 3: %s" % (first.returncode, first.stderr))
+        return done
+
+    def _tmpfs(self, size):
+        mnt = self.path("small")
+        os.makedirs(mnt, exist_ok=True)
+        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=%s" % size, "tmpfs", mnt],
+                           capture_output=True, text=True)
+        if m.returncode != 0:
+            return None
+        self.addCleanup(lambda: subprocess.run(["umount", mnt], check=False))
+        return mnt
+
+    def test_disk_full(self):
+        # The smoke map's snapshot is ~360 kB and its journal ~410 kB: a 600 kB tmpfs takes the
+        # first snapshot and fills while the journal grows (first run), or when a second
+        # snapshot is written beside the first (second run, snapshots every 0.01 s).
+        mnt = self._tmpfs("600k")
+        if mnt is not None:
+            def grow():
+                subprocess.run(["mount", "-o", "remount,size=8m", mnt], check=True)
+
+            def shrink():
+                subprocess.run(["mount", "-o", "remount,size=600k", mnt], check=True)
+            done = self._disk_full(os.path.join(mnt, "a.h5"), grow=grow)
+            self.assertGreater(len(done), 0, "no finished point was preserved")
+            for n in os.listdir(mnt):
+                os.remove(os.path.join(mnt, n))
+            shrink()
+            self._disk_full(os.path.join(mnt, "b.h5"), extra_sets=["job.snapshot_seconds=0.01"],
+                            grow=grow)
+            return
+        # No mount here: limit the file size of the run instead (EFBIG instead of ENOSPC).
+        limit = 380 * 1024  # above the ~360 kB snapshot, below the ~410 kB journal
+
+        def preexec():
+            signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+            resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+        done = self._disk_full(self.path("c.h5"), preexec=preexec, grow=lambda: None)
+        self.assertGreater(len(done), 0, "no finished point was preserved")
+
+    # ---- shards ----
+
+    def _shards(self, n, prefix):
+        files = []
+        for i in range(1, n + 1):
+            f = self.path("%s%dof%d.h5" % (prefix, i, n))
+            r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--shard", "%d/%d" % (i, n),
+                     "--output", f])
+            self.assertEqual(r.returncode, 0, r.stderr)
+            files.append(f)
+        return files
+
+    def test_shards_merge_to_the_single_run(self):
+        total = sum(status_counts(self.map_ref).values())
+        for n in (1, 2, 3):
+            with self.subTest(shards=n):
+                files = self._shards(n, "s")
+                sizes = []
+                for f in files:
+                    c = status_counts(f)
+                    sizes.append(total - c.get(-2, 0))
+                    self.assertEqual(c.get(PENDING, 0), 0)
+                self.assertEqual(sum(sizes), total)
+                self.assertLessEqual(max(sizes) - min(sizes), 1, "unbalanced shards %s" % sizes)
+                merged = self.path("merged%d.h5" % n)
+                r = run(["merge", merged] + files[::-1])  # order of arguments does not matter
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assert_same_as(self.map_ref, merged)
+
+    def test_merge_refuses_gaps_overlaps_and_foreign_shards(self):
+        files = self._shards(3, "g")
+        cases = {
+            "missing": [files[0], files[2]],
+            "duplicated": [files[0], files[1], files[1], files[2]],
+            "duplicated_copy": [files[0], files[1], self._copy(files[1]), files[2]],
+        }
+        other = self.path("other1of3.h5")
+        r = run(["run", SMOKE_MAP, "--quiet", "--shard", "1/3", "--set", "model.gamma=21",
+                 "--output", other])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cases["foreign"] = [other, files[1], files[2]]
+        two = self._shards(2, "h")
+        cases["mixed_counts"] = [files[0], files[1], two[1]]
+        cases["not_a_shard"] = [self.map_ref]
+        for name, args in cases.items():
+            with self.subTest(case=name):
+                out = self.path("m_%s.h5" % name)
+                before = {f: snapshot_file(f) for f in args}
+                r = run(["merge", out] + args)
+                self.assertNotEqual(r.returncode, 0, "merge accepted %s shards" % name)
+                self.assertIn(r.returncode, (2, 4), r.stderr)
+                self.assertFalse(os.path.exists(out), "merge wrote a file")
+                self.assertFalse(os.path.exists(out + ".tmp"))
+                self.assertTrue(r.stderr.strip(), "no message")
+                if name == "missing":
+                    self.assertRegex(r.stderr, r"(?i)gap.*shard 2")
+                if name.startswith("duplicated"):
+                    self.assertRegex(r.stderr, r"(?i)overlap.*shard 2")
+                for f in args:
+                    self.assertEqual(snapshot_file(f), before[f], "merge changed " + f)
+        # A partial shard (a gap inside a shard: points still pending) is refused too.
+        part = self.path("p2of3.h5")
+        shutil.copyfile(files[1], part)
+        with h5py.File(part, "r+") as f:
+            st = f["results/status"]
+            s = st[()]
+            mine = np.argwhere(s != -2)
+            for i in mine[:5]:
+                s[tuple(i)] = PENDING
+            st[...] = s
+        out = self.path("m_partial.h5")
+        r = run(["merge", out, files[0], part, files[2]])
+        self.assertNotEqual(r.returncode, 0)
+        self.assertRegex(r.stderr, r"(?i)gap.*5 pending")
+        self.assertFalse(os.path.exists(out))
+
+    def _copy(self, f):
+        c = f.replace(".h5", "_copy.h5")
+        shutil.copyfile(f, c)
+        return c
+
+
+def snapshot_file(f):
+    st = os.stat(f)
+    with open(f, "rb") as fh:
+        import hashlib
+        return hashlib.sha256(fh.read()).hexdigest(), st.st_mtime_ns
+
+
+if __name__ == "__main__":
+    unittest.main()
