@@ -381,7 +381,7 @@ class ResumeTest(TempDirTest):
                             grow=grow)
             return
         # No mount here: limit the file size of the run instead (EFBIG instead of ENOSPC).
-        limit = 380 * 1024  # above the ~360 kB snapshot, below the ~410 kB journal
+        limit = 370 * 1024  # above the 366 kB snapshot, below the 384 kB full journal
 
         def preexec():
             signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
