@@ -22,3 +22,22 @@ foreach(dir ${test_dirs})
     endif()
   endif()
 endforeach()
+
+# CLI-level tests (Python unittest driving the hopstab binary; Debian's python3 has h5py).
+# Each tests/cli/test_*.py is one ctest test; they find the binary via HOPSTAB_BINARY.
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.py)
+foreach(t ${cli_tests})
+  get_filename_component(name ${t} NAME_WE)
+  add_test(NAME cli_${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  set_tests_properties(cli_${name} PROPERTIES TIMEOUT 600
+    ENVIRONMENT "HOPSTAB_BINARY=${PROJECT_BINARY_DIR}/apps/hopstab;HOPSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# Shell-level tests (e.g. the Slurm launcher); exit 77 = skipped (printed, never silent).
+file(GLOB sh_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.sh)
+foreach(t ${sh_tests})
+  get_filename_component(name ${t} NAME_WE)
+  add_test(NAME sh_${name} COMMAND bash ${t} ${PROJECT_BINARY_DIR} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sh_${name} PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endforeach()

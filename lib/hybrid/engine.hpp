@@ -21,6 +21,9 @@
 //  - a guard fires when it goes from strictly before its crossing side to the other side in
 //    its declared direction; a guard that starts a phase at zero (just after a reset) is not
 //    armed until it has been strictly on its before side, so it cannot fire again at once;
+//    while such a guard is unarmed, each step's dense output is sampled (kArmSamples points)
+//    so that leaving and re-crossing within one step (a ball bouncing in one big step) is
+//    still found;
 //  - a guard that touches zero without changing side does not fire;
 //  - when several guards cross within one step, the earliest crossing is taken; after its
 //    reset integration restarts there, so the later ones are found in order;
@@ -100,6 +103,7 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
   namespace odeint = boost::numeric::odeint;
   using State = typename System::State;
   constexpr int kMaxGuards = 16;
+  constexpr int kArmSamples = 8;  // dense-output samples per step for an unarmed guard
 
   SimResult<System::kDim> res;
   res.domain = domain;
@@ -161,15 +165,33 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
       const GuardDirection dir = sys.Direction(cur, g);
       const double gb = sys.GuardValue(cur, g, tb, xb);
       if (!std::isfinite(gb)) return finish(Outcome::kNonFinite, g, tb, xb);
+      // Bracket start: the step start for an armed guard; for an unarmed one, the last
+      // sampled point of this step strictly on the before side (if any).
+      double ta_g = ta;
       if (!armed[g]) {
-        // Arm once the guard has been strictly on its before side (a guard zero after a
-        // reset must not fire at once). A guard armed and crossed within the same step is not
-        // seen: limit max_step for such models.
-        armed[g] = detail::BeforeSide(dir, gb);
-        gval[g] = gb;
-        continue;
-      }
-      if (!detail::AfterSide(dir, gb)) {
+        if (detail::BeforeSide(dir, gb)) {
+          armed[g] = true;  // now strictly before: the next crossing will fire
+          gval[g] = gb;
+          continue;
+        }
+        bool found = false;
+        for (int k = 1; k < kArmSamples; ++k) {
+          const double ts = ta + (tb - ta) * double(k) / kArmSamples;
+          stepper.calc_state(ts, xe);
+          const double gs = sys.GuardValue(cur, g, ts, xe);
+          if (detail::BeforeSide(dir, gs)) {
+            found = true;
+            ta_g = ts;
+            gval[g] = gs;
+          } else if (found && !detail::BeforeSide(dir, gs)) {
+            break;
+          }
+        }
+        if (!found || !detail::AfterSide(dir, gb)) {
+          gval[g] = gb;
+          continue;
+        }
+      } else if (!detail::AfterSide(dir, gb)) {
         gval[g] = gb;
         continue;
       }
@@ -185,11 +207,11 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
         std::uintmax_t iters = static_cast<std::uintmax_t>(opt.event_max_iter);
         const double tol = opt.event_time_tol;
         auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
-        auto br = boost::math::tools::toms748_solve(f, ta, tb, fa, fb, done, iters);
+        auto br = boost::math::tools::toms748_solve(f, ta_g, tb, fa, fb, done, iters);
         // Take the bracket end on the crossed side, so the guard is not armed after a reset.
         tc = br.second;
       } else {
-        tc = ta;
+        tc = ta_g;
       }
       if (first < 0 || tc < t_first) {
         first = g;
@@ -215,7 +237,10 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     if (res.events >= opt.max_events) return finish(Outcome::kStepLimit, first, t_first, xe);
     if (!detail::AllFinite(xe) || !arm(t_first, xe))
       return finish(Outcome::kNonFinite, -1, t_first, xe);
-    dt = std::max(stepper.current_time_step(), 1e3 * opt.event_time_tol);
+    // Restart no larger than the initial step: the step size before the event says nothing
+    // about the dynamics after the reset (and a huge first step could hide a guard that
+    // leaves zero and comes back within it).
+    dt = std::max(std::min(stepper.current_time_step(), opt.initial_step), 1e3 * opt.event_time_tol);
     stepper.initialize(xe, t_first, dt);
   }
 }

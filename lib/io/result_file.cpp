@@ -86,6 +86,7 @@ std::string ReadStringAttr(hid_t obj, const char* name) {
   if (H5Tis_variable_str(ftype) > 0) {
     Id type(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(type, H5T_VARIABLE);
+    H5Tset_cset(type, H5Tget_cset(ftype));
     char* p = nullptr;
     Check(H5Aread(a, type, &p), name);
     std::string s = p ? p : "";

@@ -380,7 +380,6 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   if (draw) out << "\n";
 
   const int sig = g_stop_signal.load();
-  const bool complete = io_error.empty() && sig == 0;
   const double elapsed = Seconds(t_start, Clock::now());
   const double rate = counters.done / std::max(1e-9, elapsed);
 
@@ -410,7 +409,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     << " points/s, " << threads << " thread" << (threads > 1 ? "s" : "") << ")";
   if (replayed) s << ", " << replayed << " recovered from the journal";
   s << " -> " << output;
-  if (!opt.quiet || !complete) out << s.str() << "\n";
+  out << s.str() << "\n";
 
   if (!io_error.empty() || !snapshot_error.empty()) {
     err << "hopstab: error: " << (io_error.empty() ? snapshot_error : io_error) << "\n"
