@@ -54,12 +54,14 @@ usage=$("$hopstab" run --help 2>&1 || true)
 [[ $usage == *--shard* ]] || fail "$hopstab run has no --shard option"
 [[ -f $job ]] || fail "test job $job not found"
 
+[[ $(id -u) -eq 0 ]] ||
+  skip "not root: the test installs slurm-wlm/munge if missing and runs slurmctld/slurmd as SlurmUser=root"
+export PATH=$PATH:/usr/sbin:/sbin
 missing=()
 for b in sbatch squeue scancel scontrol sinfo slurmctld slurmd munged; do
   command -v "$b" >/dev/null || missing+=("$b")
 done
 if ((${#missing[@]})); then
-  [[ $(id -u) -eq 0 ]] || skip "Slurm not installed (${missing[*]} missing) and not root, so cannot apt-get install slurm-wlm munge"
   command -v apt-get >/dev/null || skip "Slurm not installed (${missing[*]} missing) and no apt-get"
   step "installing slurm-wlm munge (missing: ${missing[*]})"
   export DEBIAN_FRONTEND=noninteractive
@@ -70,7 +72,6 @@ if ((${#missing[@]})); then
   fi
   step "installed"
 fi
-[[ $(id -u) -eq 0 ]] || skip "not root: the local test cluster runs slurmctld/slurmd as SlurmUser=root"
 
 # --- local cluster, always stopped ---------------------------------------------------------------
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/hopstab-slurm-test.XXXXXX")
