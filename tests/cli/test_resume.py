@@ -301,20 +301,22 @@ class ResumeTest(TempDirTest):
     def test_kill_at_random_moments(self):
         kt = kill_test.KillTest(BINARY, SMOKE_MAP, self.dir, SLOW_SETS, threads=2,
                                 log=lambda s: print("  " + s))
-        # The class reference is the same job and options on 1 thread.
-        kt.ref = self.slow_ref
-        kt.ref_points = persisted_points(self.slow_ref)
-        kt.npoints = len(kt.ref_points)
-        kt.cpu0, kt.cpu_per_point, kt.calibration_diffs = 0.0, None, []  # no CPU estimate
-        stats = kt.loop(kills=6, seed=20261214, min_delay=0.02, max_delay=0.6, timeout=150)
+        kt.use_reference(self.slow_ref)  # the same job and options, 1 thread, uninterrupted
+        stats = kt.loop(kills=6, seed=20261214, min_delay=0.02, max_delay=0.6, probes=3,
+                        timeout=150)
         print("  " + kill_test.summarize(stats))
         self.assertGreaterEqual(stats["kills"], 6)
         self.assertEqual(stats["unreadable"], 0, "a snapshot or journal was unreadable after a kill")
         self.assertEqual(stats["lost"], 0, "finished points were lost by a kill")
+        self.assertEqual(stats["kill_changed_persisted"], 0,
+                         "a SIGKILL changed what was persisted at the moment it struck")
         self.assertEqual(stats["wrong"], 0, "persisted points differ from the reference")
         self.assertEqual(stats["resume_failures"], 0)
         self.assertEqual(stats["mismatches"], 0, "the final file differs from the reference")
         self.assertGreater(sum(stats["persisted_gain"]), 0, "no kill landed after progress")
+        # At most the points in flight are lost: with chunks of 64 points, at most a chunk per
+        # thread (plus the point each thread had started).
+        self.assertLessEqual(max(stats["in_flight"] or [0]), 2 * 64 + 2)
 
     # ---- disk full ----
 
