@@ -116,11 +116,13 @@ class ResumeTest(TempDirTest):
                      sets() + list(extra), cwd=self.dir)
 
     def wait_progress(self, out, p, timeout=30):
-        """Waits until some points are persisted (journal records) while p still runs."""
+        """Waits until some points are persisted (journal records), then freezes p with
+        SIGSTOP (so that it cannot finish before the test signals it; SIGCONT resumes it)."""
         def some():
             j = out + ".journal"
             return p.poll() is not None or (os.path.exists(j) and os.path.getsize(j) > 64 + 4096)
         self.assertTrue(wait_for(some, timeout), "no progress within %d s" % timeout)
+        p.send_signal(signal.SIGSTOP)
         self.assertIsNone(p.poll(), "the run finished before it could be interrupted; "
                           "the job is too fast for this machine")
 
@@ -132,6 +134,7 @@ class ResumeTest(TempDirTest):
         self.wait_progress(out, p)
         t0 = time.monotonic()
         p.send_signal(sig)
+        p.send_signal(signal.SIGCONT)
         stdout, stderr = p.communicate(timeout=30)
         stop_seconds = time.monotonic() - t0
         self.assertEqual(p.returncode, code, stderr)
@@ -195,8 +198,8 @@ class ResumeTest(TempDirTest):
     def test_concurrent_run_refused_and_lock_dies_with_its_process(self):
         out = self.path("busy.h5")
         p = self.start_slow(out)
-        self.assertTrue(wait_for(lambda: lock_held(out) or p.poll() is not None, 20))
-        self.assertIsNone(p.poll(), "first run ended too early")
+        self.wait_progress(out, p)  # frozen: it keeps the lock and cannot finish meanwhile
+        self.assertTrue(lock_held(out))
         t0 = time.monotonic()
         r = run(["run", SMOKE_MAP, "--quiet", "--output", out] + sets(), cwd=self.dir, timeout=30)
         secs = time.monotonic() - t0
