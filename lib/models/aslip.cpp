@@ -1,0 +1,701 @@
+#include "models/aslip.hpp"
+
+#include <algorithm>
+#include <boost/math/tools/toms748_solve.hpp>
+#include <cmath>
+#include <limits>
+
+#include "common/errors.hpp"
+#include "models/aslip_approx.hpp"
+
+namespace hopstab::models {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInactive = -1.0;  // guard value of a guard not used in a domain (rising)
+}  // namespace
+
+const ParamTable& AslipParams::Table() {
+  static const ParamTable t = {
+      {"mass", "kg", 80.0, 0, kInf, false, false, "point mass M (Table I)"},
+      {"l0", "m", 1.0, 0, kInf, false, false, "leg rest length l0 = l_act0 + l_k0"},
+      {"l_k0", "m", 0.5, 0, kInf, false, false, "spring rest length l_k,0 (Table I)"},
+      {"l_k_min", "m", 0.05, 0, kInf, true, false,
+       "spring stop: the spring may not get shorter (Table I; reaching it fails the jump)"},
+      {"g", "m/s^2", 9.81, 0, kInf, false, false, "gravitational acceleration"},
+      {"gamma",
+       "1",
+       kNaN,
+       0,
+       kInf,
+       false,
+       false,
+       "relative stiffness k l0 / (M g), eq. (12)",
+       {},
+       false,
+       "k"},
+      {"k", "N/m", kNaN, 0, kInf, false, false, "spring stiffness", {}, false, "gamma"},
+      {"theta_td", "rad", 103.0 * kPi / 180.0, 0, kPi, false, false,
+       "nominal touch-down angle from the +x axis (> 90 deg: foot ahead), Fig. 5: 103 deg"},
+      {"l_c1", "m", 0.0, -kInf, kInf, true, true,
+       "nominal actuator target while the leg shortens (> 0 compresses the spring)"},
+      {"l_c2", "m", 0.0, -kInf, kInf, true, true,
+       "nominal actuator target while the leg lengthens"},
+      {"v_c", "m/s", 0.5, 0, kInf, false, false, "speed of the l_c element (Table I)"},
+      {"l_act_max", "m", 0.1, 0, kInf, false, true,
+       "actuator displacement limit |l_act| (Table I); inf = unlimited"},
+      {"v_act_max", "m/s", 1.0, 0, kInf, false, true,
+       "actuator speed limit |v_act| (Table I); inf = unlimited"},
+      {"l_c_max", "m", 0.05, 0, kInf, true, true, "bound on |l_c1|, |l_c2| (Table I)"},
+      {"stance",
+       "",
+       0,
+       -kInf,
+       kInf,
+       true,
+       true,
+       "stance map: numerical integration or the closed-form approximation of sec. III-A",
+       {"numerical", "approximate"}},
+      {"feedback",
+       "",
+       0,
+       -kInf,
+       kInf,
+       true,
+       true,
+       "pfl: l_act = l_nl + l_c (eq. (4)); none: l_act = l_c (passive SLIP when l_c = 0)",
+       {"pfl", "none"}},
+      {"approx_time_tol", "s", 1e-12, 0, kInf, false, false,
+       "approximate map: take-off time bracket width at which the root search stops"},
+      {"approx_max_iter",
+       "1",
+       60,
+       1,
+       1e6,
+       true,
+       true,
+       "approximate map: iteration cap of the take-off root search",
+       {},
+       true},
+  };
+  return t;
+}
+
+AslipParams AslipParams::FromParams(const ParamSet& p, const std::string& file) {
+  AslipParams a;
+  a.mass = p.Get("mass");
+  a.l0 = p.Get("l0");
+  a.l_k0 = p.Get("l_k0");
+  a.l_k_min = p.Get("l_k_min");
+  a.g = p.Get("g");
+  a.k = p.IsExplicit("k") ? p.Get("k") : p.Get("gamma") * a.mass * a.g / a.l0;
+  a.theta_td = p.Get("theta_td");
+  a.l_c1 = p.Get("l_c1");
+  a.l_c2 = p.Get("l_c2");
+  a.v_c = p.Get("v_c");
+  a.l_act_max = p.Get("l_act_max");
+  a.v_act_max = p.Get("v_act_max");
+  a.l_c_max = p.Get("l_c_max");
+  a.approximate = p.Get("stance") == 1.0;
+  a.pfl = p.Get("feedback") == 0.0;
+  a.approx_time_tol = p.Get("approx_time_tol");
+  a.approx_max_iter = static_cast<int>(p.Get("approx_max_iter"));
+  if (a.l_k0 >= a.l0) throw ConfigError(file, "model.l_k0", "must be < l0");
+  if (a.l_k_min >= a.l_k0) throw ConfigError(file, "model.l_k_min", "must be < l_k0");
+  return a;
+}
+
+// ---------------------------------------------------------------------------------------
+// Stance system
+
+AslipStance::AslipStance(const AslipParams& p, double l_c1, double l_c2)
+    : p_(p), l_c1_(l_c1), l_c2_(l_c2), inv_w2_(p.mass / p.k), inv_m_(1.0 / p.mass) {}
+
+const AslipStance::Eval& AslipStance::EvaluateCached(int d, double t, const State& x) const {
+  if (d != cache_d_ || t != cache_t_ || x != cache_x_) {
+    cache_e_ = Evaluate(d, x);
+    cache_d_ = d;
+    cache_t_ = t;
+    cache_x_ = x;
+  }
+  return cache_e_;
+}
+
+void AslipStance::Flow(int d, double, const State& x, State& dx) const {
+  const Eval e = Evaluate(d, x);
+  const double a = e.force * inv_m_ / e.l;
+  dx[kX] = x[kXd];
+  dx[kY] = x[kYd];
+  dx[kXd] = a * x[kX];
+  dx[kYd] = a * x[kY] - p_.g;
+  dx[kLact] = e.v_act;
+  dx[kLc] = e.v_c;
+  dx[kWork] = e.force * e.v_act;  // actuator power: dE/dt = F v_act
+}
+
+hybrid::GuardDirection AslipStance::Direction(int d, int g) const {
+  using hybrid::GuardDirection;
+  switch (g) {
+    case kTakeOff:
+    case kFell:
+    case kBackwards:
+    case kBottom:
+      return GuardDirection::kFalling;
+    case kUpper:
+      return ModeOf(d) == kPosHigh ? GuardDirection::kFalling : GuardDirection::kRising;
+    case kLower:
+      return ModeOf(d) == kPosLow ? GuardDirection::kFalling : GuardDirection::kRising;
+    case kRateP:
+      return ModeOf(d) == kRateUp ? GuardDirection::kFalling : GuardDirection::kRising;
+    case kRateN:
+      return ModeOf(d) == kRateDown ? GuardDirection::kFalling : GuardDirection::kRising;
+    default:
+      return GuardDirection::kRising;
+  }
+}
+
+double AslipStance::GuardValue(int d, int g, double t, const State& x) const {
+  if (g == kFell) return x[kY];
+  if (g == kBackwards) return x[kXd];
+  const Mode m = ModeOf(d);
+  if (g >= kPhase && g <= kLcArrive && Phase(d) == 1 && Motion(d) == 0) return kInactive;
+  const Eval& e = EvaluateCached(d, t, x);
+  switch (g) {
+    case kTakeOff:
+      return e.force;
+    case kBottom:
+      return p_.l_k0 + e.l - p_.l0 - e.l_act - p_.l_k_min;
+    case kPhase:
+      return Phase(d) == 0 ? e.ld : kInactive;
+    case kLcArrive: {
+      const int mo = Motion(d);
+      const double tg = Target(Phase(d));
+      return mo == 1 ? x[kLc] - tg : (mo == 2 ? tg - x[kLc] : kInactive);
+    }
+    case kUpper:
+      if (m == kTrack || m == kPosHigh) return e.l_cmd - p_.l_act_max;
+      if (m == kRateUp) return x[kLact] - p_.l_act_max;
+      return kInactive;
+    case kLower:
+      if (m == kTrack || m == kPosLow) return -e.l_cmd - p_.l_act_max;
+      if (m == kRateDown) return -x[kLact] - p_.l_act_max;
+      return kInactive;
+    case kRateP:
+      if (m == kTrack) return e.v_cmd - p_.v_act_max;
+      if (m == kRateUp) return e.l_cmd - x[kLact];
+      return kInactive;
+    case kRateN:
+      if (m == kTrack) return -e.v_cmd - p_.v_act_max;
+      if (m == kRateDown) return x[kLact] - e.l_cmd;
+      return kInactive;
+    default:
+      return kInactive;
+  }
+}
+
+void AslipStance::SyncLact(int d, State& x) const {
+  const Mode m = ModeOf(d);
+  if (m == kTrack || m == kPosHigh || m == kPosLow) x[kLact] = Evaluate(d, x).l_act;
+}
+
+int AslipStance::EnterTracking(int phase, int motion, State& x) const {
+  const int d = Domain(phase, motion, kTrack);
+  const Eval e = Evaluate(d, x);
+  if (e.l_cmd >= p_.l_act_max) {
+    x[kLact] = p_.l_act_max;
+    return Domain(phase, motion, kPosHigh);
+  }
+  if (e.l_cmd <= -p_.l_act_max) {
+    x[kLact] = -p_.l_act_max;
+    return Domain(phase, motion, kPosLow);
+  }
+  x[kLact] = e.l_cmd;
+  if (e.v_cmd > p_.v_act_max) return Domain(phase, motion, kRateUp);
+  if (e.v_cmd < -p_.v_act_max) return Domain(phase, motion, kRateDown);
+  return d;
+}
+
+int AslipStance::RateOrTrack(int phase, int motion, State& x) const {
+  const int d = Domain(phase, motion, kTrack);
+  const Eval e = Evaluate(d, x);
+  if (e.v_cmd > p_.v_act_max) return Domain(phase, motion, kRateUp);
+  if (e.v_cmd < -p_.v_act_max) return Domain(phase, motion, kRateDown);
+  return d;
+}
+
+hybrid::Jump AslipStance::OnGuard(int d, int g, double, State& x) const {
+  const int phase = Phase(d), motion = Motion(d);
+  const Mode m = ModeOf(d);
+  SyncLact(d, x);
+  switch (g) {
+    case kTakeOff:
+      return hybrid::Jump::Stop(Outcome::kSectionReached);
+    case kFell:
+      return hybrid::Jump::Stop(Outcome::kFell);
+    case kBackwards:
+      return hybrid::Jump::Stop(Outcome::kWentBackwards);
+    case kBottom:
+      return hybrid::Jump::Stop(Outcome::kBottomedOut);
+    case kPhase: {
+      const int mo = MotionToward(x[kLc], l_c2_);
+      if (m == kTrack) return hybrid::Jump::Continue(EnterTracking(1, mo, x));
+      return hybrid::Jump::Continue(Domain(1, mo, m));
+    }
+    case kLcArrive: {
+      x[kLc] = Target(phase);
+      if (m == kTrack) return hybrid::Jump::Continue(EnterTracking(phase, 0, x));
+      return hybrid::Jump::Continue(Domain(phase, 0, m));
+    }
+    case kUpper:
+      x[kLact] = p_.l_act_max;
+      if (m == kPosHigh) return hybrid::Jump::Continue(RateOrTrack(phase, motion, x));
+      return hybrid::Jump::Continue(Domain(phase, motion, kPosHigh));
+    case kLower:
+      x[kLact] = -p_.l_act_max;
+      if (m == kPosLow) return hybrid::Jump::Continue(RateOrTrack(phase, motion, x));
+      return hybrid::Jump::Continue(Domain(phase, motion, kPosLow));
+    case kRateP:
+      if (m == kTrack) return hybrid::Jump::Continue(Domain(phase, motion, kRateUp));
+      // Caught up: the command is reachable again.
+      x[kLact] = Evaluate(Domain(phase, motion, kTrack), x).l_cmd;
+      return hybrid::Jump::Continue(RateOrTrack(phase, motion, x));
+    case kRateN:
+      if (m == kTrack) return hybrid::Jump::Continue(Domain(phase, motion, kRateDown));
+      x[kLact] = Evaluate(Domain(phase, motion, kTrack), x).l_cmd;
+      return hybrid::Jump::Continue(RateOrTrack(phase, motion, x));
+    default:
+      return hybrid::Jump::Stop(Outcome::kInternalError);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Model
+
+struct AslipModel::TouchDown {
+  double y = 0, xd = 0, theta = 0, l_c1 = 0, l_c2 = 0;
+  double t_fall = 0;
+  std::array<double, 4> x{};  // [x, y, xdot, ydot] at touch-down, x from the foot
+};
+
+AslipModel::AslipModel(const AslipParams& p, const hybrid::IntegratorOptions& opt)
+    : p_(p), opt_(opt) {}
+
+const std::string& AslipModel::Name() const {
+  static const std::string n = "aslip";
+  return n;
+}
+const std::vector<Component>& AslipModel::State() const {
+  static const std::vector<Component> c = {{"y", "m", "apex height"},
+                                           {"xdot", "m/s", "forward speed at apex"}};
+  return c;
+}
+const std::vector<Component>& AslipModel::Inputs() const {
+  static const std::vector<Component> c = {
+      {"theta_td", "rad", "touch-down leg angle"},
+      {"l_c1", "m", "actuator target while the leg shortens"},
+      {"l_c2", "m", "actuator target while the leg lengthens"}};
+  return c;
+}
+const std::vector<Component>& AslipModel::Extras() const {
+  static const std::vector<Component> c = {
+      {"td_time", "s", "apex to touch-down"},
+      {"td_ydot", "m/s", "vertical velocity at touch-down"},
+      {"l_nl_td", "m", "l_nl at touch-down (spring pre-compression)"},
+      {"bottom_time", "s", "touch-down to the bottom of stance (l' = 0)"},
+      {"bottom_l", "m", "leg length at the bottom of stance"},
+      {"stance_time", "s", "touch-down to take-off"},
+      {"to_x", "m", "mass x from the foot at take-off"},
+      {"to_y", "m", "height at take-off"},
+      {"to_xdot", "m/s", "forward velocity at take-off"},
+      {"to_ydot", "m/s", "vertical velocity at take-off"},
+      {"theta_to", "rad", "take-off leg angle"},
+      {"l_act_to", "m", "actuator length at take-off"},
+      {"step_time", "s", "apex to apex"},
+      {"step_length", "m", "apex to apex horizontal distance (next apex x - apex x)"},
+      {"delta_energy", "J", "apex energy change E_a,next - E_a (eq. (11))"},
+      {"actuator_work", "J", "actuator work incl. the touch-down pre-compression"},
+      {"max_l_act", "m", "max |l_act| over stance"},
+      {"max_v_act", "m/s", "max |v_act| over stance"},
+      {"max_l_nl", "m", "max |l_nl| over stance"},
+      {"max_v_nl", "m/s", "max |v_nl| over stance"},
+      {"min_l_k", "m", "minimum spring length over stance"},
+      {"saturated", "1", "1 if an actuator limit was hit"},
+      {"sat_events", "1", "number of entries into a saturation"},
+  };
+  return c;
+}
+Vec AslipModel::NominalInput() const {
+  Vec u(3);
+  u << p_.theta_td, p_.l_c1, p_.l_c2;
+  return u;
+}
+
+std::vector<Vec> AslipModel::NeutralLeftVectors(const Vec& s, const Vec& u) const {
+  // Energy is conserved only with the actuator idle (feedback none, l_c1 = l_c2 = 0).
+  if (p_.pfl || u[kLc1] != 0.0 || u[kLc2] != 0.0) return {};
+  Vec w(2);
+  w << p_.g, s[kXdot];
+  return {w};
+}
+
+MapResult AslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
+  return p_.approximate ? MapApproximate(s, u) : MapNumerical(s, u, traj);
+}
+
+bool AslipModel::Prepare(const Vec& s, const Vec& u, MapResult& r, TouchDown& td) const {
+  r.extras.assign(kNumExtras, kNaN);
+  td.y = s[kY];
+  td.xd = s[kXdot];
+  td.theta = u[kThetaTd];
+  td.l_c1 = u[kLc1];
+  td.l_c2 = u[kLc2];
+  const double g = p_.g;
+  if (!std::isfinite(td.y) || !std::isfinite(td.xd) || !std::isfinite(td.theta) ||
+      !std::isfinite(td.l_c1) || !std::isfinite(td.l_c2)) {
+    r.status = Status::Fail(Outcome::kNonFinite, "non-finite apex state or input");
+    return false;
+  }
+  if (std::fabs(td.l_c1) > p_.l_c_max || std::fabs(td.l_c2) > p_.l_c_max) {
+    r.status = Status::Fail(Outcome::kInvalidPoint, "|l_c1| or |l_c2| above l_c_max");
+    return false;
+  }
+  if (td.xd <= 0) {
+    r.status = Status::Fail(Outcome::kWentBackwards, "non-positive forward speed at apex");
+    return false;
+  }
+  const double y_td = p_.l0 * std::sin(td.theta);
+  if (td.y <= y_td) {
+    r.status = Status::Fail(Outcome::kNoTouchdown, "apex below touch-down height");
+    return false;
+  }
+  td.t_fall = std::sqrt(2.0 * (td.y - y_td) / g);
+  td.x = {p_.l0 * std::cos(td.theta), y_td, td.xd, -g * td.t_fall};
+  r.extras[kTdTime] = td.t_fall;
+  r.extras[kTdYdot] = td.x[3];
+  if (td.x[0] * td.x[2] + td.x[1] * td.x[3] >= 0.0) {
+    r.status = Status::Fail(Outcome::kNoApex, "leg lengthens at touch-down");
+    return false;
+  }
+  return true;
+}
+
+void AslipModel::Finish(const TouchDown& td, double t_stance, const std::array<double, 4>& xt,
+                        double work, MapResult& r) const {
+  const double g = p_.g;
+  r.extras[kStanceTime] = t_stance;
+  r.extras[kToX] = xt[0];
+  r.extras[kToY] = xt[1];
+  r.extras[kToXdot] = xt[2];
+  r.extras[kToYdot] = xt[3];
+  r.extras[kThetaTo] = std::atan2(xt[1], xt[0]);
+  if (xt[2] <= 0.0) {
+    r.status = Status::Fail(Outcome::kWentBackwards, "take-off moving backwards");
+    return;
+  }
+  if (xt[3] <= 0.0) {
+    r.status = Status::Fail(Outcome::kNoApex, "take-off moving down");
+    return;
+  }
+  const double t_rise = xt[3] / g;
+  r.next = Vec(2);
+  r.next[kY] = xt[1] + 0.5 * xt[3] * xt[3] / g;
+  r.next[kXdot] = xt[2];
+  r.extras[kStepTime] = td.t_fall + t_stance + t_rise;
+  r.extras[kStepLength] = (xt[0] + xt[2] * t_rise) - (td.x[0] - td.xd * td.t_fall);
+  r.extras[kDeltaEnergy] = ApexEnergy(r.next[kY], r.next[kXdot]) - ApexEnergy(td.y, td.xd);
+  r.extras[kActuatorWork] = work;
+  if (r.next[kY] < p_.l0) {
+    r.status = Status::Fail(Outcome::kApexTooLow, "next apex below l0: no room to swing");
+    return;
+  }
+  r.status = Status::Ok();
+}
+
+namespace {
+// Watches the stance: actuator extremes, saturation entries, the bottom, the trajectory.
+struct StanceObserver {
+  const AslipStance* sys;
+  Trajectory* traj;
+  double t_offset;
+  double max_l_act = 0, max_v_act = 0, max_l_nl = 0, max_v_nl = 0, min_l_k = kInf;
+  double t_bottom = kNaN, l_bottom = kNaN;
+  int last_mode = 0;
+  int sat_events = 0;
+  void Look(int d, double t, const AslipStance::State& x) {
+    const AslipStance::Eval& e = sys->EvaluateCached(d, t, x);
+    max_l_act = std::max(max_l_act, std::fabs(e.l_act));
+    max_v_act = std::max(max_v_act, std::fabs(e.v_act));
+    max_l_nl = std::max(max_l_nl, std::fabs(e.l_nl));
+    max_v_nl = std::max(max_v_nl, std::fabs(e.v_nl));
+    const AslipParams& p = sys->params();
+    min_l_k = std::min(min_l_k, p.l_k0 + e.l - p.l0 - e.l_act);
+    const int mode = AslipStance::ModeOf(d);
+    if (mode != AslipStance::kTrack && last_mode == AslipStance::kTrack) ++sat_events;
+    last_mode = mode;
+  }
+  void Step(int d, double t, const AslipStance::State& x) {
+    Look(d, t, x);
+    if (traj) {
+      traj->t.push_back(t + t_offset);
+      traj->x.push_back({x[0], x[1], x[2], x[3], sys->Evaluate(d, x).l_act, x[5], x[6]});
+      traj->domain.push_back(d + 1);
+    }
+  }
+  void Event(int d, int g, double t, const AslipStance::State& x) {
+    if (g == AslipStance::kPhase) {
+      t_bottom = t;
+      l_bottom = std::hypot(x[0], x[1]);
+    }
+    (void)d;
+  }
+};
+}  // namespace
+
+MapResult AslipModel::MapNumerical(const Vec& s, const Vec& u, Trajectory* traj) const {
+  MapResult r;
+  TouchDown td;
+  if (!Prepare(s, u, r, td)) return r;
+  const AslipStance stance(p_, td.l_c1, td.l_c2);
+  AslipStance::State x0 = {td.x[0], td.x[1], td.x[2], td.x[3], 0.0, 0.0, 0.0};
+  const int d0 = stance.EnterTracking(0, AslipStance::MotionToward(0.0, td.l_c1), x0);
+  const AslipStance::Eval e0 = stance.Evaluate(d0, x0);
+  r.extras[kLnlTd] = e0.l_nl;
+  if (e0.force < 0.0) {
+    r.status =
+        Status::Fail(Outcome::kActuatorLimit, "spring would pull at touch-down (l_act,TD < 0)");
+    return r;
+  }
+  // The pre-compression is actuator work done in flight (see the header).
+  const double w_pre = 0.5 * p_.k * e0.l_act * e0.l_act;
+  if (traj) {
+    traj->names = {"x_foot", "y", "xdot", "ydot", "l_act", "l_c", "work"};
+    traj->t.push_back(0.0);
+    traj->x.push_back({td.x[0] - td.xd * td.t_fall, td.y, td.xd, 0.0, e0.l_act, 0.0, 0.0});
+    traj->domain.push_back(0);
+  }
+  StanceObserver obs{&stance, traj, td.t_fall};
+  obs.last_mode = AslipStance::kTrack;
+  obs.Look(d0, 0.0, x0);
+  const hybrid::SimResult<AslipStance::kDim> sim = hybrid::Simulate(stance, d0, 0.0, x0, opt_, obs);
+  r.rhs_evals = sim.rhs_evals;
+  r.extras[kBottomTime] = obs.t_bottom;
+  r.extras[kBottomL] = obs.l_bottom;
+  r.extras[kMaxLact] = obs.max_l_act;
+  r.extras[kMaxVact] = obs.max_v_act;
+  r.extras[kMaxLnl] = obs.max_l_nl;
+  r.extras[kMaxVnl] = obs.max_v_nl;
+  r.extras[kMinLk] = obs.min_l_k;
+  r.extras[kSatEvents] = obs.sat_events;
+  r.extras[kSaturated] = obs.sat_events > 0 ? 1.0 : 0.0;
+  r.extras[kLactTo] = sim.x[AslipStance::kLact];
+  if (sim.outcome != Outcome::kSectionReached) {
+    r.status = Status::Fail(sim.outcome, "stance ended before take-off");
+    return r;
+  }
+  Finish(td, sim.t, {sim.x[0], sim.x[1], sim.x[2], sim.x[3]}, sim.x[AslipStance::kWork] + w_pre, r);
+  if (traj && r.status.ok()) {
+    const double t_rise = sim.x[3] / p_.g;
+    traj->t.push_back(r.extras[kStepTime]);
+    traj->x.push_back({sim.x[0] + sim.x[2] * t_rise, r.next[kY], sim.x[2], 0.0,
+                       sim.x[AslipStance::kLact], sim.x[AslipStance::kLc],
+                       sim.x[AslipStance::kWork]});
+    traj->domain.push_back(AslipStance::Domain(2, 0, AslipStance::kTrack) + 1);
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// Approximate map (closed forms, models/aslip_approx.hpp)
+
+namespace {
+struct ApproxState {
+  double l, ld, u, ud;  // leg length, rate, u = l alpha, u'
+};
+}  // namespace
+
+MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
+  using aslip_approx::AngleSegment;
+  using aslip_approx::LegSegment;
+  MapResult r;
+  TouchDown td;
+  if (!Prepare(s, u_in, r, td)) return r;
+  const double g = p_.g, l0 = p_.l0;
+  const double w2 = p_.k / p_.mass, w = std::sqrt(w2);
+  const double thd0 = (td.x[0] * td.x[3] - td.x[1] * td.x[2]) / (l0 * l0);
+  const double ld0 = (td.x[0] * td.x[2] + td.x[1] * td.x[3]) / l0;
+  const double alpha0 = td.theta - 0.5 * kPi;
+  const double nl_td = (g * std::sin(td.theta) - l0 * thd0 * thd0) / w2;
+  // Leg-length offset: 0 with the cancellation; the frozen nonlinear term without it.
+  const double frozen = p_.pfl ? 0.0 : nl_td;
+  r.extras[kLnlTd] = p_.pfl ? nl_td : 0.0;
+
+  double max_l_act = 0, max_v_act = 0, max_l_nl = 0, max_v_nl = 0, min_l_k = kInf;
+  bool sat = false;
+  // Actuator command and spring force per unit mass at a point (approximate angle).
+  auto look = [&](const ApproxState& q, double l_c, double v_c, double* f_over_m) {
+    const double a = q.u / q.l, ad = (q.ud - q.ld * a) / q.l;
+    double l_nl = 0, v_nl = 0;
+    if (p_.pfl) {
+      l_nl = (g * std::cos(a) - q.l * ad * ad) / w2;
+      v_nl = 3.0 * ad * (-g * std::sin(a) + q.ld * ad) / w2;
+    }
+    const double l_act = l_nl + l_c, v_act = v_nl + v_c;
+    if (std::fabs(l_act) > p_.l_act_max || std::fabs(v_act) > p_.v_act_max) sat = true;
+    max_l_act = std::max(max_l_act, std::fabs(l_act));
+    max_v_act = std::max(max_v_act, std::fabs(v_act));
+    max_l_nl = std::max(max_l_nl, std::fabs(l_nl));
+    max_v_nl = std::max(max_v_nl, std::fabs(v_nl));
+    min_l_k = std::min(min_l_k, p_.l_k0 + q.l - l0 - l_act);
+    if (f_over_m) *f_over_m = w2 * (l0 + l_act - q.l);
+    return l_act;
+  };
+  auto speed = [this](double from, double to) {
+    return to > from ? p_.v_c : (to < from ? -p_.v_c : 0.0);
+  };
+  auto finish_extras = [&]() {
+    r.extras[kMaxLact] = max_l_act;
+    r.extras[kMaxVact] = max_v_act;
+    r.extras[kMaxLnl] = max_l_nl;
+    r.extras[kMaxVnl] = max_v_nl;
+    r.extras[kMinLk] = min_l_k;
+    r.extras[kSaturated] = sat ? 1.0 : 0.0;
+  };
+
+  ApproxState q{l0, ld0, l0 * alpha0, ld0 * alpha0 + l0 * thd0};
+  double f0 = 0;
+  const double l_act0 = look(q, 0.0, speed(0.0, td.l_c1), &f0);
+  if (f0 < 0.0) {
+    finish_extras();
+    r.status =
+        Status::Fail(Outcome::kActuatorLimit, "spring would pull at touch-down (l_act,TD < 0)");
+    return r;
+  }
+  const double w_pre = 0.5 * p_.k * l_act0 * l_act0;
+  (void)w_pre;
+
+  // Compression: transition toward l_c1 (if any), then settled, until l' = 0.
+  double t = 0.0, l_c = 0.0;
+  auto advance = [&](const LegSegment& leg, const AngleSegment& ang, double tau) {
+    q.l = leg.L(tau);
+    q.ld = leg.Ld(tau);
+    ang.Eval(tau, q.u, q.ud);
+    l_c += leg.v * tau;
+    t += tau;
+  };
+  bool bottom = false;
+  {
+    const double v = speed(0.0, td.l_c1);
+    if (v != 0.0) {
+      const double t_tgt = std::fabs(td.l_c1) / p_.v_c;
+      const LegSegment leg = LegSegment::From(q.l, q.ld, l0 + l_c + frozen, v, w);
+      const double tb = leg.FirstLdZero(true);
+      const double tau = (tb > 0.0 && tb <= t_tgt) ? tb : t_tgt;
+      const AngleSegment ang(leg, q.u, q.ud, leg.r0 + 0.5 * v * tau, g);
+      advance(leg, ang, tau);
+      if (tau == tb) {
+        bottom = true;
+      } else {
+        l_c = td.l_c1;
+        look(q, l_c, 0.0, nullptr);
+      }
+    }
+    if (!bottom) {
+      const LegSegment leg = LegSegment::From(q.l, q.ld, l0 + l_c + frozen, 0.0, w);
+      const double tb = leg.FirstLdZero(true);
+      if (tb <= 0.0) {
+        finish_extras();
+        r.status = Status::Fail(Outcome::kBottomedOut, "approximate leg never stops shortening");
+        return r;
+      }
+      const AngleSegment ang(leg, q.u, q.ud, leg.r0, g);
+      advance(leg, ang, tb);
+    }
+  }
+  r.extras[kBottomTime] = t;
+  r.extras[kBottomL] = q.l;
+  q.ld = 0.0;  // exactly the bottom
+  look(q, l_c, speed(l_c, td.l_c2), nullptr);
+  if (min_l_k < p_.l_k_min) {
+    finish_extras();
+    r.status = Status::Fail(Outcome::kBottomedOut, "spring reaches l_k_min");
+    return r;
+  }
+
+  // Extension: transition toward l_c2 (if any), then settled; take-off where F = 0.
+  const double tol = p_.approx_time_tol;
+  const int max_iter = p_.approx_max_iter;
+  // Finds take-off in a segment on (0, tau_hi]; returns false when F stays positive.
+  auto take_off = [&](const LegSegment& leg, const AngleSegment& ang, double tau_hi,
+                      double& tau_to) {
+    const double c0 = l_c;
+    auto f = [&](double tau) {
+      ApproxState p;
+      p.l = leg.L(tau);
+      p.ld = leg.Ld(tau);
+      ang.Eval(tau, p.u, p.ud);
+      const double a = p.u / p.l, ad = (p.ud - p.ld * a) / p.l;
+      const double nl = p_.pfl ? (g * std::cos(a) - p.l * ad * ad) / w2 : 0.0;
+      return l0 + nl + c0 + leg.v * tau - p.l;
+    };
+    const double fhi = f(tau_hi);
+    if (!(fhi < 0.0)) return false;
+    const double flo = f(0.0);
+    if (!(flo > 0.0)) {
+      tau_to = 0.0;
+      return true;
+    }
+    std::uintmax_t it = static_cast<std::uintmax_t>(max_iter);
+    auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
+    const auto br = boost::math::tools::toms748_solve(f, 0.0, tau_hi, flo, fhi, done, it);
+    tau_to = 0.5 * (br.first + br.second);
+    return true;
+  };
+  double tau_to = 0.0;
+  bool took_off = false;
+  {
+    const double v = speed(l_c, td.l_c2);
+    if (v != 0.0) {
+      const double t_tgt = std::fabs(td.l_c2 - l_c) / p_.v_c;
+      const LegSegment leg = LegSegment::From(q.l, q.ld, l0 + l_c + frozen, v, w);
+      const double t_top = leg.FirstLdZero(false);
+      const double tau_hi = t_top > 0.0 ? std::min(t_tgt, t_top) : t_tgt;
+      const AngleSegment ang(leg, q.u, q.ud, leg.r0 + 0.5 * v * tau_hi, g);
+      if (take_off(leg, ang, tau_hi, tau_to)) {
+        advance(leg, ang, tau_to);
+        took_off = true;
+      } else if (tau_hi < t_tgt) {
+        finish_extras();
+        r.status = Status::Fail(Outcome::kNoApex, "approximate stance never unloads");
+        return r;
+      } else {
+        advance(leg, ang, t_tgt);
+        l_c = td.l_c2;
+        look(q, l_c, 0.0, nullptr);
+      }
+    }
+    if (!took_off) {
+      const LegSegment leg = LegSegment::From(q.l, q.ld, l0 + l_c + frozen, 0.0, w);
+      const double t_top = leg.FirstLdZero(false);
+      const AngleSegment ang(leg, q.u, q.ud, leg.r0, g);
+      if (t_top <= 0.0 || !take_off(leg, ang, t_top, tau_to)) {
+        finish_extras();
+        r.status = Status::Fail(Outcome::kNoApex, "approximate stance never unloads");
+        return r;
+      }
+      advance(leg, ang, tau_to);
+    }
+  }
+  const double l_act_to = look(q, l_c, 0.0, nullptr);
+  finish_extras();
+  r.extras[kLactTo] = l_act_to;
+  const double alpha = q.u / q.l, alphad = (q.ud - q.ld * alpha) / q.l;
+  const double th = 0.5 * kPi + alpha;
+  const double c = std::cos(th), sn = std::sin(th);
+  const std::array<double, 4> xt = {q.l * c, q.l * sn, q.ld * c - q.l * alphad * sn,
+                                    q.ld * sn + q.l * alphad * c};
+  Finish(td, t, xt, kNaN, r);
+  return r;
+}
+
+}  // namespace hopstab::models
