@@ -7,7 +7,6 @@ files, same bytes, same modification times; nothing created).
 """
 
 import os
-import re
 import shutil
 import subprocess
 import tempfile

@@ -18,7 +18,7 @@ import h5py
 import numpy as np
 
 from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, run,
-                         slip_map_job, status_counts, write)
+                         slip_map_job, write)
 
 SMOKE_DIR = os.path.join(SOURCE_DIR, "jobs", "smoke")
 SMOKE_JOBS = sorted(glob.glob(os.path.join(SMOKE_DIR, "*.ini")))
