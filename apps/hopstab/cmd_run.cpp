@@ -51,6 +51,8 @@ int Run(const std::vector<std::string>& args) {
       ("retry-failed", "recompute failed points")
       ("shard", po::value<std::string>(), "compute shard I of N (1-based)");
   po::variables_map vm = ParseArgs(args, desc, usage);
+  // Handlers first: a signal while the job is parsed then ends the run before it writes.
+  if (!vm.count("dry-run")) jobs::InstallStopHandlers();
   const std::vector<std::string> sets =
       vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   jobs::JobSpec job = jobs::LoadJob(vm["job"].as<std::string>(), sets);
@@ -83,7 +85,6 @@ int Run(const std::vector<std::string>& args) {
   resume += " --output " + Quote(jobs::OutputPath(job, opt));
   if (opt.shard_count) resume += " --shard " + vm["shard"].as<std::string>();
   opt.resume_command = resume;
-  if (!opt.dry_run) jobs::InstallStopHandlers();
   return jobs::RunJob(job, opt, std::cout, std::cerr);
 }
 

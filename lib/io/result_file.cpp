@@ -150,7 +150,10 @@ hid_t WriteDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t me
   Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose);
   hid_t d = CheckId(H5Dcreate2(loc, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                     name);
-  Check(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+  if (H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+    H5Dclose(d);
+    throw RuntimeFailure("HDF5 error: write " + name);
+  }
   return d;
 }
 
@@ -162,13 +165,29 @@ void Fsync(const std::string& path) {
   }
 }
 
-void WriteAll(const std::string& path, const ResultLayout& L, const ResultData& D,
-              const Provenance& P) {
+void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P);
+
+// Builds the whole file in memory (HDF5's core driver, no backing store) and returns its
+// image: HDF5 never touches the disk, so a full disk cannot leave a half-closed HDF5 file
+// inside the library (which crashed HDF5's exit-time cleanup).
+std::vector<char> BuildImage(const std::string& path, const ResultLayout& L, const ResultData& D,
+                             const Provenance& P) {
   Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  Check(H5Pset_fapl_core(fapl, 1 << 20, /*backing_store=*/0), "core driver");
   Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
   Id f(CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "create " + path), H5Fclose);
+  WriteContent(f, L, D, P);
+  Check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+  const ssize_t size = H5Fget_file_image(f, nullptr, 0);
+  if (size < 0) throw RuntimeFailure("HDF5 error: file image size");
+  std::vector<char> image(static_cast<size_t>(size));
+  if (H5Fget_file_image(f, image.data(), image.size()) != size)
+    throw RuntimeFailure("HDF5 error: file image");
+  return image;
+}
 
+void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P) {
   StringAttr(f, "format", kFormat);
   IntAttr(f, "format_version", kFormatVersion);
   StringAttr(f, "job_name", L.job_name);
@@ -184,8 +203,6 @@ void WriteAll(const std::string& path, const ResultLayout& L, const ResultData& 
     Id job(CreateGroup(f, "job"), H5Gclose);
     StringAttr(job, "canonical", L.canonical);
     StringAttr(job, "hash", L.job_hash);
-    StringAttr(job, "sources", L.sources);
-    StringAttr(job, "overrides", L.overrides);
   }
 
   std::vector<hsize_t> gshape(L.shape.begin(), L.shape.end());
@@ -266,8 +283,11 @@ void WriteAll(const std::string& path, const ResultLayout& L, const ResultData& 
     Id prov(CreateGroup(f, "provenance"), H5Gclose);
     for (const auto& [k, v] : P.text) StringAttr(prov, k.c_str(), v);
     for (const auto& [k, v] : P.numbers) DoubleAttr(prov, k.c_str(), v);
+    // The job as read: paths and runtime knobs (--set job.snapshot_seconds, ...) vary between
+    // runs of one job, so they are provenance, not part of the result's identity.
+    StringAttr(prov, "job_sources", L.sources);
+    StringAttr(prov, "job_overrides", L.overrides);
   }
-  Check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
 }
 
 }  // namespace
@@ -289,15 +309,29 @@ bool IsHdf5File(const std::string& path) {
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
                      const Provenance& prov) {
   const std::string tmp = path + ".tmp";
-  try {
-    H5E_BEGIN_TRY { WriteAll(tmp, layout, data, prov); }
-    H5E_END_TRY;
-  } catch (const RuntimeFailure& e) {
-    std::remove(tmp.c_str());
-    throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp +
-                         " (disk full or not writable?); " + path + " is unchanged");
+  std::vector<char> image;
+  H5E_BEGIN_TRY { image = BuildImage(tmp, layout, data, prov); }
+  H5E_END_TRY;
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw RuntimeFailure("cannot create " + tmp + ": " + std::strerror(errno) + "; " + path + " is unchanged");
+  size_t done = 0;
+  while (done < image.size()) {
+    const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = n < 0 ? std::strerror(errno) : "short write";
+      ::close(fd);
+      std::remove(tmp.c_str());
+      throw RuntimeFailure("cannot write " + tmp + " (" + why + "; disk full?); " + path + " is unchanged");
+    }
+    done += size_t(n);
   }
-  Fsync(tmp);
+  if (fsync(fd) != 0 || ::close(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw RuntimeFailure("cannot sync " + tmp + " (" + why + "); " + path + " is unchanged");
+  }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(tmp.c_str());
@@ -329,8 +363,6 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
     {
       Id job(H5Gopen2(f, "job", H5P_DEFAULT), H5Gclose);
       L->canonical = ReadStringAttr(job, "canonical");
-      L->sources = ReadStringAttr(job, "sources");
-      L->overrides = ReadStringAttr(job, "overrides");
     }
     Id grid(H5Gopen2(f, "grid", H5P_DEFAULT), H5Gclose);
     L->axes.clear();
@@ -391,6 +423,8 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
     }
     if (P && H5Lexists(f, "provenance", H5P_DEFAULT) > 0) {
       Id prov(H5Gopen2(f, "provenance", H5P_DEFAULT), H5Gclose);
+      L->sources = ReadStringAttr(prov, "job_sources");
+      L->overrides = ReadStringAttr(prov, "job_overrides");
       for (const std::string& a : AttrNames(prov)) {
         Id at(H5Aopen(prov, a.c_str(), H5P_DEFAULT), H5Aclose);
         Id t(H5Aget_type(at), H5Tclose);

@@ -37,6 +37,7 @@ struct ResultLayout {
   std::string job_name, analysis, model, job_hash, description;
   // /job attributes: identity and the job as read.
   std::string canonical;        // canonical job text (its hash is job_hash)
+  // Written to /provenance (they vary between runs of the same job):
   std::string sources;          // every file read, concatenated with headers
   std::string overrides;        // --set arguments, one per line
   std::string grid_mode;        // cartesian | zip | random

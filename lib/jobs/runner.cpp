@@ -197,15 +197,32 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     return kExitOk;
   }
 
-  // The output's folder must exist (created if we can) and be writable.
+  // A signal that came before the sweep started: stop without writing anything.
+  if (const int sig = g_stop_signal.load())
+    return sig == SIGINT ? kExitInterrupted : kExitTerminated;
+
+  // The output's folder must exist (created if we can) and really be writable (access()
+  // says yes to root on read-only or virtual file systems): an output conflict, exit 4.
   const fs::path dir = fs::absolute(output).parent_path();
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir) || access(dir.c_str(), W_OK) != 0)
-    throw ConfigError(job.file, "job.output", "output directory " + dir.string() + " is not writable");
+  const std::string probe = (dir / (".hopstab-write-test." + std::to_string(getpid()))).string();
+  bool writable = false;
+  if (std::FILE* pf = fs::is_directory(dir) ? std::fopen(probe.c_str(), "w") : nullptr) {
+    const bool put = std::fputc('x', pf) != EOF;
+    writable = (std::fclose(pf) == 0) && put;
+    std::remove(probe.c_str());
+  }
+  if (!writable)
+    throw OutputConflict(job.file + ": job.output: output directory " + dir.string() +
+                         " is not writable (choose another --output or [job] output)");
 
   io::OutputLock lock;
-  lock.Acquire(output);
+  try {
+    lock.Acquire(output);
+  } catch (const RuntimeFailure& e) {
+    throw OutputConflict(job.file + ": job.output: cannot lock " + output + " (" + e.what() + ")");
+  }
 
   // Load what a previous run of this job left: snapshot, then the journal on top.
   io::ResultData data = EmptyData(layout);

@@ -243,7 +243,7 @@ class SmokeJobsTest(TempDirTest):
             self.assertRegex(canon, r"(?m)^analysis\.y = 1\.25$")
             self.assertRegex(canon, r"(?m)^model\.gamma = 22$")
             self.assertEqual(fb["job"].attrs["hash"], fnv1a64(canon))
-            overrides = fb["job"].attrs["overrides"]
+            overrides = fb["provenance"].attrs["job_overrides"]
             self.assertIn("analysis.y=1.25", overrides)
             self.assertIn("model.gamma=22", overrides)
             self.assertIn("--set", fb["provenance"].attrs["command"])
