@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <csignal>
 #include <ctime>
@@ -349,6 +350,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
 
   tbb::enumerable_thread_specific<Worker> workers(new_worker);
   std::atomic<bool> finished{false};
+  std::mutex done_mu;
+  std::condition_variable done_cv;
   std::thread runner([&] {
     tbb::task_arena arena(threads);
     arena.execute([&] {
@@ -375,14 +378,21 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
           },
           tbb::simple_partitioner());
     });
-    finished.store(true);
+    {
+      std::lock_guard<std::mutex> g(done_mu);
+      finished.store(true);
+    }
+    done_cv.notify_all();
   });
 
   // Progress line while the workers run.
   const bool draw = opt.progress && !opt.quiet;
   while (!finished.load()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(draw ? 200 : 50));
-    if (draw) {
+    {
+      std::unique_lock<std::mutex> g(done_mu);
+      done_cv.wait_for(g, std::chrono::milliseconds(200), [&] { return finished.load(); });
+    }
+    if (draw && !finished.load()) {
       const double el = Seconds(t_start, Clock::now());
       const double d = double(done_now.load());
       const double rate = d / std::max(1e-9, el);
