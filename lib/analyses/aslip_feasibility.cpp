@@ -1,0 +1,127 @@
+#include "analyses/aslip_feasibility.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "common/errors.hpp"
+#include "models/aslip.hpp"
+
+namespace hopstab::analyses {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using models::AslipModel;
+}  // namespace
+
+const ParamTable& AslipFeasibilityOptions::Table() {
+  static const ParamTable t = {
+      {"l_nl_max", "m", 0.05, 0, kInf, false, true, "allocation of |l_nl| (Fig. 7a: 0.05 l0)"},
+      {"v_nl_max", "m/s", 0.5, 0, kInf, false, true, "allocation of |v_nl| (Fig. 7a: 0.5 l0/tau)"},
+      {"theta_lo", "rad", 90.5 * kPi / 180, 0, kPi, false, false, "scan start for theta_td"},
+      {"theta_hi", "rad", 170 * kPi / 180, 0, kPi, false, false, "scan end for theta_td"},
+      {"scan", "1", 80, 2, 1e6, true, true, "scan intervals over [theta_lo, theta_hi]", {}, true},
+      {"theta_tol", "rad", 1e-10, 0, kInf, false, false, "bisection bracket tolerance"},
+      {"max_iter", "1", 80, 1, 1e6, true, true, "bisection iteration cap", {}, true},
+  };
+  return t;
+}
+
+AslipFeasibilityOptions AslipFeasibilityOptions::FromParams(const ParamSet& p) {
+  AslipFeasibilityOptions o;
+  o.l_nl_max = p.Get("l_nl_max");
+  o.v_nl_max = p.Get("v_nl_max");
+  o.theta_lo = p.Get("theta_lo");
+  o.theta_hi = p.Get("theta_hi");
+  o.scan = static_cast<int>(p.Get("scan"));
+  o.theta_tol = p.Get("theta_tol");
+  o.max_iter = static_cast<int>(p.Get("max_iter"));
+  return o;
+}
+
+AslipFeasibilityAnalysis::AslipFeasibilityAnalysis(const AslipFeasibilityOptions& o) : o_(o) {
+  fields_ = {
+      {"feasible", "1", "1 if the symmetric jump fits the allocation", {}},
+      {"found", "1", "1 if a symmetric touch-down angle was found", {}},
+      {"theta_td_sym", "rad", "touch-down angle of the symmetric jump", {}},
+      {"max_l_nl", "m", "max |l_nl| over its stance", {}},
+      {"max_v_nl", "m/s", "max |v_nl| over its stance", {}},
+      {"min_l_k", "m", "minimum spring length over its stance", {}},
+      {"next_y", "m", "next apex height", {}},
+      {"next_xdot", "m/s", "next apex speed", {}},
+  };
+}
+
+Status AslipFeasibilityAnalysis::Run(const PointContext& ctx, double* out) const {
+  const models::Model& m = ctx.model;
+  const models::Vec s = InitialState(m, ctx.params);
+  models::Vec u(3);
+  // Asymmetry theta_to + theta_td - pi (NaN when the stance does not reach take-off).
+  auto asym = [&](double th, models::MapResult* keep) {
+    u << th, 0.0, 0.0;
+    models::MapResult r = m.Map(s, u);
+    const double v = r.extras[AslipModel::kThetaTo] + th - kPi;
+    if (keep) *keep = std::move(r);
+    return v;
+  };
+  double a = kNaN, fa = kNaN, b = kNaN, fb = kNaN;
+  double prev_t = o_.theta_lo, prev_f = asym(prev_t, nullptr);
+  for (int i = 1; i <= o_.scan; ++i) {
+    const double t = o_.theta_lo + (o_.theta_hi - o_.theta_lo) * i / o_.scan;
+    const double f = asym(t, nullptr);
+    if (std::isfinite(prev_f) && std::isfinite(f) && (prev_f < 0) != (f < 0)) {
+      a = prev_t, fa = prev_f, b = t, fb = f;
+      break;
+    }
+    prev_t = t;
+    prev_f = f;
+  }
+  out[0] = 0.0;
+  out[1] = 0.0;
+  if (!std::isfinite(a)) return Status::Ok();  // no symmetric jump: infeasible (data)
+  for (int it = 0; it < o_.max_iter && b - a > o_.theta_tol; ++it) {
+    const double c = 0.5 * (a + b);
+    const double fc = asym(c, nullptr);
+    if (!std::isfinite(fc)) break;
+    if ((fc < 0) == (fa < 0)) {
+      a = c;
+      fa = fc;
+    } else {
+      b = c;
+      fb = fc;
+    }
+  }
+  (void)fb;
+  models::MapResult r;
+  const double th = 0.5 * (a + b);
+  asym(th, &r);
+  out[1] = 1.0;
+  out[2] = th;
+  out[3] = r.extras[AslipModel::kMaxLnl];
+  out[4] = r.extras[AslipModel::kMaxVnl];
+  out[5] = r.extras[AslipModel::kMinLk];
+  if (r.status.ok()) {
+    out[6] = r.next[0];
+    out[7] = r.next[1];
+  }
+  out[0] = r.status.ok() && out[3] <= o_.l_nl_max && out[4] <= o_.v_nl_max ? 1.0 : 0.0;
+  return Status::Ok();
+}
+
+AnalysisEntry AslipFeasibilityAnalysis::Entry() {
+  return {"aslip_feasibility",
+          "active SLIP: symmetric jump within an allocation of l_nl and v_nl (Fig. 7)",
+          [](const models::ModelEntry& e) {
+            ParamTable t = StateKeys(e);
+            for (const ParamSpec& p : AslipFeasibilityOptions::Table()) t.push_back(p);
+            return t;
+          },
+          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
+            if (!dynamic_cast<const AslipModel*>(&probe))
+              throw ConfigError(file, "model.name", "aslip_feasibility needs the aslip model");
+            return std::unique_ptr<Analysis>(
+                new AslipFeasibilityAnalysis(AslipFeasibilityOptions::FromParams(base)));
+          }};
+}
+
+}  // namespace hopstab::analyses
