@@ -1,4 +1,6 @@
 #include "analyses/analysis.hpp"
+#include "analyses/aslip_error.hpp"
+#include "analyses/aslip_feasibility.hpp"
 #include "analyses/map_analysis.hpp"
 #include "analyses/stability_analysis.hpp"
 
@@ -9,6 +11,7 @@ const std::vector<AnalysisEntry>& AnalysisRegistry() {
   static const std::vector<AnalysisEntry> r = {
       MapAnalysis::Entry(),
       StabilityAnalysis::Entry(),
+      AslipErrorAnalysis::Entry(), AslipFeasibilityAnalysis::Entry(),
   };
   return r;
 }
