@@ -3,6 +3,9 @@
 #include "analyses/aslip_feasibility.hpp"
 #include "analyses/map_analysis.hpp"
 #include "analyses/stability_analysis.hpp"
+#include "analyses/response.hpp"
+#include "analyses/robustness.hpp"
+#include "analyses/vpp_control.hpp"
 
 namespace hopstab::analyses {
 
@@ -11,6 +14,7 @@ const std::vector<AnalysisEntry>& AnalysisRegistry() {
   static const std::vector<AnalysisEntry> r = {
       MapAnalysis::Entry(),
       StabilityAnalysis::Entry(),
+      ResponseAnalysis::Entry(), RobustnessAnalysis::Entry(), VppControlAnalysis::Entry(),
       AslipErrorAnalysis::Entry(), AslipFeasibilityAnalysis::Entry(),
   };
   return r;

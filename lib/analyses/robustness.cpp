@@ -1,0 +1,145 @@
+#include "analyses/robustness.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "analyses/response.hpp"
+#include "analyses/vpp_control.hpp"
+
+namespace hopstab::analyses {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+ParamTable RobustnessKeys(const models::ModelEntry& e) {
+  ParamTable t = StateKeys(e);
+  ParamSpec p;
+  p.key = "perturb";
+  p.unit = "1";
+  p.doc = "section-state component that is perturbed";
+  for (const models::Component& c : e.state) p.choices.push_back(c.name);
+  t.push_back(p);
+  t.push_back(
+      {"direction", "1", 1.0, -1, 1, true, true, "sign of the perturbation (+1 or -1)", {}, true});
+  ParamSpec c;
+  c.key = "criterion";
+  c.unit = "1";
+  c.doc = "absolute: error below threshold; relative: error below fraction * delta";
+  c.choices = {"absolute", "relative"};
+  t.push_back(c);
+  t.push_back({"threshold", "1", 0.05, 0, kInf, false, false,
+               "absolute error limit (in the perturbed component's unit)"});
+  t.push_back({"fraction", "1", 0.1, 0, 1, false, false, "relative error limit"});
+  t.push_back({"n_steps", "1", 50, 1, 1e6, true, true, "apex steps allowed", {}, true});
+  t.push_back({"hold_steps",
+               "1",
+               3,
+               1,
+               1e6,
+               true,
+               true,
+               "the error must be below the limit at this many apices ending at n_steps",
+               {},
+               true});
+  t.push_back({"delta_start", "1", 0.1, 0, kInf, false, false,
+               "first trial perturbation of the bracketing"});
+  t.push_back({"delta_cap", "1", 10.0, 0, kInf, false, false,
+               "largest perturbation tried (delta_max = delta_cap is reported as capped)"});
+  t.push_back({"resolution", "1", 1e-3, 0, kInf, false, false,
+               "bisection stops when the bracket is narrower than this"});
+  for (const ParamSpec& q : ControllerKeys()) t.push_back(q);
+  return t;
+}
+}  // namespace
+
+RobustnessAnalysis::RobustnessAnalysis(const models::Model& probe, const ParamSet& base,
+                                       const std::string& file) {
+  (void)MakeController(base, probe, file);
+  const models::Component& c = probe.State()[size_t(base.Get("perturb"))];
+  fields_ = {
+      {"delta_max", c.unit, "largest tolerated perturbation of " + c.name, {}},
+      {"bracket_lo", c.unit, "largest perturbation seen tolerated", {}},
+      {"bracket_hi", c.unit, "smallest perturbation seen not tolerated (inf if none)", {}},
+      {"capped", "1", "1 if delta_cap itself was tolerated", {}},
+      {"evaluations", "1", "closed-loop runs spent", {}},
+      {"error_at_limit", c.unit, "largest error over the hold window at bracket_lo", {}},
+      {"steps_at_fail", "1", "apices reached at bracket_hi (n_steps if none failed)", {}},
+  };
+}
+
+Status RobustnessAnalysis::Run(const PointContext& ctx, double* out) const {
+  const models::Model& m = ctx.model;
+  const ParamSet& p = ctx.params;
+  auto ctrl = MakeController(p, m, "");
+  const models::Vec base = InitialState(m, p);
+  const int comp = int(p.Get("perturb"));
+  const double dir = p.Get("direction") < 0 ? -1.0 : 1.0;
+  const bool relative = p.Get("criterion") == 1.0;
+  const double thr = p.Get("threshold"), frac = p.Get("fraction");
+  const int n_steps = int(p.Get("n_steps"));
+  const int hold = std::min(int(p.Get("hold_steps")), n_steps);
+  const double cap = p.Get("delta_cap"), res = p.Get("resolution");
+  int evals = 0;
+  // One trial: tolerated?, the hold-window error and the apices reached.
+  auto trial = [&](double delta, double* err, int* reached) {
+    ++evals;
+    models::Vec s0 = base;
+    s0[comp] += dir * delta;
+    ClosedLoopRun run = RunClosedLoop(m, ctrl.get(), s0, n_steps, false);
+    *reached = int(run.apex.size()) - 1;
+    *err = std::numeric_limits<double>::quiet_NaN();
+    if (!run.status.ok()) return false;
+    double e = 0.0;
+    for (int k = n_steps - hold + 1; k <= n_steps; ++k)
+      e = std::max(e, std::fabs(run.apex[size_t(k)][comp] - base[comp]));
+    *err = e;
+    return e < (relative ? frac * delta : thr);
+  };
+  double lo = 0.0, hi = kInf, err_lo = 0.0, e;
+  int reached, steps_fail = n_steps;
+  double d = std::min(p.Get("delta_start"), cap);
+  // Bracket: double until a failure or the cap.
+  while (true) {
+    if (trial(d, &e, &reached)) {
+      lo = d;
+      err_lo = e;
+      if (d >= cap) break;
+      d = std::min(2 * d, cap);
+    } else {
+      hi = d;
+      steps_fail = reached;
+      break;
+    }
+  }
+  // Bisect.
+  while (std::isfinite(hi) && hi - lo > res) {
+    const double mid = 0.5 * (lo + hi);
+    if (trial(mid, &e, &reached)) {
+      lo = mid;
+      err_lo = e;
+    } else {
+      hi = mid;
+      steps_fail = reached;
+    }
+  }
+  out[0] = lo;
+  out[1] = lo;
+  out[2] = hi;
+  out[3] = std::isfinite(hi) ? 0.0 : 1.0;
+  out[4] = evals;
+  out[5] = err_lo;
+  out[6] = steps_fail;
+  return Status::Ok();
+}
+
+AnalysisEntry RobustnessAnalysis::Entry() {
+  return {"robustness",
+          "largest tolerable perturbation of one apex-state component (bracketing + bisection), "
+          "open loop or with an apex controller",
+          RobustnessKeys,
+          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
+            return std::unique_ptr<Analysis>(new RobustnessAnalysis(probe, base, file));
+          }};
+}
+
+}  // namespace hopstab::analyses

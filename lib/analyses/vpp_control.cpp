@@ -1,0 +1,161 @@
+#include "analyses/vpp_control.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <complex>
+#include <limits>
+
+#include "common/errors.hpp"
+#include "models/tslip.hpp"
+
+namespace hopstab::analyses {
+namespace {
+constexpr double kDefaultYDesign = 1.125;  // nominal hopping height y* (sec. II-B) [m]
+
+ParamTable DesignKeys() {
+  ParamTable t;
+  t.push_back({"y_design", "m", kDefaultYDesign, 0, std::numeric_limits<double>::infinity(), false,
+               false, "apex height of the nominal fixed point S* the gains are designed at"});
+  for (const ParamSpec& p : control::VppDesign::Table()) t.push_back(p);
+  for (const ParamSpec& p : poincare::NewtonOptions::Table()) t.push_back(p);
+  return t;
+}
+
+// Eigenvalues sorted by decreasing modulus (ties by real, then imaginary part).
+std::vector<std::complex<double>> Eig(const control::Mat& M) {
+  Eigen::EigenSolver<control::Mat> es(M, false);
+  std::vector<std::complex<double>> v(es.eigenvalues().data(),
+                                      es.eigenvalues().data() + es.eigenvalues().size());
+  std::sort(v.begin(), v.end(), [](auto a, auto b) {
+    if (std::abs(a) != std::abs(b)) return std::abs(a) > std::abs(b);
+    if (a.real() != b.real()) return a.real() > b.real();
+    return a.imag() > b.imag();
+  });
+  return v;
+}
+}  // namespace
+
+ParamTable ControllerKeys() {
+  ParamTable t;
+  ParamSpec c;
+  c.key = "controller";
+  c.unit = "1";
+  c.doc = "apex controller in the loop: none, or the VPP angle law gamma = -K X (sec. II-D-2)";
+  c.choices = {"none", "vpp_deadbeat", "vpp_lqr"};
+  t.push_back(c);
+  for (const ParamSpec& p : DesignKeys()) t.push_back(p);
+  return t;
+}
+
+std::unique_ptr<control::Controller> MakeController(const ParamSet& p, const models::Model& probe,
+                                                    const std::string& file) {
+  const int kind = int(p.Get("controller"));
+  if (kind == 0) return nullptr;
+  if (!dynamic_cast<const models::TslipModel*>(&probe))
+    throw ConfigError(file, "analysis.controller",
+                      "the VPP controllers need model tslip, got " + probe.Name());
+  control::VppDesign d = control::VppDesign::FromParams(p);
+  d.method = kind == 1 ? control::VppDesign::kDeadBeat : control::VppDesign::kLqr;
+  return std::make_unique<control::VppController>(d, p.Get("y_design"));
+}
+
+VppControlAnalysis::VppControlAnalysis(const control::VppDesign& d, double y_design)
+    : d_(d), y_design_(y_design) {
+  auto eig = [this](const std::string& n, const std::string& doc) {
+    fields_.push_back({n + "_re", "1", doc + ", real parts by decreasing modulus", {3}});
+    fields_.push_back({n + "_im", "1", doc + ", imaginary parts", {3}});
+    fields_.push_back({n + "_lmax", "1", doc + ", largest modulus", {}});
+  };
+  fields_.push_back({"y_f", "m", "eq. 13 final height estimate from the perturbed apex", {}});
+  fields_.push_back({"ctrb_rank", "1", "rank of the controllability matrix of (A, B)", {}});
+  fields_.push_back({"ctrb_sigma_min", "1", "its smallest singular value", {}});
+  fields_.push_back({"A", "1", "reduced Jacobian A of eq. 7 at S* (row-major)", {3, 3}});
+  fields_.push_back({"B", "1", "reduced input Jacobian B_gamma of eq. 7 at S*", {3}});
+  fields_.push_back({"b_y", "m/rad", "dy_{k+1}/dgamma at S* (0 by eq. 7)", {}});
+  eig("open", "open-loop eigenvalues of A");
+  fields_.push_back({"k_deadbeat", "1", "dead-beat gain K (gamma = -K X)", {3}});
+  fields_.push_back({"k_lqr", "1", "DLQR gain K of eq. 11", {3}});
+  fields_.push_back({"lqr_p", "1", "DLQR Riccati solution P of eq. 12 (row-major)", {3, 3}});
+  fields_.push_back({"riccati_residual", "1", "max |rhs(P) - P| of eq. 12", {}});
+  for (const char* m : {"deadbeat", "lqr"}) {
+    const std::string s = m;
+    eig("cl_" + s + "_nominal", "A - B K at S* (" + s + ")");
+    eig("cl_" + s + "_final_without",
+        "A_f - B_f K_0 at S_f*, gain designed at S* (" + s + ", no final-point estimate)");
+    eig("cl_" + s + "_final_with", "A_f - B_f K_f at S_f*, gain designed at S_f* (" + s + ")");
+    fields_.push_back({"k_" + s + "_final", "1", "gain designed at S_f* (" + s + ")", {3}});
+  }
+}
+
+Status VppControlAnalysis::Run(const PointContext& ctx, double* out) const {
+  const models::Model& m = ctx.model;
+  double* o = out;
+  auto put_eig = [&o](const control::Mat& M) {
+    auto v = Eig(M);
+    for (int i = 0; i < 3; ++i) *o++ = v[i].real();
+    for (int i = 0; i < 3; ++i) *o++ = v[i].imag();
+    *o++ = std::abs(v[0]);
+  };
+  const models::Vec s0 = InitialState(m, ctx.params);
+  const double y_f = control::FinalHeightEstimate(m, s0);
+  *o++ = y_f;
+  control::VppLinearisation L0 = control::LineariseVpp(m, y_design_, d_.newton);
+  if (!L0.status.ok()) return L0.status;
+  const control::Controllability c = control::CheckControllability(L0.A, L0.B, d_.rank_tol);
+  *o++ = c.rank;
+  *o++ = c.sigma_min;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) *o++ = L0.A(i, j);
+  for (int i = 0; i < 3; ++i) *o++ = L0.B(i, 0);
+  *o++ = L0.B4(0, 0);
+  put_eig(L0.A);
+  if (!c.controllable) return Status::Fail(Outcome::kNotControllable, "(A, B) not controllable");
+  control::Mat Kdb, Klqr;
+  Status s = control::DeadBeatGain(L0.A, L0.B, d_.rank_tol, &Kdb);
+  if (!s.ok()) return s;
+  Eigen::Vector3d w(d_.w_phi, d_.w_xdot, d_.w_phidot);
+  const control::Mat W = w.asDiagonal();
+  control::DlqrResult lq = control::Dlqr(L0.A, L0.B, W.transpose() * W, d_.lqr);
+  for (int i = 0; i < 3; ++i) *o++ = Kdb(0, i);
+  if (!lq.status.ok()) return lq.status;
+  Klqr = lq.K;
+  for (int i = 0; i < 3; ++i) *o++ = Klqr(0, i);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) *o++ = lq.P(i, j);
+  *o++ = lq.residual;
+  control::VppLinearisation Lf = control::LineariseVpp(m, y_f, d_.newton);
+  for (int k = 0; k < 2; ++k) {
+    const control::Mat& K0 = k == 0 ? Kdb : Klqr;
+    put_eig(L0.A - L0.B * K0);
+    if (!Lf.status.ok()) return Lf.status;
+    put_eig(Lf.A - Lf.B * K0);
+    control::VppDesign d = d_;
+    d.method = k == 0 ? control::VppDesign::kDeadBeat : control::VppDesign::kLqr;
+    control::Mat Kf;
+    Status sf = control::DesignGain(d, Lf.A, Lf.B, &Kf);
+    if (!sf.ok()) return sf;
+    put_eig(Lf.A - Lf.B * Kf);
+    for (int i = 0; i < 3; ++i) *o++ = Kf(0, i);
+  }
+  return Status::Ok();
+}
+
+AnalysisEntry VppControlAnalysis::Entry() {
+  return {"vpp_control",
+          "TSLIP event-based VPP control: dead-beat and DLQR gains, closed-loop eigenvalues "
+          "with and without the eq. 13 final-fixed-point estimate",
+          [](const models::ModelEntry& e) {
+            ParamTable t = StateKeys(e);
+            for (const ParamSpec& p : DesignKeys()) t.push_back(p);
+            return t;
+          },
+          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
+            if (!dynamic_cast<const models::TslipModel*>(&probe))
+              throw ConfigError(file, "job.analysis",
+                                "vpp_control needs model tslip, got " + probe.Name());
+            return std::unique_ptr<Analysis>(
+                new VppControlAnalysis(control::VppDesign::FromParams(base), base.Get("y_design")));
+          }};
+}
+
+}  // namespace hopstab::analyses

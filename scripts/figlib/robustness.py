@@ -1,0 +1,79 @@
+"""Figure for the `robustness` analysis (Sharbafi et al., Figs. 3, 6, 8): the largest
+tolerable perturbation delta_max against the last grid axis, one line per value of the other
+axes. Angles are drawn in degrees; capped points (delta_cap itself tolerated) are marked ^.
+
+draw(h5file_or_File, out_png)."""
+import itertools
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _s(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def _axes(ds):
+    out = []
+    for d in range(len(ds.dims)):
+        if len(ds.dims[d]) == 0:
+            out.append((None, None, ""))
+            continue
+        sc = ds.dims[d][0]
+        out.append((_s(sc.attrs.get("key", sc.name)), sc[()], _s(sc.attrs.get("units", ""))))
+    return out
+
+
+def _open(h5file):
+    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+
+
+def _show(values, unit):
+    return (np.degrees(values), "deg") if unit == "rad" else (values, unit)
+
+
+def draw(h5file, out_png):
+    f = _open(h5file)
+    res = f["results"]
+    dmax = res["delta_max"][()]
+    capped = res["capped"][()]
+    st = res["status"][()]
+    axes = _axes(res["status"])
+    unit = _s(res["delta_max"].attrs.get("units", ""))
+    dshow, dunit = _show(dmax, unit)
+    dshow = np.where(st == 0, dshow, np.nan)
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    if len(axes) == 0 or axes[-1][0] is None:
+        ax.bar([0], [np.ravel(dshow)[0]])
+    else:
+        xkey, xv, xunit = axes[-1]
+        xs, xu = _show(xv, xunit)
+        others = axes[:-1]
+        for idx in itertools.product(*[range(len(v)) for _, v, _ in others]):
+            lab = ", ".join("%s=%g" % (k.split(".")[-1], _show(v[i], u)[0]) for (k, v, u), i
+                            in zip(others, idx))
+            y = dshow[idx]
+            line, = ax.plot(xs, y, ".-", label=lab or None)
+            c = capped[idx] == 1
+            if c.any():
+                ax.plot(xs[c], y[c], "^", color=line.get_color())
+        ax.set_xlabel("%s [%s]" % (xkey.split(".")[-1], xu))
+        if others:
+            ax.legend(fontsize=8)
+    name = _s(f.attrs.get("job_name", ""))
+    ax.set_ylabel("largest tolerated perturbation [%s]" % dunit)
+    ax.set_title("%s (^: cap reached)" % name, fontsize=10)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    import sys
+
+    draw(sys.argv[1], sys.argv[2])

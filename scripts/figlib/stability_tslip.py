@@ -1,0 +1,83 @@
+"""Fig. 2 of Sharbafi et al.: lambda_max of VPPC-FP over (r_VPP, mu), one panel per k~.
+
+draw(h5file, out_png): reads /results/lambda_max and /results/status of a `stability` job on
+the `tslip` model whose grid has the axes model.k_tilde (optional), model.mu, model.r_vpp.
+Unstable points (lambda_max >= 1) are drawn in grey, failed points in white.
+"""
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _s(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def _axes(ds):
+    """[(key, values in SI)] for each grid dimension of a result dataset (dimension scales)."""
+    out = []
+    for d in range(len(ds.dims)):
+        if len(ds.dims[d]) == 0:
+            out.append((None, None))
+            continue
+        sc = ds.dims[d][0]
+        out.append((_s(sc.attrs.get("key", sc.name)), sc[()]))
+    return out
+
+
+def _open(h5file):
+    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+
+
+def draw(h5file, out_png):
+    f = _open(h5file)
+    lam = f["/results/lambda_max"][()]
+    status = f["/results/status"][()]
+    axes = _axes(f["/results/status"])
+    keys = [k for k, _ in axes]
+    idx = {k.split(".")[-1]: i for i, k in enumerate(keys) if k}
+    if "mu" not in idx or "r_vpp" not in idx:
+        raise ValueError("stability_tslip needs grid axes model.mu and model.r_vpp, got %s" % keys)
+    # Bring to (k_tilde, mu, r_vpp).
+    order = [idx[k] for k in ("k_tilde", "mu", "r_vpp") if k in idx]
+    lam = np.transpose(lam, order + [i for i in range(lam.ndim) if i not in order])
+    status = np.transpose(status, order + [i for i in range(status.ndim) if i not in order])
+    if "k_tilde" not in idx:
+        lam, status = lam[None], status[None]
+        ks = [np.nan]
+    else:
+        ks = axes[idx["k_tilde"]][1]
+    mu = axes[idx["mu"]][1]
+    rv = axes[idx["r_vpp"]][1]
+    n = lam.shape[0]
+    fig, axs = plt.subplots(1, n, figsize=(4.2 * n + 1, 4.0), squeeze=False, sharey=True)
+    cmap = plt.get_cmap("viridis").copy()
+    cmap.set_over("0.75")
+    cmap.set_bad("white")
+    vmin = 0.8
+    finite = lam[(status == 0) & (lam < 1)]
+    if finite.size:
+        vmin = min(vmin, float(np.floor(finite.min() * 20) / 20))
+    for i in range(n):
+        ax = axs[0, i]
+        z = np.where(status[i] == 0, lam[i], np.nan)
+        pc = ax.pcolormesh(rv, mu, np.ma.masked_invalid(z), cmap=cmap, vmin=vmin, vmax=1.0,
+                           shading="nearest")
+        ax.contour(rv, mu, np.nan_to_num(z, nan=2.0), levels=[1.0], colors="k", linewidths=0.8)
+        ax.set_xlabel("r_VPP [m]")
+        if i == 0:
+            ax.set_ylabel("mu [-]")
+        ax.set_title("k~ = %g" % ks[i] if np.isfinite(ks[i]) else "")
+    fig.colorbar(pc, ax=axs[0, :].tolist(), extend="max", label="lambda_max (grey: >= 1)")
+    fig.suptitle("VPPC-FP: largest effective eigenvalue at y* = 1.125 m")
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    import sys
+
+    draw(sys.argv[1], sys.argv[2])
