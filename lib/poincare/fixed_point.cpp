@@ -41,21 +41,27 @@ FixedPointResult FindFixedPoint(const models::Model& m, const Vec& s0, const Vec
       return r;
     }
     if (r.iterations == opt.max_iter) break;
-    // Jacobian of the residual on the free components by central differences.
+    // Jacobian of the residual on the free components by forward differences from the
+    // residual we already have: Newton needs only an approximate Jacobian (its O(h) error
+    // slows convergence by a factor ~h per step), and this halves the maps per iteration.
+    // The Jacobian reported for stability is central (return_map.hpp).
     Mat Jf(nf, nf);
     for (int c = 0; c < nf; ++c) {
       const int i = free[c];
-      const double h = opt.fd_step * std::max(1.0, std::fabs(r.s[i]));
-      Vec sp = r.s, sm = r.s, fp, fm;
+      double h = opt.fd_step * std::max(1.0, std::fabs(r.s[i]));
+      Vec sp = r.s, fp;
       sp[i] += h;
-      sm[i] -= h;
       Status a = residual(sp, &fp, nullptr);
-      Status b = residual(sm, &fm, nullptr);
-      if (!a.ok() || !b.ok()) {
-        r.status = a.ok() ? b : a;
+      if (!a.ok()) {  // the forward side fails (e.g. a boundary of the domain): go backwards
+        sp[i] = r.s[i] - h;
+        h = -h;
+        a = residual(sp, &fp, nullptr);
+      }
+      if (!a.ok()) {
+        r.status = a;
         return r;
       }
-      Jf.col(c) = (fp - fm) / (2 * h);
+      Jf.col(c) = (fp - f) / h;
     }
     Eigen::FullPivLU<Mat> lu(Jf);
     if (!lu.isInvertible()) {
