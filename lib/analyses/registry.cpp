@@ -3,6 +3,7 @@
 #include "analyses/aslip_feasibility.hpp"
 #include "analyses/map_analysis.hpp"
 #include "analyses/stability_analysis.hpp"
+#include "analyses/trajopt.hpp"
 #include "analyses/response.hpp"
 #include "analyses/robustness.hpp"
 #include "analyses/vpp_control.hpp"
@@ -15,6 +16,7 @@ const std::vector<AnalysisEntry>& AnalysisRegistry() {
       MapAnalysis::Entry(),
       StabilityAnalysis::Entry(),
       ResponseAnalysis::Entry(), RobustnessAnalysis::Entry(), VppControlAnalysis::Entry(),
+      TrajoptAnalysis::Entry(), TrajoptStabilityAnalysis::Entry(),
       AslipErrorAnalysis::Entry(), AslipFeasibilityAnalysis::Entry(),
   };
   return r;

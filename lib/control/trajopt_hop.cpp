@@ -211,6 +211,19 @@ HopTranscription::HopTranscription(const MovingMass& mm, double h_f, const TrajO
       }
     }
   }
+  // The force is continuous in playback time (a jump at a nominal phase end would make the
+  // played-back apex map non-smooth where the perturbed event falls near it), except at
+  // touch-down, where the playback clock restarts at an event anyway. Skipped where both
+  // sides are on the stop (u fixed at 0 there).
+  for (int p = 0; p < P; ++p) {
+    const int q = (p + 1) % P;
+    if (Flight(dom_[p]) && !Flight(dom_[q])) continue;
+    if (!MoverFree(dom_[p]) && !MoverFree(dom_[q])) continue;
+    LinRow c;
+    c.coef = {{W(p, 2 * n_[p]), 1.0}, {W(q, 0), -1.0}};
+    c.lo = c.hi = 0.0;
+    AddLinear(c);
+  }
   // Periodicity: the hop returns to the apex it started from.
   const int last = P - 1, e = 2 * n_[last];
   for (int j = 0; j < 6; ++j) {

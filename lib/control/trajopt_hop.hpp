@@ -17,6 +17,8 @@
 // points N >= 0 on the ground, stop force >= 0 in D4, foot height >= 0 in flight,
 // 0 <= y <= y_max where the mover is free, delta <= delta_solid on the ground, |u| <= u_max
 // where the mover is free, u = 0 where it is on its stop (the force is internal there).
+// u is continuous across phase boundaries other than touch-down (the played-back force is a
+// continuous function of the time since touch-down).
 // Cost: Simpson quadrature of u^2 (exactly the collocation's own quadrature).
 #pragma once
 
