@@ -302,7 +302,8 @@ Status TrajoptStabilityAnalysis::Run(const PointContext& ctx, double* out) const
   }
   *w("lambda_max") = full.lambda_max;
   *w("lambda_max_reduced") = sp.lambda_max;
-  *w("stable") = full.lambda_max < 1.0 - newton_.stability_margin ? 1.0 : 0.0;
+  // The neutral y has an eigenvalue exactly 1 by structure: never asymptotically stable.
+  *w("stable") = !neutral_y && full.lambda_max < 1.0 - newton_.stability_margin ? 1.0 : 0.0;
   models::Vec s = s_lin;
   s[0] += ctx.params.Get("perturb_z");
   size_t k = 0;

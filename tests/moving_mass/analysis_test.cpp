@@ -83,7 +83,7 @@ TEST(TrajoptStabilityAnalysis, OpenLoopVerdictsAtPoint3m) {
   ASSERT_NE(e, nullptr);
   const models::ModelEntry* me = models::FindModel("moving_mass");
   const ParamSet p = Resolve(*e, *me, {{"h_f", 0.3}, {"n_hops", 5}, {"newton_tol", 1e-9}});
-  std::map<int, double> lam;
+  std::map<int, double> lam, stable;
   struct Case {
     int springs;
     double kp, kd;
@@ -104,14 +104,18 @@ TEST(TrajoptStabilityAnalysis, OpenLoopVerdictsAtPoint3m) {
         f.at("eig_eff_im")[0], f.at("eig_eff_re")[1], f.at("eig_eff_im")[1], f.at("eig_eff_re")[2],
         *f.at("apex_drift"));
     ASSERT_TRUE(st.ok()) << st.message;
+    stable[idx] = *f.at("stable");
     lam[idx++] = *f.at("lambda_max");
   }
   // The paper's verdicts (sec. III-B): the single spring is not stable open loop (here its
   // mover position is neutral, lambda = 1), PD on y stabilises it, the double spring is
   // stable without feedback.
-  EXPECT_GE(lam[0], 1.0);
+  EXPECT_NEAR(lam[0], 1.0, 1e-6);
+  EXPECT_EQ(stable[0], 0.0);
   EXPECT_LT(lam[1], 1.0);
+  EXPECT_EQ(stable[1], 1.0);
   EXPECT_LT(lam[2], 1.0);
+  EXPECT_EQ(stable[2], 1.0);
 }
 
 }  // namespace
