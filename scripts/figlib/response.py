@@ -70,7 +70,8 @@ def draw(h5file, out_png):
             line, = ax.plot(t[p, :n], conv(h[p, :n]), ls, lw=1.0, label=labels[p])
             if a is not None:
                 k = int(na[p]) if np.isfinite(na[p]) else 0
-                ax.plot(at[p, :k], conv(a[p, :k]), "*", ms=4, color=line.get_color())
+                keep = at[p, :k] <= (t[p, n - 1] if n else 0.0)  # markers within the history
+                ax.plot(at[p, :k][keep], conv(a[p, :k][keep]), "*", ms=4, color=line.get_color())
         ax.set_ylabel("%s [%s]" % (c, shown))
         ax.grid(alpha=0.3)
     axs[0, 0].legend(fontsize=8)

@@ -1,0 +1,55 @@
+// TSLIP timings for docs/performance/tslip.md: one apex-to-apex map, and one fixed point +
+// Jacobian + eigenvalues (the per-point work of the Fig. 2 stability map).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "models/tslip.hpp"
+#include "poincare/eigen.hpp"
+#include "poincare/fixed_point.hpp"
+
+namespace {
+using namespace hopstab;
+
+models::TslipModel Make(double tol) {
+  models::TslipParams p;
+  p.k = 10 * p.mass * p.g / p.l0;
+  p.mu = 0.5;
+  p.r_vpp = 0.08;
+  hybrid::IntegratorOptions o;
+  o.rtol = o.atol = tol;
+  return models::TslipModel(p, o);
+}
+
+void BM_TslipMap(benchmark::State& st) {
+  const models::TslipModel m = Make(std::pow(10.0, -double(st.range(0))));
+  models::Vec s(4);
+  s << 1.125, 80 * M_PI / 180, 0.5, 0.2;  // a perturbed apex (trunk and speed off nominal)
+  const models::Vec u = m.NominalInput();
+  long rhs = 0;
+  for (auto _ : st) {
+    models::MapResult r = m.Map(s, u);
+    benchmark::DoNotOptimize(r.next);
+    rhs = r.rhs_evals;
+  }
+  st.counters["rhs"] = double(rhs);
+}
+BENCHMARK(BM_TslipMap)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
+
+void BM_TslipFixedPointJacobianEig(benchmark::State& st) {
+  const models::TslipModel m = Make(std::pow(10.0, -double(st.range(0))));
+  models::Vec s(4);
+  s << 1.125, M_PI / 2, 0.0, 0.0;
+  const models::Vec u = m.NominalInput();
+  poincare::NewtonOptions no;
+  for (auto _ : st) {
+    poincare::FixedPointResult fp = poincare::FindFixedPoint(m, s, u, m.DefaultPinned(), no);
+    poincare::JacobianResult jr = poincare::MapJacobian(m, fp.s, u, no.fd_step);
+    poincare::Spectrum sp = poincare::ComputeSpectrum(jr.A, m.NeutralLeftVectors(fp.s, u));
+    benchmark::DoNotOptimize(sp.lambda_max);
+  }
+}
+BENCHMARK(BM_TslipFixedPointJacobianEig)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+BENCHMARK_MAIN();
