@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "common/errors.hpp"
 #include "common/status.hpp"
@@ -145,12 +146,16 @@ hid_t CreateGroup(hid_t parent, const char* name) {
   return CheckId(H5Gcreate2(parent, name, H5P_DEFAULT, gcpl, H5P_DEFAULT), name);
 }
 
+// Creates a dataset with a fill value (what a reader sees where nothing was written) and
+// writes `data` unless it is null: an all-pending snapshot then allocates no storage at all.
 hid_t WriteDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
-                   const std::vector<hsize_t>& dims, const void* data) {
+                   const std::vector<hsize_t>& dims, const void* data, const void* fill) {
   Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose);
-  hid_t d = CheckId(H5Dcreate2(loc, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (fill) Check(H5Pset_fill_value(dcpl, mem_type, fill), "fill value " + name);
+  hid_t d = CheckId(H5Dcreate2(loc, name.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                     name);
-  if (H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+  if (data && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
     H5Dclose(d);
     throw RuntimeFailure("HDF5 error: write " + name);
   }
@@ -216,7 +221,7 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
   if (L.grid_mode != "cartesian" || L.axes.empty()) {
     std::vector<double> idx(np);
     for (std::uint64_t i = 0; i < np; ++i) idx[i] = double(i);
-    hid_t d = WriteDataset(grid, "index", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {hsize_t(np)}, idx.data());
+    hid_t d = WriteDataset(grid, "index", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {hsize_t(np)}, idx.data(), nullptr);
     keep.emplace_back(new Id(d, H5Dclose));
     StringAttr(d, "units", "1");
     StringAttr(d, "key", "index");
@@ -227,7 +232,7 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
   for (size_t a = 0; a < L.axes.size(); ++a) {
     const AxisLayout& ax = L.axes[a];
     hid_t d = WriteDataset(grid, ax.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                           {hsize_t(ax.values.size())}, ax.values.data());
+                           {hsize_t(ax.values.size())}, ax.values.data(), nullptr);
     keep.emplace_back(new Id(d, H5Dclose));
     StringAttr(d, "units", ax.units);
     StringAttr(d, "key", ax.key);
@@ -240,12 +245,20 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
   }
 
   Id results(CreateGroup(f, "results"), H5Gclose);
+  // Nothing computed yet (a sweep's first snapshot): leave the fields to their NaN fill value.
+  bool any_computed = false;
+  for (std::int8_t st : D.status)
+    if (st != std::int8_t(Outcome::kPending) && st != std::int8_t(Outcome::kNotInShard)) {
+      any_computed = true;
+      break;
+    }
   auto attach = [&](hid_t d) {
     for (size_t i = 0; i < scales.size(); ++i)
       Check(H5DSattach_scale(d, scales[i], unsigned(scale_dim[i])), "attach scale");
   };
   {
-    hid_t d = WriteDataset(results, "status", H5T_STD_I8LE, H5T_NATIVE_INT8, gshape, D.status.data());
+    const std::int8_t pending = std::int8_t(Outcome::kPending);
+    hid_t d = WriteDataset(results, "status", H5T_STD_I8LE, H5T_NATIVE_INT8, gshape, D.status.data(), &pending);
     Id keep_d(d, H5Dclose);
     StringAttr(d, "units", "1");
     StringAttr(d, "doc", "per-point outcome code; see reason_codes / reason_names");
@@ -265,7 +278,9 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
     const FieldLayout& fl = L.fields[k];
     std::vector<hsize_t> dims = gshape;
     for (auto s : fl.shape) dims.push_back(hsize_t(s));
-    hid_t d = WriteDataset(results, fl.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, D.fields[k].data());
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    hid_t d = WriteDataset(results, fl.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims,
+                           any_computed ? D.fields[k].data() : nullptr, &nan);
     Id keep_d(d, H5Dclose);
     StringAttr(d, "units", fl.units);
     StringAttr(d, "doc", fl.doc);
