@@ -1,0 +1,83 @@
+// Conformance of every registered model, exercised through every smoke job that uses it:
+// declared shapes, deterministic and thread-safe maps, finite results, consistent neutral
+// directions (Crocoddyl-style: one suite over the registry).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <thread>
+
+#include "jobs/job_spec.hpp"
+
+namespace hopstab {
+namespace {
+namespace fs = std::filesystem;
+
+// Smoke jobs whose [analysis] gives an apex state for the model (map, stability, ...; not
+// e.g. trajectory optimisation, which starts from no apex).
+std::vector<std::string> SmokeJobs() {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(std::string(HOPSTAB_SOURCE_DIR) + "/jobs/smoke")) {
+    if (e.path().extension() != ".ini") continue;
+    jobs::JobSpec job = jobs::LoadJob(e.path().string(), {});
+    bool has_state = true;
+    for (const auto& c : job.model->state) has_state = has_state && job.analysis_params.Has(c.name);
+    if (has_state) v.push_back(e.path().string());
+  }
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+bool BitEqual(const models::MapResult& a, const models::MapResult& b) {
+  if (a.status.code != b.status.code || a.extras.size() != b.extras.size()) return false;
+  if (a.status.ok() && std::memcmp(a.next.data(), b.next.data(), sizeof(double) * a.next.size()) != 0)
+    return false;
+  return std::memcmp(a.extras.data(), b.extras.data(), sizeof(double) * a.extras.size()) == 0;
+}
+
+TEST(ModelConformance, EveryRegisteredModelIsCoveredBySmokeJobs) {
+  std::set<std::string> covered;
+  for (const std::string& j : SmokeJobs()) covered.insert(jobs::LoadJob(j, {}).model->name);
+  for (const models::ModelEntry& e : models::ModelRegistry())
+    EXPECT_TRUE(covered.count(e.name)) << "no jobs/smoke job uses model " << e.name;
+}
+
+TEST(ModelConformance, MapsAreDeclaredDeterministicAndThreadSafe) {
+  for (const std::string& path : SmokeJobs()) {
+    SCOPED_TRACE(path);
+    jobs::JobSpec job = jobs::LoadJob(path, {});
+    auto m = jobs::MakeModel(job, job.model_params);
+    // The registry's state list is the model's.
+    ASSERT_EQ(m->State().size(), job.model->state.size());
+    for (size_t i = 0; i < m->State().size(); ++i) EXPECT_EQ(m->State()[i].name, job.model->state[i].name);
+    EXPECT_EQ(m->NominalInput().size(), long(m->Inputs().size()));
+    // Every section component has an initial value in the job (the analysis' state keys).
+    models::Vec s(m->State().size());
+    for (size_t i = 0; i < m->State().size(); ++i) s[i] = job.analysis_params.Get(m->State()[i].name);
+    const models::Vec u = m->NominalInput();
+    const models::MapResult r1 = m->Map(s, u);
+    EXPECT_EQ(r1.extras.size(), m->Extras().size());
+    if (r1.status.ok()) {
+      ASSERT_EQ(r1.next.size(), s.size());
+      for (int i = 0; i < r1.next.size(); ++i) EXPECT_TRUE(std::isfinite(r1.next[i]));
+    }
+    // Same call, same bits; and the same from two threads at once on one shared model.
+    EXPECT_TRUE(BitEqual(r1, m->Map(s, u)));
+    models::MapResult ra, rb;
+    std::thread ta([&] { ra = m->Map(s, u); });
+    std::thread tb([&] { rb = m->Map(s, u); });
+    ta.join();
+    tb.join();
+    EXPECT_TRUE(BitEqual(r1, ra));
+    EXPECT_TRUE(BitEqual(r1, rb));
+    // One pinned coordinate per declared neutral direction, each a valid index.
+    const auto neutral = m->NeutralLeftVectors(s, u);
+    EXPECT_EQ(neutral.size(), m->DefaultPinned().size());
+    for (int p : m->DefaultPinned()) EXPECT_TRUE(p >= 0 && p < int(s.size()));
+    for (const auto& w : neutral) EXPECT_EQ(w.size(), s.size());
+  }
+}
+
+}  // namespace
+}  // namespace hopstab
