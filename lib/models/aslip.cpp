@@ -110,7 +110,12 @@ AslipParams AslipParams::FromParams(const ParamSet& p, const std::string& file) 
 // Stance system
 
 AslipStance::AslipStance(const AslipParams& p, double l_c1, double l_c2)
-    : p_(p), l_c1_(l_c1), l_c2_(l_c2), inv_w2_(p.mass / p.k), inv_m_(1.0 / p.mass) {}
+    : p_(p),
+      l_c1_(l_c1),
+      l_c2_(l_c2),
+      inv_w2_(p.mass / p.k),
+      inv_m_(1.0 / p.mass),
+      inv_mgl0_(1.0 / (p.mass * p.g * p.l0)) {}
 
 const AslipStance::Eval& AslipStance::EvaluateCached(int d, double t, const State& x) const {
   if (d != cache_d_ || t != cache_t_ || x != cache_x_) {
@@ -124,14 +129,14 @@ const AslipStance::Eval& AslipStance::EvaluateCached(int d, double t, const Stat
 
 void AslipStance::Flow(int d, double, const State& x, State& dx) const {
   const Eval e = Evaluate(d, x);
-  const double a = e.force * inv_m_ / e.l;
+  const double a = e.force * inv_m_ / e.l;  // (the 1/l division is cheap next to the rest)
   dx[kX] = x[kXd];
   dx[kY] = x[kYd];
   dx[kXd] = a * x[kX];
   dx[kYd] = a * x[kY] - p_.g;
   dx[kLact] = e.v_act;
   dx[kLc] = e.v_c;
-  dx[kWork] = e.force * e.v_act;  // actuator power: dE/dt = F v_act
+  dx[kWork] = e.force * e.v_act * inv_mgl0_;  // actuator power dE/dt = F v_act, in M g l0
 }
 
 hybrid::GuardDirection AslipStance::Direction(int d, int g) const {
@@ -438,7 +443,9 @@ struct StanceObserver {
     Look(d, t, x);
     if (traj) {
       traj->t.push_back(t + t_offset);
-      traj->x.push_back({x[0], x[1], x[2], x[3], sys->Evaluate(d, x).l_act, x[5], x[6]});
+      const AslipParams& p = sys->params();
+      traj->x.push_back(
+          {x[0], x[1], x[2], x[3], sys->Evaluate(d, x).l_act, x[5], x[6] * p.mass * p.g * p.l0});
       traj->domain.push_back(d + 1);
     }
   }
@@ -493,13 +500,15 @@ MapResult AslipModel::MapNumerical(const Vec& s, const Vec& u, Trajectory* traj)
     r.status = Status::Fail(sim.outcome, "stance ended before take-off");
     return r;
   }
-  Finish(td, sim.t, {sim.x[0], sim.x[1], sim.x[2], sim.x[3]}, sim.x[AslipStance::kWork] + w_pre, r);
+  const double mgl0 = p_.mass * p_.g * p_.l0;
+  Finish(td, sim.t, {sim.x[0], sim.x[1], sim.x[2], sim.x[3]},
+         sim.x[AslipStance::kWork] * mgl0 + w_pre, r);
   if (traj && r.status.ok()) {
     const double t_rise = sim.x[3] / p_.g;
     traj->t.push_back(r.extras[kStepTime]);
     traj->x.push_back({sim.x[0] + sim.x[2] * t_rise, r.next[kY], sim.x[2], 0.0,
                        sim.x[AslipStance::kLact], sim.x[AslipStance::kLc],
-                       sim.x[AslipStance::kWork]});
+                       sim.x[AslipStance::kWork] * mgl0});
     traj->domain.push_back(AslipStance::Domain(2, 0, AslipStance::kTrack) + 1);
   }
   return r;

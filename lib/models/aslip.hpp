@@ -11,7 +11,10 @@
 //                                  extension half of stance [m] (Fig. 4). Nominal values from
 //                                  the parameters theta_td, l_c1, l_c2.
 // Stance state (engine): [x, y, xdot, ydot, l_act, l_c, work], x from the foot; Cartesian so
-// that the flow needs no trigonometry (l = |(x, y)|, sin(theta) = y / l, ...).
+// that the flow needs no trigonometry (l = |(x, y)|, sin(theta) = y / l, ...). The actuator
+// work is integrated in units of M g l0, so that its absolute tolerance means about what
+// atol means for the positions (in J it would force 20 % more steps); Trajectory rows and
+// extras give it in J.
 //
 // Sign conventions: l_act > 0 compresses the spring (eq. (3)); the spring force along the leg
 // is F = k (l0 + l_act - l) >= 0 while in contact. Actuator law (sec. III-A):
@@ -147,8 +150,9 @@ class AslipStance {
  private:
   AslipParams p_;
   double l_c1_, l_c2_;
-  double inv_w2_;  // M / k
-  double inv_m_;   // 1 / M
+  double inv_w2_;    // M / k
+  double inv_m_;     // 1 / M
+  double inv_mgl0_;  // 1 / (M g l0): the work state is integrated in units of M g l0
   mutable int cache_d_ = -1;
   mutable double cache_t_ = 0.0;
   mutable State cache_x_{};

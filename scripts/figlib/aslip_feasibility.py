@@ -20,7 +20,7 @@ def draw(f, out_png):
     name = f.attrs["job_name"]
     name = name.decode() if isinstance(name, bytes) else str(name)
     at = f["options"]["analysis"].attrs
-    fig, a = plt.subplots(figsize=(6.5, 5))
+    fig, a = plt.subplots(figsize=(8, 5.5))
     # Shade by the smallest gamma for which the apex is feasible (Fig. 7's "gamma >= ...").
     idx = np.argsort(gam)
     level = np.full(feas.shape[1:], np.nan)
