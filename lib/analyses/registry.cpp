@@ -1,6 +1,8 @@
 #include "analyses/analysis.hpp"
 #include "analyses/aslip_error.hpp"
 #include "analyses/aslip_feasibility.hpp"
+#include "analyses/convergence.hpp"
+#include "analyses/recovery.hpp"
 #include "analyses/map_analysis.hpp"
 #include "analyses/stability_analysis.hpp"
 #include "analyses/trajopt.hpp"
@@ -18,6 +20,7 @@ const std::vector<AnalysisEntry>& AnalysisRegistry() {
       ResponseAnalysis::Entry(), RobustnessAnalysis::Entry(), VppControlAnalysis::Entry(),
       TrajoptAnalysis::Entry(), TrajoptStabilityAnalysis::Entry(),
       AslipErrorAnalysis::Entry(), AslipFeasibilityAnalysis::Entry(),
+      ConvergenceAnalysis::Entry(), RecoveryAnalysis::Entry(),
   };
   return r;
 }

@@ -1,0 +1,153 @@
+#include "analyses/recovery.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "analyses/convergence.hpp"
+#include "common/errors.hpp"
+#include "control/apex_control.hpp"
+
+namespace hopstab::analyses {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kDefaultSteps = 20;
+constexpr double kDefaultTolerance = 1.0;  // % (Fig. 15)
+
+enum Perturbation { kTerrain = 0, kState = 1 };
+enum Norm { kMax = 0, kEuclid = 1 };
+
+ParamTable RecoveryKeys(const models::ModelEntry& e) {
+  ParamTable t = StateKeys(e);
+  ParamSpec pk;
+  pk.key = "perturbation";
+  pk.unit = "";
+  pk.doc = "terrain (unforeseen ground-height step under the first step) or state (offset of s0)";
+  pk.choices = {"terrain", "state"};
+  t.push_back(pk);
+  t.push_back({"terrain_step", "m", 0.0, -kInf, kInf, true, true,
+               "ground-height change under the first step (> 0 rises, < 0 drops)"});
+  for (const models::Component& c : e.state)
+    t.push_back({"offset_" + c.name, c.unit, 0.0, -kInf, kInf, true, true,
+                 "perturbation = state: offset of the apex-0 " + c.name});
+  t.push_back({"tolerance", "1", kDefaultTolerance, 0, kInf, false, false,
+               "recovered when the error is within this many percent (Fig. 15: 1 %)"});
+  ParamSpec nk;
+  nk.key = "error_norm";
+  nk.unit = "";
+  nk.doc = "max: every PE_c of eq. (13) within the tolerance; euclid: J of eq. (14)";
+  nk.choices = {"max", "euclid"};
+  t.push_back(nk);
+  t.push_back({"n_steps",
+               "1",
+               double(kDefaultSteps),
+               1,
+               100000,
+               true,
+               true,
+               "step cap: apex-to-apex steps simulated",
+               {},
+               true});
+  for (const ParamSpec& p : LoopControllerKeys(e)) t.push_back(p);
+  return t;
+}
+}  // namespace
+
+RecoveryAnalysis::RecoveryAnalysis(const models::Model& probe, const ParamSet& base,
+                                   const std::string& file) {
+  (void)MakeLoopController(base, probe, file);  // validates the controller for this model
+  for (size_t c = 0; c < probe.State().size(); ++c)
+    if (probe.State()[c].name == "y") y_index_ = int(c);
+  if (int(base.Get("perturbation")) == kTerrain && y_index_ < 0)
+    throw ConfigError(
+        file, "analysis.perturbation",
+        "terrain needs a section-state component named y (model " + probe.Name() + ")");
+  n_ = int(base.Get("n_steps"));
+  const size_t na = size_t(n_) + 1, nd = size_t(n_);
+  fields_.push_back({"steps_to_recover",
+                     "1",
+                     "first apex k >= 1 from which every apex up to the cap is within the "
+                     "tolerance (NaN: not recovered)",
+                     {}});
+  fields_.push_back({"recovered", "1", "1 if recovered within the cap, else 0", {}});
+  fields_.push_back({"n_valid", "1", "apices reached, the initial one included", {}});
+  fields_.push_back({"error", "1", "error of apex k (error_norm of the PE_c) [%]", {na}});
+  fields_.push_back({"max_error", "1", "largest error over the apices reached [%]", {}});
+  for (const models::Component& c : probe.State())
+    fields_.push_back(
+        {"pe_" + c.name, "1", "percentage error of " + c.name + " (eq. (13)) [%]", {na}});
+  for (const models::Component& c : probe.State())
+    fields_.push_back({"apex_" + c.name,
+                       c.unit,
+                       "apex-by-apex (relative to the current "
+                       "ground): " +
+                           c.doc,
+                       {na}});
+  for (const models::Component& c : probe.Inputs())
+    fields_.push_back({"input_" + c.name, c.unit, "input used from apex k: " + c.doc, {nd}});
+  fields_.push_back({"J_predicted", "1", "optimiser's J at decision k [%]", {nd}});
+  fields_.push_back({"evaluations", "1", "objective evaluations at decision k", {nd}});
+}
+
+Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
+  const models::Model& m = ctx.model;
+  const ParamSet& p = ctx.params;
+  const models::Vec base = InitialState(m, p);
+  const models::Vec target = LoopTarget(m, p, base);
+  const models::Vec scale = LoopScales(m, p);
+  const int ns = int(base.size()), ni = int(m.Inputs().size());
+  auto ctrl = MakeLoopController(p, m, "", target);
+  models::Vec s0 = base, offset = models::Vec::Zero(ns);
+  const bool terrain = int(p.Get("perturbation")) == kTerrain;
+  if (terrain) {
+    offset[y_index_] = -p.Get("terrain_step");
+  } else {
+    for (int c = 0; c < ns; ++c) s0[c] += p.Get("offset_" + m.State()[c].name);
+  }
+  const ControlledRun run = RunControlled(m, ctrl.get(), s0, n_, terrain ? &offset : nullptr);
+  const double tol = p.Get("tolerance");
+  const bool euclid = int(p.Get("error_norm")) == kEuclid;
+  const size_t na = size_t(n_) + 1, nd = size_t(n_), nv = run.apex.size();
+  std::vector<double> err(nv);
+  std::vector<models::Vec> pe(nv);
+  for (size_t k = 0; k < nv; ++k) {
+    pe[k] = 100.0 * (run.apex[k] - target).cwiseQuotient(scale).cwiseAbs();
+    err[k] = euclid ? pe[k].norm() : pe[k].maxCoeff();
+  }
+  double steps = kNaN;
+  if (run.status.ok()) {
+    int k = int(nv) - 1;
+    while (k >= 1 && err[k] <= tol) --k;
+    if (k + 1 <= int(nv) - 1) steps = k + 1;
+  }
+  double* o = out;
+  *o++ = steps;
+  *o++ = steps == steps ? 1.0 : 0.0;
+  *o++ = double(nv);
+  std::copy(err.begin(), err.end(), o);
+  o += na;
+  *o++ = *std::max_element(err.begin(), err.end());
+  for (int c = 0; c < ns; ++c, o += na)
+    for (size_t k = 0; k < nv; ++k) o[k] = pe[k][c];
+  for (int c = 0; c < ns; ++c, o += na)
+    for (size_t k = 0; k < nv; ++k) o[k] = run.apex[k][c];
+  for (int c = 0; c < ni; ++c, o += nd)
+    for (size_t k = 0; k < run.inputs.size(); ++k) o[k] = run.inputs[k][c];
+  for (size_t k = 0; k < run.predicted.size(); ++k) o[k] = run.predicted[k];
+  o += nd;
+  for (size_t k = 0; k < run.evals.size(); ++k) o[k] = run.evals[k];
+  return run.status;
+}
+
+AnalysisEntry RecoveryAnalysis::Entry() {
+  return {"recovery",
+          "steps a controller needs to return within a tolerance of the initial apex after a "
+          "terrain-height step or a state offset, with the error history",
+          RecoveryKeys,
+          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
+            return std::unique_ptr<Analysis>(new RecoveryAnalysis(probe, base, file));
+          }};
+}
+
+}  // namespace hopstab::analyses

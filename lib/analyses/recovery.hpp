@@ -1,0 +1,41 @@
+// `recovery`: steps a controller needs to bring the hopper back to its apex after a
+// perturbation (Piovan & Byl, Figs. 15-16), generic over the model and the controller
+// (keys of convergence.hpp: controller = none | apex | adaptive, ...).
+//
+// The target is the unperturbed initial apex s0 (the state keys; target = given for another).
+// Perturbations (`perturbation`):
+//   terrain  the ground height changes by `terrain_step` (> 0 rises, < 0 drops) [m] under the
+//            first step, unforeseen: the controller decides at apex 0 from s0 for flat ground,
+//            then the plant steps from the same apex measured from the new ground, i.e. with
+//            the height component `y` offset by -terrain_step (the models have no terrain
+//            parameter: a terrain step is an offset of the apex height relative to the new
+//            ground). Every later apex is measured from the new ground, as is the target.
+//            apex_y[0] is reported relative to the new ground.
+//   state    the apex-0 state is s0 + offset_<c> (the controller sees it).
+// Error of an apex: the percentage errors PE_c = 100 |s_c - s0_c| / scale_c of eq. (13)
+// (scale_<c> keys, paper l0 = 1 m, l0/tau = 1 m/s), combined by error_norm = max (every
+// component within the tolerance, Fig. 16(b)) or euclid (the J of eq. (14)). Recovered at
+// step k >= 1 when the error is <= tolerance at apex k and at every later apex up to the cap
+// n_steps (all n_steps steps are simulated). A failed step makes the point fail (its status),
+// with the history up to the failure stored.
+#pragma once
+
+#include "analyses/analysis.hpp"
+
+namespace hopstab::analyses {
+
+class RecoveryAnalysis : public Analysis {
+ public:
+  RecoveryAnalysis(const models::Model& probe, const ParamSet& base, const std::string& file);
+  const std::vector<FieldSpec>& Fields() const override { return fields_; }
+  Status Run(const PointContext& ctx, double* out) const override;
+
+  static AnalysisEntry Entry();
+
+ private:
+  int n_ = 0;
+  int y_index_ = -1;  // section component named "y" (terrain perturbation)
+  std::vector<FieldSpec> fields_;
+};
+
+}  // namespace hopstab::analyses

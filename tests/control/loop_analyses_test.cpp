@@ -1,0 +1,114 @@
+// The generic closed-loop analyses `convergence` and `recovery` through the registries, the way
+// the job runner calls them, on the active SLIP.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "analyses/analysis.hpp"
+#include "models/registry.hpp"
+
+namespace hopstab::analyses {
+namespace {
+
+struct Point {
+  Status status;
+  std::map<std::string, std::vector<double>> f;
+  double operator()(const std::string& n, size_t i = 0) const { return f.at(n).at(i); }
+};
+
+Point RunPoint(const std::string& analysis, const std::map<std::string, double>& a) {
+  const models::ModelEntry* e = models::FindModel("aslip");
+  const AnalysisEntry* ae = FindAnalysis(analysis);
+  EXPECT_NE(ae, nullptr);
+  ParamSet mp = ParamSet::Resolve(e->params, {{"gamma", 20.0}}, "test", "model");
+  hybrid::IntegratorOptions io;
+  io.rtol = io.atol = 1e-10;
+  auto m = e->make(mp, io, "test");
+  ParamSet ap = ParamSet::Resolve(ae->params(*e), a, "test", "analysis");
+  auto an = ae->make(ap, *m, "test");
+  size_t n = 0;
+  for (const auto& fs : an->Fields()) n += fs.size();
+  std::vector<double> out(n, std::nan(""));
+  PointContext ctx{*m, ap, 0, 1};
+  Point r;
+  r.status = an->Run(ctx, out.data());
+  size_t off = 0;
+  for (const auto& fs : an->Fields()) {
+    r.f[fs.name] = std::vector<double>(out.begin() + off, out.begin() + off + fs.size());
+    off += fs.size();
+  }
+  return r;
+}
+
+constexpr int kApex = 1, kNumerical = 2, kGiven = 1, kState = 1;
+
+TEST(Convergence, ExactInnerModelHoldsTheApex) {
+  // Steady hopping at (1.6 m, 1.8 m/s) is reachable; with the plant's own map inside, every
+  // apex is the desired one to the optimiser's stop cost (1e-6 %, i.e. 1e-8 m).
+  const Point p = RunPoint("convergence", {{"y", 1.6},
+                                           {"xdot", 1.8},
+                                           {"controller", kApex},
+                                           {"inner_map", kNumerical},
+                                           {"n_steps", 3}});
+  ASSERT_TRUE(p.status.ok()) << p.status.message;
+  EXPECT_EQ(p("n_valid"), 4);
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_NEAR(p("apex_y", k), 1.6, 1e-7);
+    EXPECT_NEAR(p("apex_xdot", k), 1.8, 1e-7);
+    const double j = 100 * std::hypot(p("apex_y", k) - 1.6, p("apex_xdot", k) - 1.8);
+    EXPECT_NEAR(p("J", k), j, 1e-12);
+    EXPECT_LE(p("J_predicted", k - 1), 1e-6);
+  }
+}
+
+TEST(Convergence, GivenTargetIsReached) {
+  const Point p = RunPoint("convergence", {{"y", 1.6},
+                                           {"xdot", 1.8},
+                                           {"controller", kApex},
+                                           {"inner_map", kNumerical},
+                                           {"target", kGiven},
+                                           {"target_y", 1.7},
+                                           {"target_xdot", 1.9},
+                                           {"n_steps", 2}});
+  ASSERT_TRUE(p.status.ok()) << p.status.message;
+  EXPECT_NEAR(p("error_y", 0), -0.1, 1e-12);
+  EXPECT_NEAR(p("apex_y", 2), 1.7, 1e-7);
+  EXPECT_NEAR(p("apex_xdot", 2), 1.9, 1e-7);
+}
+
+TEST(Recovery, TerrainDropIsAnApexOffsetAndIsRecovered) {
+  const double h = -0.3;
+  const Point p = RunPoint("recovery", {{"y", 1.8},
+                                        {"xdot", 1.5},
+                                        {"controller", kApex},
+                                        {"inner_map", kNumerical},
+                                        {"terrain_step", h},
+                                        {"n_steps", 10}});
+  ASSERT_TRUE(p.status.ok()) << p.status.message;
+  EXPECT_DOUBLE_EQ(p("apex_y", 0), 1.8 - h);  // apex 0 measured from the new ground
+  EXPECT_DOUBLE_EQ(p("pe_y", 0), 100 * 0.3);
+  EXPECT_EQ(p("recovered"), 1);
+  const int k = int(p("steps_to_recover"));
+  ASSERT_GE(k, 1);
+  for (int j = k; j <= 10; ++j) EXPECT_LE(p("error", j), 1.0);
+  EXPECT_GT(p("error", k - 1), 1.0);
+}
+
+TEST(Recovery, StateOffsetWithoutPerturbationRecoversAtOnce) {
+  const Point p = RunPoint("recovery", {{"y", 1.5},
+                                        {"xdot", 2.0},
+                                        {"controller", kApex},
+                                        {"inner_map", kNumerical},
+                                        {"perturbation", kState},
+                                        {"offset_xdot", 0.0},
+                                        {"n_steps", 3}});
+  ASSERT_TRUE(p.status.ok());
+  EXPECT_EQ(p("steps_to_recover"), 1);
+  EXPECT_EQ(p("apex_y", 0), 1.5);
+}
+
+}  // namespace
+}  // namespace hopstab::analyses
