@@ -49,6 +49,9 @@ Status PassiveLoss(const MovingMassModel& m, double h_f, double* loss) {
   models::MovingMassParams p = m.params();
   p.pd_kp = p.pd_kd = 0.0;
   p.mover_locked = p.springs == 1;  // single spring: the mover rests on an end stop
+  // A reference energy: the passive hop ignores the solid limit of the lower spring (the
+  // single spring's locked hop reaches it from about 0.45 m with the stand-in parameters).
+  p.delta_solid = std::numeric_limits<double>::max();
   const auto pm = m.WithParams(p);
   const auto passive = pm->With(nullptr);
   models::Vec s = models::Vec::Zero(5);

@@ -45,7 +45,7 @@ const ParamTable& MovingMassParams::Table() {
        2,
        true,
        true,
-       "1 = single spring (series only; k_p = 0, c_p = c_p_single), 2 = double spring",
+       "1 = single spring (series only; k_p ignored (0), c_p_single replaces c_p), 2 = double",
        {},
        true},
       {"pd_kp", "N/m", 0.0, 0, kInf, true, false, "PD on y about the playback reference: P gain"},
@@ -76,6 +76,7 @@ const ParamTable& MovingMassParams::Table() {
 }
 
 MovingMassParams MovingMassParams::FromParams(const ParamSet& p, const std::string& file) {
+  (void)file;  // every check is a table check
   MovingMassParams m;
   m.m_b = p.Get("m_b");
   m.m_m = p.Get("m_m");
@@ -98,8 +99,6 @@ MovingMassParams MovingMassParams::FromParams(const ParamSet& p, const std::stri
   if (m.springs == 1) {
     m.k_p = 0.0;
     m.c_p = p.Get("c_p_single");
-    if (p.IsExplicit("k_p") && p.Get("k_p") != 0.0)
-      throw ConfigError(file, "model.k_p", "springs = 1 has no parallel spring; drop k_p");
   } else {
     m.k_p = p.Get("k_p");
     m.c_p = p.Get("c_p");

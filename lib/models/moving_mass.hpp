@@ -84,7 +84,8 @@ struct MovingMassParams {
   bool mover_locked = false;
 
   static const ParamTable& Table();
-  // springs = 1 takes k_p = 0 and c_p = c_p_single.
+  // springs = 1 takes k_p = 0 and c_p = c_p_single (k_p, c_p are ignored, so one config can
+  // serve both variants on a grid over springs).
   static MovingMassParams FromParams(const ParamSet& p, const std::string& file);
   double m_0() const { return m_b + m_m + m_f; }
 };
