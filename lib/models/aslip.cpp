@@ -129,7 +129,7 @@ const AslipStance::Eval& AslipStance::EvaluateCached(int d, double t, const Stat
 
 void AslipStance::Flow(int d, double, const State& x, State& dx) const {
   const Eval e = Evaluate(d, x);
-  const double a = e.force * inv_m_ / e.l;  // (the 1/l division is cheap next to the rest)
+  const double a = e.force * inv_m_ * e.inv_l;
   dx[kX] = x[kXd];
   dx[kY] = x[kYd];
   dx[kXd] = a * x[kX];

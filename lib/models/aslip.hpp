@@ -118,13 +118,13 @@ class AslipStance {
 
   // Kinematics and actuator command of a state in a domain.
   struct Eval {
-    double l, ld, s, c, thd;  // leg length, rate, sin/cos(theta), thetadot
-    double l_nl, v_nl;        // eq. (4) and its rate
-    double v_c;               // l_c rate in this domain
-    double l_c;               // l_c
-    double l_cmd, v_cmd;      // commanded actuator length and rate
-    double l_act, v_act;      // actual (after saturation)
-    double force;             // F = k (l0 + l_act - l) [N]
+    double l, inv_l, ld, s, c, thd;  // leg length, 1/l, rate, sin/cos(theta), thetadot
+    double l_nl, v_nl;               // eq. (4) and its rate
+    double v_c;                      // l_c rate in this domain
+    double l_c;                      // l_c
+    double l_cmd, v_cmd;             // commanded actuator length and rate
+    double l_act, v_act;             // actual (after saturation)
+    double force;                    // F = k (l0 + l_act - l) [N]
   };
   Eval Evaluate(int d, const State& x) const;
   // Evaluate() memoised on (d, t, x): the engine asks every guard at the same point, and the
@@ -164,6 +164,7 @@ inline AslipStance::Eval AslipStance::Evaluate(int d, const State& x) const {
   const double l2 = x[kX] * x[kX] + x[kY] * x[kY];
   e.l = std::sqrt(l2);
   const double inv_l = 1.0 / e.l;
+  e.inv_l = inv_l;
   e.s = x[kY] * inv_l;
   e.c = x[kX] * inv_l;
   e.ld = (x[kX] * x[kXd] + x[kY] * x[kYd]) * inv_l;
