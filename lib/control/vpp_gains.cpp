@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -131,6 +132,8 @@ const ParamTable& VppDesign::Table() {
        true},
       {"rank_tol", "1", d.rank_tol, 0, 1, false, false,
        "relative singular value below which the controllability matrix loses rank"},
+      {"gamma_max", "rad", d.gamma_max, 0, kInf, true, false,
+       "|gamma| is clipped to this; 0 = no limit (the paper states none)"},
   };
   return t;
 }
@@ -145,6 +148,7 @@ VppDesign VppDesign::FromParams(const ParamSet& p) {
   d.lqr.max_iter = int(p.Get("lqr_max_iter"));
   d.estimate_final = p.Get("estimate_final") != 0.0;
   d.rank_tol = p.Get("rank_tol");
+  d.gamma_max = p.Get("gamma_max");
   d.newton = poincare::NewtonOptions::FromParams(p);
   return d;
 }
@@ -211,6 +215,7 @@ Status VppController::Decide(const models::Model& m, const models::Vec& s, Contr
   }
   double gamma = 0.0;
   for (int i = 0; i < 3; ++i) gamma -= st.memory[4 + i] * (s[1 + i] - st.memory[1 + i]);
+  if (d_.gamma_max > 0.0) gamma = std::clamp(gamma, -d_.gamma_max, d_.gamma_max);
   *u = models::Vec::Constant(1, gamma);
   if (info) *info = DecisionInfo{};
   return Status::Ok();

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 
 #include "common/params.hpp"
 #include "common/status.hpp"
@@ -62,7 +63,9 @@ struct VppDesign {
   // Eq. 13: linearise around S_f* = [y_f, pi/2, 0, 0] with y_f estimated from the apex state
   // after the perturbation, instead of around the nominal S*.
   bool estimate_final = false;
-  double rank_tol = 1e-10;         // controllability rank threshold (relative singular value)
+  double rank_tol = 1e-10;  // controllability rank threshold (relative singular value)
+  // |gamma| is clipped to this [rad]; 0 = no limit (the paper states none).
+  double gamma_max = 0.0;
   poincare::NewtonOptions newton;  // fixed point and finite-difference step of the linearisation
 
   static const ParamTable& Table();  // [analysis] keys (controller, estimate_final, ...)

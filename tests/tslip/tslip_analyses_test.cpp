@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "run_point.hpp"
 
@@ -83,7 +84,8 @@ TEST(TslipResponse, LqrOvershootsLessThanDeadBeat) {
   EXPECT_LT(ov_lq, ov_db);
 }
 
-PointResult Robustness(double k_tilde, double mu, double r_vpp, int comp, double controller) {
+PointResult Robustness(double k_tilde, double mu, double r_vpp, int comp, double controller,
+                       double gamma_max = 0.0) {
   const bool phi = comp == 1;
   return RunPoint("robustness", "tslip", {{"k_tilde", k_tilde}, {"mu", mu}, {"r_vpp", r_vpp}},
                   {{"y", 1.125},
@@ -97,7 +99,8 @@ PointResult Robustness(double k_tilde, double mu, double r_vpp, int comp, double
                    {"delta_cap", phi ? 90 * kDeg : 10.0},
                    {"resolution", phi ? 0.1 * kDeg : 0.01},
                    {"controller", controller},
-                   {"estimate_final", 1}},
+                   {"estimate_final", 1},
+                   {"gamma_max", gamma_max}},
                   1e-8);
 }
 
@@ -106,6 +109,19 @@ TEST(TslipRobustness, DeadBeatRecoversFrom8MetresPerSecond) {
   ASSERT_TRUE(r.status.ok());
   EXPECT_GE(r("delta_max"), 8.0);
   EXPECT_LT(r("bracket_hi") - r("bracket_lo"), 0.01 + 1e-12);
+}
+
+// Paper: dead-beat with mu = 0.44, r_VPP = 0.01 m stabilises dphi0 = 90 deg. Reproduced only
+// when the VPP angle is kept within +-90 deg of the trunk axis (the VPP stays on the CoM's
+// upper side); without a limit the first dead-beat gamma exceeds 90 deg beyond ~60 deg of
+// perturbation and the trunk tumbles (docs/reproduction/tslip.md).
+TEST(TslipRobustness, DeadBeatWithVppAboveTheCoMRecoversFrom90Degrees) {
+  PointResult lim = Robustness(20, 0.44, 0.01, 1, 1, 90 * kDeg);
+  ASSERT_TRUE(lim.status.ok());
+  EXPECT_EQ(lim("capped"), 1);  // 90 deg (the cap) tolerated
+  PointResult free = Robustness(20, 0.44, 0.01, 1, 1);
+  ASSERT_TRUE(free.status.ok());
+  EXPECT_LT(free("delta_max"), 90 * kDeg);
 }
 
 // The bisection's answer against direct runs through the `response` analysis: just inside

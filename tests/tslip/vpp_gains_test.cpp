@@ -104,6 +104,25 @@ TEST(VppGains, DlqrSolvesTheRiccatiEquationAndIsOptimal) {
   }
 }
 
+TEST(VppGains, ControllerClipsGammaToGammaMax) {
+  models::TslipParams p;
+  p.k = 20 * p.mass * p.g;
+  p.r_vpp = 0.01;
+  hybrid::IntegratorOptions o;
+  o.rtol = o.atol = 1e-10;
+  models::TslipModel m(p, o);
+  control::VppDesign d;
+  d.gamma_max = 0.5;
+  control::VppController c(d, 1.125);
+  control::ControllerState st;
+  models::Vec s(4), u;
+  s << 1.125, 0.0, 0.0, 0.0;  // trunk horizontal: the unclipped dead-beat gamma is several rad
+  ASSERT_TRUE(c.Decide(m, s, st, &u, nullptr).ok());
+  EXPECT_EQ(std::fabs(u[0]), 0.5);
+  const double k_phi = st.memory[4];
+  EXPECT_GT(std::fabs(k_phi * kPi / 2), 0.5);
+}
+
 TEST(VppGains, FinalHeightEstimateIsTheApexEnergyBalance) {
   models::TslipParams p;
   p.k = 20 * p.mass * p.g;
