@@ -66,6 +66,16 @@ const ParamTable& AslipParams::Table() {
        true,
        "pfl: l_act = l_nl + l_c (eq. (4)); none: l_act = l_c (passive SLIP when l_c = 0)",
        {"pfl", "none"}},
+      {"td_tension",
+       "",
+       0,
+       -kInf,
+       kInf,
+       true,
+       true,
+       "fail: a spring that would pull at touch-down (l_nl,TD < 0) fails the jump; allow: "
+       "integrate eq. (3) as it stands",
+       {"fail", "allow"}},
       {"approx_time_tol", "s", 1e-12, 0, kInf, false, false,
        "approximate map: take-off time bracket width at which the root search stops"},
       {"approx_max_iter",
@@ -99,6 +109,7 @@ AslipParams AslipParams::FromParams(const ParamSet& p, const std::string& file) 
   a.l_c_max = p.Get("l_c_max");
   a.approximate = p.Get("stance") == 1.0;
   a.pfl = p.Get("feedback") == 0.0;
+  a.td_tension = p.Get("td_tension") == 1.0;
   a.approx_time_tol = p.Get("approx_time_tol");
   a.approx_max_iter = static_cast<int>(p.Get("approx_max_iter"));
   if (a.l_k0 >= a.l0) throw ConfigError(file, "model.l_k0", "must be < l0");
@@ -468,7 +479,7 @@ MapResult AslipModel::MapNumerical(const Vec& s, const Vec& u, Trajectory* traj)
   const int d0 = stance.EnterTracking(0, AslipStance::MotionToward(0.0, td.l_c1), x0);
   const AslipStance::Eval e0 = stance.Evaluate(d0, x0);
   r.extras[kLnlTd] = e0.l_nl;
-  if (e0.force < 0.0) {
+  if (e0.force < 0.0 && !p_.td_tension) {
     r.status =
         Status::Fail(Outcome::kActuatorLimit, "spring would pull at touch-down (l_act,TD < 0)");
     return r;
@@ -574,14 +585,13 @@ MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
   ApproxState q{l0, ld0, l0 * alpha0, ld0 * alpha0 + l0 * thd0};
   double f0 = 0;
   const double l_act0 = look(q, 0.0, speed(0.0, td.l_c1), &f0);
-  if (f0 < 0.0) {
+  if (f0 < 0.0 && !p_.td_tension) {
     finish_extras();
     r.status =
         Status::Fail(Outcome::kActuatorLimit, "spring would pull at touch-down (l_act,TD < 0)");
     return r;
   }
-  const double w_pre = 0.5 * p_.k * l_act0 * l_act0;
-  (void)w_pre;
+  (void)l_act0;  // the actuator work is not part of the approximation (extra left NaN)
 
   // Compression: transition toward l_c1 (if any), then settled, until l' = 0.
   double t = 0.0, l_c = 0.0;

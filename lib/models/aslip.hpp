@@ -31,7 +31,10 @@
 // pre-compressed by l_nl,TD ("the spring might need to be pre-compressed"). The energy of
 // that pre-compression, k l_act(0)^2 / 2, is actuator work done in flight and is counted in
 // the `actuator_work` extra, so delta_energy = actuator_work (tested). A pre-extension
-// (l_act(0) < 0) would pull on the ground: the jump fails (kActuatorLimit).
+// (l_act(0) < 0) would pull on the ground: the jump fails (kActuatorLimit) unless
+// td_tension = allow, which integrates eq. (3) as it stands (the paper's reading, it seems:
+// its Fig. 10 spans theta_td up to 170 deg, where l_nl,TD < 0); take-off is then the first
+// return of F to zero from above.
 // Take-off: F falls to zero (l = l0 + l_act, the spring at rest).
 //
 // Saturation (Table I, sec. VI), exact: the actuator tracks its command until a limit is hit;
@@ -74,6 +77,7 @@ struct AslipParams {
   double l_c_max = 0.05;          // |l_c1|, |l_c2| bound [m]
   bool pfl = true;                // feedback = pfl (true) or none
   bool approximate = false;       // stance = approximate
+  bool td_tension = false;  // td_tension = allow: a spring pre-extended at touch-down may pull
   // Approximate map: take-off root bracket tolerance [s] and iteration cap.
   double approx_time_tol = 1e-12;
   int approx_max_iter = 60;
@@ -250,8 +254,9 @@ class AslipModel : public Model {
 
   // Both stance maps, whatever the `stance` parameter says (for comparisons and tests).
   MapResult MapNumerical(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const;
-  // Extras kMaxLact .. kMinLk and the saturation flag are evaluated at touch-down, the
-  // segment boundaries and take-off only (the closed forms are not sampled in between).
+  // Extras kMaxLact .. kMinLk, the saturation flag and the forward-velocity and spring-stop
+  // checks are evaluated at touch-down, the segment boundaries and take-off only (the closed
+  // forms are not sampled in between); actuator_work is NaN (not part of the approximation).
   MapResult MapApproximate(const Vec& s, const Vec& u) const;
 
   const AslipParams& params() const { return p_; }

@@ -220,6 +220,39 @@ TEST(AslipModel, RateLimitAtPhaseSwitchIsContinuous) {
   EXPECT_NEAR(slow.extras[AslipModel::kMaxVact], 0.5 * p.v_c, 1e-12);
 }
 
+// A spring that would pull at touch-down (l_nl,TD < 0: fast, steep landing) fails by default;
+// with td_tension = allow eq. (3) is integrated as it stands, and the bookkeeping still holds
+// (the pre-extension energy k l_nl,TD^2 / 2 is counted like a pre-compression).
+TEST(AslipModel, TensionAtTouchDown) {
+  AslipParams p = Table1();
+  const Vec s = Apex(1.4, 2.0), u = In(150, 0, 0.02);
+  const MapResult f = AslipModel(p, Tight()).MapNumerical(s, u);
+  EXPECT_EQ(f.status.code, Outcome::kActuatorLimit);
+  ASSERT_LT(f.extras[AslipModel::kLnlTd], 0.0);
+  p.td_tension = true;
+  p.l_act_max = p.v_act_max = 1e3;  // no saturation: compare with the closed form too
+  AslipModel m(p, Tight());
+  const MapResult r = m.MapNumerical(s, u);
+  if (r.status.ok()) {
+    const double e0 = p.mass * (p.g * 1.4 + 0.5 * 2.0 * 2.0);
+    const double e1 = p.mass * (p.g * r.next[0] + 0.5 * r.next[1] * r.next[1]);
+    EXPECT_NEAR(e1 - e0, r.extras[AslipModel::kActuatorWork], 1e-6 * e0);
+  } else {
+    // Not a failure of the touch-down check.
+    EXPECT_NE(r.status.code, Outcome::kActuatorLimit);
+  }
+  // Such landings are steep: allowed to pull, they fail for physical reasons instead.
+  int n_neg = 0;
+  for (double th = 140; th <= 170; th += 10)
+    for (double xd : {1.0, 2.0, 4.0}) {
+      const MapResult q = m.MapNumerical(Apex(2.0, xd), In(th, 0, 0.03));
+      if (q.extras[AslipModel::kLnlTd] >= 0) continue;
+      ++n_neg;
+      EXPECT_NE(q.status.code, Outcome::kActuatorLimit) << th << " " << xd;
+    }
+  EXPECT_GT(n_neg, 5);
+}
+
 TEST(AslipModel, FailureReasons) {
   AslipModel m(Table1(), Tight());
   EXPECT_EQ(m.MapNumerical(Apex(1.4, 2.0), In(103, 0.06, 0)).status.code, Outcome::kInvalidPoint);
