@@ -374,7 +374,11 @@ std::unique_ptr<MovingMassModel> MovingMassModel::WithParams(const MovingMassPar
 }
 
 int MovingMassModel::ApexDomain() const {
-  return (p_.mover_locked || p_.springs == 2) ? MovingMass::kD1 : MovingMass::kD2;
+  // Without the latch the stop carries no force at apex and would have to pull as the body
+  // starts to fall (its damping c_b slows it), so the mover is free from the apex on: D2. (The
+  // engine's release guard cannot see this: it starts at zero.)
+  if (p_.mover_locked || (p_.springs == 2 && p_.flight_latch)) return MovingMass::kD1;
+  return MovingMass::kD2;
 }
 
 MovingMass::State MovingMassModel::ApexState(const Vec& s) const {

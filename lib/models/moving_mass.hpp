@@ -52,9 +52,10 @@
 //
 // Section (Poincare map at apex, zb' = 0): s = [z_b, y, y', delta, delta']. In the double-spring
 // cycle the mover is on its stop at apex: y, y' are then ignored (taken as 0) and returned as 0
-// (eigenvalues 0). Input: none; u(t) is the played-back force table (Playback) plus an
-// optional PD on y about the table's reference (pd_kp, pd_kd; sec. III-B), clipped to
-// |u| <= u_max. Without a table u = 0 (the passive hop).
+// (eigenvalues 0). Without the latch (flight_latch = 0) the hop starts in D2 (the stop force is
+// zero at apex and would turn into a pull). Input: none; u(t) is the played-back force table
+// (Playback) plus an optional PD on y about the table's reference (pd_kp, pd_kd; sec. III-B),
+// clipped to |u| <= u_max. Without a table u = 0 (the passive hop).
 #pragma once
 
 #include <Eigen/Core>

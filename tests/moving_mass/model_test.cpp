@@ -171,5 +171,48 @@ TEST(MovingMassModel, PassiveDoubleSpringHopVisitsD1D3D4D1AndLosesHeight) {
   EXPECT_NEAR(r.extras[MovingMassModel::kActWork], 0.0, 1e-12);
 }
 
+TEST(MovingMassModel, ResetsAreProjectionsOntoTheConstraints) {
+  const MM mm(Double());
+  const MM::Vec6 x = X(0.3, 0.01, 0.002, -1.3, 0.7, 0.4);
+  for (int d = 0; d < MM::kNumDomains; ++d) {
+    const MM::Vec6 once = mm.dyn(d).reset * x, twice = mm.dyn(d).reset * once;
+    EXPECT_LT((once - twice).norm(), 1e-12) << "domain " << d;  // idempotent
+    // The constrained velocities vanish after the reset.
+    if (mm.dyn(d).has_stop) {
+      EXPECT_NEAR(once[4], 0.0, 1e-12);
+    }
+    if (mm.dyn(d).has_ground) {
+      EXPECT_NEAR(once[3] + once[5], 0.0, 1e-12);
+    }
+  }
+}
+
+TEST(MovingMassModel, UnilateralStopReleasesTheMoverDescending) {
+  // Without the flight latch the stop cannot pull: descending, the body's damping c_b makes
+  // the body fall slower than the mover, so the mover leaves its stop (D1 -> D2) and sinks
+  // onto the parallel spring by about M_m c_b |zb'| / (M_0 k_p).
+  MovingMassParams p = Double();
+  p.flight_latch = false;
+  hybrid::IntegratorOptions opt;
+  opt.rtol = opt.atol = 1e-11;
+  opt.max_step = 1e-3;
+  const MovingMassModel m(p, opt);
+  Vec s = Vec::Zero(5);
+  s[0] = p.l_b + 0.3;
+  Trajectory tr;
+  const MapResult r = m.Map(s, Vec(0), &tr);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  ASSERT_GE(tr.domain.size(), 2u);
+  EXPECT_EQ(tr.domain[0], 2);  // the mover is free from the apex on
+  // Just before touch-down (the last D2 sample of the descent), y is near the quasi-static
+  // deflection.
+  size_t j = 0;
+  while (j + 1 < tr.domain.size() && tr.domain[j + 1] == 2) ++j;
+  const double v = std::fabs(tr.x[j][3]);
+  const double y_qs = p.m_m * p.c_b * v / (p.m_0() * p.k_p);
+  EXPECT_GT(tr.x[j][1], 0.0);
+  EXPECT_NEAR(tr.x[j][1], y_qs, 0.5 * y_qs);
+}
+
 }  // namespace
 }  // namespace hopstab::models
