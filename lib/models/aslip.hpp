@@ -32,9 +32,9 @@
 // that pre-compression, k l_act(0)^2 / 2, is actuator work done in flight and is counted in
 // the `actuator_work` extra, so delta_energy = actuator_work (tested). A pre-extension
 // (l_act(0) < 0) would pull on the ground: the jump fails (kActuatorLimit) unless
-// td_tension = allow, which integrates eq. (3) as it stands (the paper's reading, it seems:
-// its Fig. 10 spans theta_td up to 170 deg, where l_nl,TD < 0); take-off is then the first
-// return of F to zero from above.
+// td_tension = allow, which integrates eq. (3) as it stands (eq. (3) read literally; such
+// landings are steep, theta_td >~ 140 deg, and then fail physically anyway, as the mass falls or
+// goes backwards); take-off is then the first return of F to zero from above.
 // Take-off: F falls to zero (l = l0 + l_act, the spring at rest).
 //
 // Saturation (Table I, sec. VI), exact: the actuator tracks its command until a limit is hit;
