@@ -77,10 +77,11 @@ TEST(VppGains, DlqrSolvesTheRiccatiEquationAndIsOptimal) {
     control::DlqrResult r = control::Dlqr(A, B, Q, control::DlqrOptions{});
     ASSERT_TRUE(r.status.ok()) << r.status.message;
     const Mat& P = r.P;
-    const Mat rhs =
-        Q + A.transpose() * (P - P * B * (B.transpose() * P * B).inverse() * B.transpose() * P) * A;
+    // Single input: B^T P B is a scalar.
+    const double btpb = (B.transpose() * P * B)(0, 0);
+    const Mat rhs = Q + A.transpose() * (P - (P * B) * (B.transpose() * P) / btpb) * A;
     EXPECT_LT((rhs - P).cwiseAbs().maxCoeff(), 1e-9 * P.cwiseAbs().maxCoeff());
-    const Mat K = (B.transpose() * P * B).inverse() * B.transpose() * P * A;
+    const Mat K = (B.transpose() * P * A) / btpb;
     EXPECT_LT((K - r.K).cwiseAbs().maxCoeff(), 1e-9 * K.cwiseAbs().maxCoeff());
     Eigen::SelfAdjointEigenSolver<Mat> es(P);
     EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
