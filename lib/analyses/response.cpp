@@ -64,7 +64,7 @@ ClosedLoopRun RunClosedLoop(const models::Model& m, const control::Controller* c
       run.status = r.status;
       return run;
     }
-    // Step time: the last trajectory sample, else the map's own accounting is unknown here.
+    // Apex-to-apex time from the model's "step_time" extra (NaN if the model has none).
     double step_t = std::numeric_limits<double>::quiet_NaN();
     for (size_t i = 0; i < m.Extras().size(); ++i)
       if (m.Extras()[i].name == "step_time") step_t = r.extras[i];
