@@ -2,6 +2,7 @@
 #include "analyses/aslip_error.hpp"
 #include "analyses/aslip_feasibility.hpp"
 #include "analyses/convergence.hpp"
+#include "analyses/foothold.hpp"
 #include "analyses/recovery.hpp"
 #include "analyses/map_analysis.hpp"
 #include "analyses/stability_analysis.hpp"
@@ -20,7 +21,7 @@ const std::vector<AnalysisEntry>& AnalysisRegistry() {
       ResponseAnalysis::Entry(), RobustnessAnalysis::Entry(), VppControlAnalysis::Entry(),
       TrajoptAnalysis::Entry(), TrajoptStabilityAnalysis::Entry(),
       AslipErrorAnalysis::Entry(), AslipFeasibilityAnalysis::Entry(),
-      ConvergenceAnalysis::Entry(), RecoveryAnalysis::Entry(),
+      ConvergenceAnalysis::Entry(), RecoveryAnalysis::Entry(), FootholdAnalysis::Entry(),
   };
   return r;
 }
