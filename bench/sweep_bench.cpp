@@ -2,7 +2,7 @@
 //  (a) as bare analysis calls in a TBB loop, nothing stored ("the maps themselves"), and
 //  (b) the same, then the HDF5 file written once at the end (no journal, no snapshots),
 // to compare with `hopstab run` (journalled, resumable).
-// usage: sweep_bench JOB.ini THREADS OUT.h5
+// usage: sweep_bench JOB.ini THREADS OUT.h5 [section.key=value ...]
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -16,11 +16,11 @@
 using namespace hopstab;
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: sweep_bench JOB.ini THREADS OUT.h5\n");
+  if (argc < 4) {
+    std::fprintf(stderr, "usage: sweep_bench JOB.ini THREADS OUT.h5 [section.key=value ...]\n");
     return 2;
   }
-  jobs::JobSpec job = jobs::LoadJob(argv[1], {});
+  jobs::JobSpec job = jobs::LoadJob(argv[1], std::vector<std::string>(argv + 4, argv + argc));
   const int threads = std::atoi(argv[2]);
   io::ResultLayout layout = jobs::LayoutFor(job, 0, 0);
   io::ResultData data = jobs::EmptyData(layout);

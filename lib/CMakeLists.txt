@@ -28,6 +28,10 @@ target_compile_definitions(hopstab_common PRIVATE HOPSTAB_GIT_REV="${HOPSTAB_GIT
 hopstab_layer(hybrid hopstab_common Boost::boost)
 
 hopstab_layer(models hopstab_hybrid)
+# The engine's stepper is instantiated in the models. GCC 12 vectorises Odeint's small stage
+# loops badly (store-forwarding stalls): measured on the SLIP map at rtol 1e-8, 6.25 us ->
+# 5.2-5.6 us without tree vectorisation (docs/PERFORMANCE.md).
+target_compile_options(hopstab_models PRIVATE -fno-tree-vectorize)
 
 hopstab_layer(poincare hopstab_models)
 

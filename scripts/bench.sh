@@ -11,9 +11,17 @@ echo "== single-thread micro-benchmarks (Google Benchmark, median of 5 repetitio
 $B/bench/slip_bench --benchmark_filter='median|.' 2>/dev/null | grep -E "median|^BM_.*[0-9] us" | grep median || true
 echo "== 200 x 200 passive SLIP map sweep (jobs/bench_slip_sweep.ini)"
 for t in 1 2; do
-  $B/bench/sweep_bench jobs/bench_slip_sweep.ini $t "$tmp/once$t.h5"
+  /usr/bin/time -f "write-once process threads $t wall_s %e maxrss_kb %M" \
+    $B/bench/sweep_bench jobs/bench_slip_sweep.ini $t "$tmp/once$t.h5"
   /usr/bin/time -f "hopstab run threads $t wall_s %e maxrss_kb %M" \
     $B/apps/hopstab run jobs/bench_slip_sweep.ini --threads $t --quiet --output "$tmp/run$t.h5" >/dev/null
+done
+echo "== the same at rtol = atol = 1e-10 (maps twice as expensive)"
+for t in 1 2; do
+  /usr/bin/time -f "write-once process threads $t wall_s %e" \
+    $B/bench/sweep_bench jobs/bench_slip_sweep.ini $t "$tmp/once$t.h5" integrator.rtol=1e-10 integrator.atol=1e-10
+  /usr/bin/time -f "hopstab run threads $t wall_s %e" $B/apps/hopstab run jobs/bench_slip_sweep.ini \
+    --threads $t --quiet --output "$tmp/run10_$t.h5" --set integrator.rtol=1e-10 --set integrator.atol=1e-10 >/dev/null
 done
 echo "== peak memory vs grid size (2 threads)"
 for n in 50 100 200 400; do
