@@ -87,8 +87,10 @@ std::unique_ptr<control::Controller> MakeLoopController(const ParamSet& p,
   return std::make_unique<control::ApexController>(std::move(o), target, sigma);
 }
 
-ControlledRun RunControlled(const models::Model& plant, const control::Controller* ctrl,
-                            const models::Vec& s0, int n_steps, const models::Vec* first_offset) {
+ControlledRun RunControlled(
+    const models::Model& plant, const control::Controller* ctrl, const models::Vec& s0, int n_steps,
+    const models::Vec* first_offset,
+    const std::function<void(const models::Vec& s_true, models::Vec& u)>& replan) {
   ControlledRun run;
   const int ns = int(s0.size());
   control::ControllerState st;
@@ -109,7 +111,10 @@ ControlledRun RunControlled(const models::Model& plant, const control::Controlle
         return run;
       }
     }
-    if (k == 0 && first_offset) s += *first_offset;
+    if (k == 0 && first_offset) {
+      s += *first_offset;
+      if (replan) replan(s, u);
+    }
     models::MapResult r = plant.Map(s, u);
     run.inputs.push_back(u);
     run.desired.push_back(des);

@@ -19,6 +19,7 @@
 // optimiser, numerical map as the plant".
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -51,9 +52,12 @@ struct ControlledRun {
 // controller's target being `target`. `first_offset`, when not null, is added to the state the
 // plant steps from at apex 0 only, after the controller has decided from s0 (an unforeseen
 // change, e.g. the terrain: see recovery.hpp); apex[0] then holds s0 + first_offset.
-ControlledRun RunControlled(const models::Model& plant, const control::Controller* ctrl,
-                            const models::Vec& s0, int n_steps,
-                            const models::Vec* first_offset = nullptr);
+// `replan`, when set, may change the apex-0 input once the plant's true state s0 + first_offset
+// is known (the stance re-plan of sec. VI-A).
+ControlledRun RunControlled(
+    const models::Model& plant, const control::Controller* ctrl, const models::Vec& s0, int n_steps,
+    const models::Vec* first_offset = nullptr,
+    const std::function<void(const models::Vec& s_true, models::Vec& u)>& replan = {});
 
 class ConvergenceAnalysis : public Analysis {
  public:

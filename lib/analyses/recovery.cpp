@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "analyses/convergence.hpp"
@@ -16,6 +17,31 @@ constexpr int kDefaultSteps = 20;
 constexpr double kDefaultTolerance = 1.0;  // % (Fig. 15)
 
 enum Perturbation { kTerrain = 0, kState = 1 };
+
+// A model seen as a function of one of its inputs, the others fixed (for the re-plan).
+class OneInput : public models::Model {
+ public:
+  OneInput(const models::Model& m, models::Vec u, int i) : m_(m), u_(std::move(u)), i_(i) {
+    inputs_ = {m.Inputs()[size_t(i)]};
+  }
+  const std::string& Name() const override { return m_.Name(); }
+  const std::vector<models::Component>& State() const override { return m_.State(); }
+  const std::vector<models::Component>& Inputs() const override { return inputs_; }
+  const std::vector<models::Component>& Extras() const override { return m_.Extras(); }
+  models::Vec NominalInput() const override { return u_.segment(i_, 1); }
+  models::MapResult Map(const models::Vec& s, const models::Vec& v,
+                        models::Trajectory* traj = nullptr) const override {
+    models::Vec u = u_;
+    u[i_] = v[0];
+    return m_.Map(s, u, traj);
+  }
+
+ private:
+  const models::Model& m_;
+  models::Vec u_;
+  int i_;
+  std::vector<models::Component> inputs_;
+};
 enum Norm { kMax = 0, kEuclid = 1 };
 
 ParamTable RecoveryKeys(const models::ModelEntry& e) {
@@ -47,6 +73,24 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
                true,
                true,
                "step cap: apex-to-apex steps simulated",
+               {},
+               true});
+  ParamSpec rp;
+  rp.key = "replan";
+  rp.unit = "";
+  rp.doc =
+      "terrain: re-choose input replan_input of the first step knowing the new ground (the l_c2 "
+      "re-plan in the first half of stance, sec. VI-A)";
+  rp.choices = {"off", "on"};
+  t.push_back(rp);
+  t.push_back({"replan_input",
+               "1",
+               3,
+               1,
+               4,
+               true,
+               true,
+               "input (1-based, model order) the re-plan chooses (aslip: 3 = l_c2)",
                {},
                true});
   for (const ParamSpec& p : LoopControllerKeys(e)) t.push_back(p);
@@ -105,7 +149,26 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
   } else {
     for (int c = 0; c < ns; ++c) s0[c] += p.Get("offset_" + m.State()[c].name);
   }
-  const ControlledRun run = RunControlled(m, ctrl.get(), s0, n_, terrain ? &offset : nullptr);
+  std::function<void(const models::Vec&, models::Vec&)> replan;
+  const int ri = int(p.Get("replan_input")) - 1;
+  if (terrain && ctrl && int(p.Get("replan")) == 1 && ri < ni) {
+    replan = [&](const models::Vec& s_true, models::Vec& u) {
+      // Only input ri is free: the flight and the first half of stance (theta_td, l_c1) are
+      // already under way. For the active SLIP l_c2 acts only after the bottom of the stance,
+      // so choosing it from the true apex is the same as re-planning during the first half.
+      const control::ApexControlOptions o = control::ApexControlOptions::FromParams(p, m, "");
+      const control::MapView inner(m, o.inner);
+      const OneInput view(inner, u, ri);
+      control::ApexControlOptions o1 = o;
+      o1.lower = o.lower.segment(ri, 1);
+      o1.upper = o.upper.segment(ri, 1);
+      control::ApexSolution sol;
+      if (control::SolveApex(view, s_true, target, u.segment(ri, 1), o1, &sol).ok())
+        u[ri] = sol.u[0];
+    };
+  }
+  const ControlledRun run =
+      RunControlled(m, ctrl.get(), s0, n_, terrain ? &offset : nullptr, replan);
   const double tol = p.Get("tolerance");
   const bool euclid = int(p.Get("error_norm")) == kEuclid;
   const size_t na = size_t(n_) + 1, nd = size_t(n_), nv = run.apex.size();

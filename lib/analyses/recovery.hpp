@@ -12,6 +12,10 @@
 //            ground). Every later apex is measured from the new ground, as is the target.
 //            apex_y[0] is reported relative to the new ground.
 //   state    the apex-0 state is s0 + offset_<c> (the controller sees it).
+// replan = on (terrain only): once the true state is known, input `replan_input` of the first
+// step (aslip: l_c2) is re-chosen by the controller's optimiser with the inner model from the
+// true apex, the others kept (sec. VI-A; exact for the active SLIP since l_c2 acts only after
+// the bottom of the stance, so choosing it at touch-down or during the first half is the same).
 // Error of an apex: the percentage errors PE_c = 100 |s_c - s0_c| / scale_c of eq. (13)
 // (scale_<c> keys, paper l0 = 1 m, l0/tau = 1 m/s), combined by error_norm = max (every
 // component within the tolerance, Fig. 16(b)) or euclid (the J of eq. (14)). Recovered at

@@ -97,6 +97,25 @@ TEST(Recovery, TerrainDropIsAnApexOffsetAndIsRecovered) {
   EXPECT_GT(p("error", k - 1), 1.0);
 }
 
+TEST(Recovery, ReplanOfLc2NeverWorsensTheFirstStep) {
+  // With the plant's map inside, the re-plan minimises J of apex 1 over l_c2 starting from the
+  // flat-ground choice, so apex 1 can only get closer; theta_td and l_c1 stay as decided.
+  for (double h : {-0.3, 0.2}) {
+    std::map<std::string, double> a{
+        {"y", 1.8},          {"xdot", 1.5},     {"controller", kApex}, {"inner_map", kNumerical},
+        {"terrain_step", h}, {"error_norm", 1}, {"n_steps", 2}};
+    const Point off = RunPoint("recovery", a);
+    a["replan"] = 1;
+    const Point on = RunPoint("recovery", a);
+    ASSERT_TRUE(off.status.ok() && on.status.ok());
+    EXPECT_EQ(on("input_theta_td", 0), off("input_theta_td", 0));
+    EXPECT_EQ(on("input_l_c1", 0), off("input_l_c1", 0));
+    EXPECT_LE(on("error", 1), off("error", 1)) << h;
+    const double j = 100 * std::hypot(on("apex_y", 1) - 1.8, on("apex_xdot", 1) - 1.5);
+    EXPECT_NEAR(on("error", 1), j, 1e-9);
+  }
+}
+
 TEST(Recovery, StateOffsetWithoutPerturbationRecoversAtOnce) {
   const Point p = RunPoint("recovery", {{"y", 1.5},
                                         {"xdot", 2.0},
