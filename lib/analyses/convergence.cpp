@@ -90,7 +90,8 @@ std::unique_ptr<control::Controller> MakeLoopController(const ParamSet& p,
 ControlledRun RunControlled(
     const models::Model& plant, const control::Controller* ctrl, const models::Vec& s0, int n_steps,
     const models::Vec* first_offset,
-    const std::function<void(const models::Vec& s_true, models::Vec& u)>& replan) {
+    const std::function<void(const models::Vec& s_true, models::Vec& u)>& replan,
+    const StepDisturbance* per_step) {
   ControlledRun run;
   const int ns = int(s0.size());
   control::ControllerState st;
@@ -104,14 +105,18 @@ ControlledRun RunControlled(
     models::Vec des = models::Vec::Constant(ns, kNaN);
     if (ctrl) {
       st.step = k;
-      Status ds = ctrl->Decide(plant, s, st, &u, &info);
+      const models::Vec seen = per_step ? models::Vec(s + per_step->believed[size_t(k)]) : s;
+      Status ds = ctrl->Decide(plant, seen, st, &u, &info);
       if (st.memory.size() >= 2 * ns) des = st.memory.segment(ns, ns);
       if (!ds.ok()) {
         run.status = ds;
         return run;
       }
     }
-    if (k == 0 && first_offset) {
+    if (per_step) {
+      s += per_step->actual[size_t(k)];
+      if (replan) replan(s, u);
+    } else if (k == 0 && first_offset) {
       s += *first_offset;
       if (replan) replan(s, u);
     }

@@ -54,10 +54,17 @@ struct ControlledRun {
 // change, e.g. the terrain: see recovery.hpp); apex[0] then holds s0 + first_offset.
 // `replan`, when set, may change the apex-0 input once the plant's true state s0 + first_offset
 // is known (the stance re-plan of sec. VI-A).
+// `per_step`, when not null, disturbs every step k instead: the controller decides from
+// s_k + believed[k], the plant steps from s_k + actual[k] (e.g. rough terrain with faulty height
+// estimates), and `replan` is called at every step with the true state.
+struct StepDisturbance {
+  std::vector<models::Vec> actual, believed;  // one per step
+};
 ControlledRun RunControlled(
     const models::Model& plant, const control::Controller* ctrl, const models::Vec& s0, int n_steps,
     const models::Vec* first_offset = nullptr,
-    const std::function<void(const models::Vec& s_true, models::Vec& u)>& replan = {});
+    const std::function<void(const models::Vec& s_true, models::Vec& u)>& replan = {},
+    const StepDisturbance* per_step = nullptr);
 
 class ConvergenceAnalysis : public Analysis {
  public:

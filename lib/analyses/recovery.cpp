@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <random>
 
 #include "analyses/convergence.hpp"
 #include "common/errors.hpp"
@@ -16,7 +17,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kDefaultSteps = 20;
 constexpr double kDefaultTolerance = 1.0;  // % (Fig. 15)
 
-enum Perturbation { kTerrain = 0, kState = 1 };
+enum Perturbation { kTerrain = 0, kState = 1, kRough = 2 };
 
 // A model seen as a function of one of its inputs, the others fixed (for the re-plan).
 class OneInput : public models::Model {
@@ -50,13 +51,17 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
   pk.key = "perturbation";
   pk.unit = "";
   pk.doc = "terrain (unforeseen ground-height step under the first step) or state (offset of s0)";
-  pk.choices = {"terrain", "state"};
+  pk.choices = {"terrain", "state", "rough"};
   t.push_back(pk);
   t.push_back({"terrain_step", "m", 0.0, -kInf, kInf, true, true,
                "ground-height change under the first step (> 0 rises, < 0 drops)"});
   for (const models::Component& c : e.state)
     t.push_back({"offset_" + c.name, c.unit, 0.0, -kInf, kInf, true, true,
                  "perturbation = state: offset of the apex-0 " + c.name});
+  t.push_back({"rough_max", "m", 0.0, 0, kInf, true, false,
+               "rough: ground-height change per step uniform in [-rough_max, rough_max] (seeded)"});
+  t.push_back({"estimate_error", "m", 0.0, 0, kInf, true, false,
+               "rough: error of the controller's height estimate, uniform in +-this (seeded)"});
   t.push_back({"tolerance", "1", kDefaultTolerance, 0, kInf, false, false,
                "recovered when the error is within this many percent (Fig. 15: 1 %)"});
   ParamSpec nk;
@@ -103,7 +108,7 @@ RecoveryAnalysis::RecoveryAnalysis(const models::Model& probe, const ParamSet& b
   (void)MakeLoopController(base, probe, file);  // validates the controller for this model
   for (size_t c = 0; c < probe.State().size(); ++c)
     if (probe.State()[c].name == "y") y_index_ = int(c);
-  if (int(base.Get("perturbation")) == kTerrain && y_index_ < 0)
+  if (int(base.Get("perturbation")) != kState && y_index_ < 0)
     throw ConfigError(
         file, "analysis.perturbation",
         "terrain needs a section-state component named y (model " + probe.Name() + ")");
@@ -144,14 +149,30 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
   auto ctrl = MakeLoopController(p, m, "", target);
   models::Vec s0 = base, offset = models::Vec::Zero(ns);
   const bool terrain = int(p.Get("perturbation")) == kTerrain;
-  if (terrain) {
+  const bool rough = int(p.Get("perturbation")) == kRough;
+  StepDisturbance dist;
+  if (rough) {
+    std::seed_seq seq{std::uint32_t(ctx.seed), std::uint32_t(ctx.seed >> 32),
+                      std::uint32_t(ctx.point_index), std::uint32_t(ctx.point_index >> 32)};
+    std::mt19937_64 rng(seq);
+    auto u01 = [&rng] { return double(rng() >> 11) * 0x1.0p-53; };  // portable [0, 1)
+    const double a = p.Get("rough_max"), e = p.Get("estimate_error");
+    for (int k = 0; k < n_; ++k) {
+      const double dh = a * (2 * u01() - 1), err = e * (2 * u01() - 1);
+      models::Vec act = models::Vec::Zero(ns), bel = models::Vec::Zero(ns);
+      act[y_index_] = -dh;
+      bel[y_index_] = -(dh + err);
+      dist.actual.push_back(act);
+      dist.believed.push_back(bel);
+    }
+  } else if (terrain) {
     offset[y_index_] = -p.Get("terrain_step");
   } else {
     for (int c = 0; c < ns; ++c) s0[c] += p.Get("offset_" + m.State()[c].name);
   }
   std::function<void(const models::Vec&, models::Vec&)> replan;
   const int ri = int(p.Get("replan_input")) - 1;
-  if (terrain && ctrl && int(p.Get("replan")) == 1 && ri < ni) {
+  if ((terrain || rough) && ctrl && int(p.Get("replan")) == 1 && ri < ni) {
     replan = [&](const models::Vec& s_true, models::Vec& u) {
       // Only input ri is free: the flight and the first half of stance (theta_td, l_c1) are
       // already under way. For the active SLIP l_c2 acts only after the bottom of the stance,
@@ -167,8 +188,8 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
         u[ri] = sol.u[0];
     };
   }
-  const ControlledRun run =
-      RunControlled(m, ctrl.get(), s0, n_, terrain ? &offset : nullptr, replan);
+  const ControlledRun run = RunControlled(m, ctrl.get(), s0, n_, terrain ? &offset : nullptr,
+                                          replan, rough ? &dist : nullptr);
   const double tol = p.Get("tolerance");
   const bool euclid = int(p.Get("error_norm")) == kEuclid;
   const size_t na = size_t(n_) + 1, nd = size_t(n_), nv = run.apex.size();

@@ -12,6 +12,12 @@
 //            ground). Every later apex is measured from the new ground, as is the target.
 //            apex_y[0] is reported relative to the new ground.
 //   state    the apex-0 state is s0 + offset_<c> (the controller sees it).
+//   rough    rough terrain with faulty height estimates (Fig. 17): before every step k the ground
+//            changes by dh_k uniform in [-rough_max, rough_max]; the controller decides from
+//            y_k - (dh_k + err_k), err_k uniform in +-estimate_error, the plant steps from
+//            y_k - dh_k (seeded by the job's seed and the point index); with replan = on l_c2 is
+//            re-chosen at every step from the true state. The target stays s0 relative to the
+//            ground; apex k is relative to the ground of the stance before it.
 // replan = on (terrain only): once the true state is known, input `replan_input` of the first
 // step (aslip: l_c2) is re-chosen by the controller's optimiser with the inner model from the
 // true apex, the others kept (sec. VI-A; exact for the active SLIP since l_c2 acts only after

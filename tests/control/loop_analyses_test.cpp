@@ -116,6 +116,22 @@ TEST(Recovery, ReplanOfLc2NeverWorsensTheFirstStep) {
   }
 }
 
+TEST(Recovery, RoughTerrainIsSeededAndReproducible) {
+  const std::map<std::string, double> a{
+      {"y", 1.5},          {"xdot", 2.0},      {"controller", kApex},
+      {"perturbation", 2}, {"rough_max", 0.1}, {"estimate_error", 0.02},
+      {"n_steps", 4},      {"error_norm", 1}};
+  const Point p1 = RunPoint("recovery", a), p2 = RunPoint("recovery", a);
+  ASSERT_TRUE(p1.status.ok()) << p1.status.message;
+  EXPECT_EQ(p1.f.at("apex_y"), p2.f.at("apex_y"));
+  EXPECT_EQ(p1.f.at("input_theta_td"), p2.f.at("input_theta_td"));
+  // The ground moved: apex heights relative to it differ from a flat-ground run.
+  std::map<std::string, double> flat = a;
+  flat["rough_max"] = 0.0;
+  flat["estimate_error"] = 0.0;
+  EXPECT_NE(RunPoint("recovery", flat).f.at("apex_y"), p1.f.at("apex_y"));
+}
+
 TEST(Recovery, StateOffsetWithoutPerturbationRecoversAtOnce) {
   const Point p = RunPoint("recovery", {{"y", 1.5},
                                         {"xdot", 2.0},
