@@ -185,8 +185,7 @@ void Journal::Truncate() {
 }
 
 void Journal::Close() {
-  if (fd_ >= 0) {
-    fsync(fd_);
+  if (fd_ >= 0) {  // no fsync: callers sync when durability matters (Sync, Truncate)
     ::close(fd_);
     fd_ = -1;
   }

@@ -48,7 +48,7 @@ class Journal {
   void Sync();  // fsync
   // Empties the journal (after a snapshot holds its records).
   void Truncate();
-  void Close();
+  void Close();  // closes without fsync
   std::uint64_t records_written() const { return written_; }
   size_t record_size() const { return record_size_; }
 

@@ -332,7 +332,6 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
           write_progress("running", counters.done / std::max(1e-9, Seconds(t_start, now)));
         }
         if (Seconds(last_snapshot, now) >= job.snapshot_seconds) {
-          journal.Sync();
           io::WriteResultFile(paths.h5, layout, data, provenance("running"));
           journal.Truncate();  // the snapshot now holds every journalled record
           last_snapshot = now;
@@ -413,15 +412,20 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   // Final snapshot; on a complete run the journal is then redundant.
   std::string snapshot_error;
   try {
-    journal.Sync();
     std::uint64_t pending = 0;
     for (std::uint64_t i : owned)
       if (Outcome(data.status[i]) == Outcome::kPending) ++pending;
     const std::string state = pending == 0 ? "complete" : (sig ? "stopped" : "error");
+    // The snapshot is durable (fsync'd, renamed, directory fsync'd) before the journal is
+    // dropped, so the journal needs no fsync of its own here.
     io::WriteResultFile(paths.h5, layout, data, provenance(state));
-    journal.Truncate();
-    journal.Close();
-    if (pending == 0) fs::remove(paths.journal, ec);
+    if (pending == 0) {
+      journal.Close();
+      fs::remove(paths.journal, ec);
+    } else {
+      journal.Truncate();
+      journal.Close();
+    }
     write_progress(state, rate);
   } catch (const std::exception& e) {
     snapshot_error = e.what();
