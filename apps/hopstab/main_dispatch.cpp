@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 #include "common/errors.hpp"
+#include "common/version.hpp"
 
 namespace hopstab::cli {
 namespace {
@@ -30,7 +31,7 @@ int Main(int argc, char** argv) {
     return args.empty() ? kExitUsage : kExitOk;
   }
   if (args[0] == "--version") {
-    std::cout << "hopstab " << "\n";
+    std::cout << "hopstab " << Version() << " (git " << GitRevision() << ")\n";
     return kExitOk;
   }
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
