@@ -73,6 +73,7 @@ std::string FormatDuration(double s) {
 struct Worker {
   ParamSet model_params, analysis_params;
   std::vector<double> model_key;  // model-axis values of the cached model
+  std::vector<double> key;        // model-axis values of the current point
   std::unique_ptr<models::Model> model;
   std::vector<double> payload;
   std::vector<char> records;      // encoded journal records not yet appended
@@ -143,7 +144,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
 
   // Per-point evaluation, shared by the dry run and the sweep.
   auto evaluate = [&](Worker& w, std::uint64_t index) -> Outcome {
-    std::vector<double> key;
+    std::vector<double>& key = w.key;  // reused: no allocation per point
+    key.clear();
     for (size_t a = 0; a < job.grid.axes.size(); ++a) {
       const Axis& ax = job.grid.axes[a];
       const double v = job.grid.Value(index, a);
