@@ -39,7 +39,23 @@ hopstab_layer(control hopstab_poincare NLopt::nlopt PkgConfig::IPOPT)
 
 hopstab_layer(analyses hopstab_control)
 
-hopstab_layer(io hopstab_common ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
+# HDF5 is linked statically where Debian ships the archive (libhdf5-dev does): the shared
+# library pulls in libcurl (its read-only S3 driver) with some 30 further libraries, and
+# loading them cost about 15 ms of every run's start-up here, most of a short sweep's fixed
+# cost (docs/PERFORMANCE.md). The archive's objects hopstab uses need only szip, zlib and libm.
+option(HOPSTAB_STATIC_HDF5 "Link HDF5 statically when libhdf5.a is available" ON)
+set(hopstab_hdf5_libs ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
+if(HOPSTAB_STATIC_HDF5)
+  get_filename_component(hdf5_dir "${HDF5_C_LIBRARY_hdf5}" DIRECTORY)
+  find_library(hdf5_sz_lib NAMES sz)
+  find_library(hdf5_z_lib NAMES z)
+  if(EXISTS "${hdf5_dir}/libhdf5.a" AND EXISTS "${hdf5_dir}/libhdf5_hl.a" AND hdf5_sz_lib AND hdf5_z_lib)
+    set(hopstab_hdf5_libs "${hdf5_dir}/libhdf5_hl.a" "${hdf5_dir}/libhdf5.a" ${hdf5_sz_lib}
+        ${hdf5_z_lib} ${CMAKE_DL_LIBS} m Threads::Threads)
+    message(STATUS "hopstab: HDF5 linked statically from ${hdf5_dir}")
+  endif()
+endif()
+hopstab_layer(io hopstab_common ${hopstab_hdf5_libs})
 target_include_directories(hopstab_io ${kind_io} ${HDF5_INCLUDE_DIRS})
 
 hopstab_layer(jobs hopstab_analyses hopstab_io Boost::program_options TBB::tbb Threads::Threads)

@@ -1,9 +1,11 @@
+#include <cstdlib>
 #include <iostream>
 #include <map>
 
 #include "commands.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
+#include "io/result_file.hpp"
 
 namespace hopstab::cli {
 namespace {
@@ -24,8 +26,21 @@ const char* kUsage =
     "            130 / 143 stopped by SIGINT / SIGTERM (resumable)\n";
 }  // namespace
 
+int Dispatch(const std::vector<std::string>& args);
+
 int Main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
+  const int code = Dispatch(std::vector<std::string>(argv + 1, argv + argc));
+  // HDF5's exit-time clean-up crashes on a file it failed to close (a write error in its
+  // last flush): end the process without it, after our own output is out.
+  if (io::Hdf5FileLeftOpen()) {
+    std::cout.flush();
+    std::cerr.flush();
+    std::_Exit(code);
+  }
+  return code;
+}
+
+int Dispatch(const std::vector<std::string>& args) {
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << kUsage;
     return args.empty() ? kExitUsage : kExitOk;
@@ -35,8 +50,8 @@ int Main(int argc, char** argv) {
     return kExitOk;
   }
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
-      {"run", Run},       {"validate", Validate}, {"inspect", Inspect},
-      {"list", List},     {"status", Status},     {"merge", Merge},
+      {"run", Run},   {"validate", Validate}, {"inspect", Inspect},
+      {"list", List}, {"status", Status},     {"merge", Merge},
   };
   auto it = commands.find(args[0]);
   if (it == commands.end()) {

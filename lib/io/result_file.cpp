@@ -3,11 +3,14 @@
 #include <fcntl.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
+#include <sys/resource.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -54,12 +57,14 @@ void StringAttr(hid_t obj, const char* name, const std::string& v) {
 }
 void DoubleAttr(hid_t obj, const char* name, double v) {
   Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  Id a(CheckId(H5Acreate2(obj, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  Id a(CheckId(H5Acreate2(obj, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT), name),
+       H5Aclose);
   Check(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), name);
 }
 void IntAttr(hid_t obj, const char* name, long long v) {
   Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  Id a(CheckId(H5Acreate2(obj, name, H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  Id a(CheckId(H5Acreate2(obj, name, H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT), name),
+       H5Aclose);
   Check(H5Awrite(a, H5T_NATIVE_LLONG, &v), name);
 }
 void StringListAttr(hid_t obj, const char* name, const std::vector<std::string>& v) {
@@ -75,7 +80,8 @@ void StringListAttr(hid_t obj, const char* name, const std::vector<std::string>&
 void IntListAttr(hid_t obj, const char* name, const std::vector<long long>& v) {
   hsize_t n = v.size();
   Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Id a(CheckId(H5Acreate2(obj, name, H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  Id a(CheckId(H5Acreate2(obj, name, H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT), name),
+       H5Aclose);
   Check(H5Awrite(a, H5T_NATIVE_LLONG, v.data()), name);
 }
 
@@ -133,7 +139,8 @@ std::vector<std::string> LinkNames(hid_t group) {
   H5Gget_info(group, &info);
   for (hsize_t i = 0; i < info.nlinks; ++i) {
     char buf[512];
-    H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT);
+    H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, i, buf, sizeof buf,
+                       H5P_DEFAULT);
     names.push_back(buf);
   }
   return names;
@@ -172,24 +179,40 @@ void Fsync(const std::string& path) {
 
 void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P);
 
-// Builds the whole file in memory (HDF5's core driver, no backing store) and returns its
-// image: HDF5 never touches the disk, so a full disk cannot leave a half-closed HDF5 file
-// inside the library (which crashed HDF5's exit-time cleanup).
-std::vector<char> BuildImage(const std::string& path, const ResultLayout& L, const ResultData& D,
-                             const Provenance& P) {
+// Set when HDF5 could not close a file it was writing (an I/O error during its final flush):
+// the library still holds that file, and its exit-time clean-up would crash on it.
+bool g_hdf5_file_left_open = false;
+
+bool AnyComputed(const ResultData& D) {
+  for (std::int8_t st : D.status)
+    if (st != std::int8_t(Outcome::kPending) && st != std::int8_t(Outcome::kNotInShard))
+      return true;
+  return false;
+}
+
+// Writes the HDF5 file at `path` through the sec2 (POSIX) driver, straight from the result
+// arrays: no in-memory image, so a write needs no memory beyond the arrays themselves.
+void WriteHdf5(const std::string& path, const ResultLayout& L, const ResultData& D,
+               const Provenance& P) {
   Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  Check(H5Pset_fapl_core(fapl, 1 << 20, /*backing_store=*/0), "core driver");
+  Check(H5Pset_fapl_sec2(fapl), "sec2 driver");
+  // Strong close: a failed write must not leave datasets or groups holding the file open.
+  Check(H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG), "close degree");
   Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
-  Id f(CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "create " + path), H5Fclose);
-  WriteContent(f, L, D, P);
-  Check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
-  const ssize_t size = H5Fget_file_image(f, nullptr, 0);
-  if (size < 0) throw RuntimeFailure("HDF5 error: file image size");
-  std::vector<char> image(static_cast<size_t>(size));
-  if (H5Fget_file_image(f, image.data(), image.size()) != size)
-    throw RuntimeFailure("HDF5 error: file image");
-  return image;
+  const hid_t f = CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "create " + path);
+  std::string failure;
+  try {
+    WriteContent(f, L, D, P);
+    Check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+  } catch (const RuntimeFailure& e) {
+    failure = e.what();
+  }
+  if (H5Fclose(f) < 0) {
+    g_hdf5_file_left_open = true;
+    if (failure.empty()) failure = "HDF5 error: close";
+  }
+  if (!failure.empty()) throw RuntimeFailure(failure);
 }
 
 void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P) {
@@ -215,13 +238,14 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
 
   // Grid axes, as dimension scales.
   Id grid(CreateGroup(f, "grid"), H5Gclose);
-  std::vector<hid_t> scales;      // per result dim 0..rank-1: scales to attach
+  std::vector<hid_t> scales;  // per result dim 0..rank-1: scales to attach
   std::vector<int> scale_dim;
   std::vector<std::unique_ptr<Id>> keep;
   if (L.grid_mode != "cartesian" || L.axes.empty()) {
     std::vector<double> idx(np);
     for (std::uint64_t i = 0; i < np; ++i) idx[i] = double(i);
-    hid_t d = WriteDataset(grid, "index", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {hsize_t(np)}, idx.data(), nullptr);
+    hid_t d = WriteDataset(grid, "index", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {hsize_t(np)},
+                           idx.data(), nullptr);
     keep.emplace_back(new Id(d, H5Dclose));
     StringAttr(d, "units", "1");
     StringAttr(d, "key", "index");
@@ -246,19 +270,15 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
 
   Id results(CreateGroup(f, "results"), H5Gclose);
   // Nothing computed yet (a sweep's first snapshot): leave the fields to their NaN fill value.
-  bool any_computed = false;
-  for (std::int8_t st : D.status)
-    if (st != std::int8_t(Outcome::kPending) && st != std::int8_t(Outcome::kNotInShard)) {
-      any_computed = true;
-      break;
-    }
+  const bool any_computed = AnyComputed(D);
   auto attach = [&](hid_t d) {
     for (size_t i = 0; i < scales.size(); ++i)
       Check(H5DSattach_scale(d, scales[i], unsigned(scale_dim[i])), "attach scale");
   };
   {
     const std::int8_t pending = std::int8_t(Outcome::kPending);
-    hid_t d = WriteDataset(results, "status", H5T_STD_I8LE, H5T_NATIVE_INT8, gshape, D.status.data(), &pending);
+    hid_t d = WriteDataset(results, "status", H5T_STD_I8LE, H5T_NATIVE_INT8, gshape,
+                           D.status.data(), &pending);
     Id keep_d(d, H5Dclose);
     StringAttr(d, "units", "1");
     StringAttr(d, "doc", "per-point outcome code; see reason_codes / reason_names");
@@ -321,40 +341,75 @@ bool IsHdf5File(const std::string& path) {
   return r > 0;
 }
 
+std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, const Provenance& P) {
+  // The raw data exactly, then generously for HDF5's metadata: object headers, B-trees and
+  // heaps of the groups, dimension-scale references and every attribute's text.
+  std::uint64_t raw = L.points();  // status
+  if (AnyComputed(D)) raw += 8 * L.points() * L.payload();
+  std::uint64_t text = L.canonical.size() + L.sources.size() + L.overrides.size() +
+                       L.description.size() + L.job_name.size();
+  std::uint64_t objects = 8 + L.fields.size() + L.axes.size();
+  for (const AxisLayout& ax : L.axes) {
+    raw += 8 * ax.values.size();
+    text += ax.spec.size() + ax.key.size() + ax.units.size() + ax.written_unit.size();
+  }
+  for (const FieldLayout& fl : L.fields) text += fl.doc.size() + fl.units.size() + fl.name.size();
+  for (const auto& [group, values] : L.options) objects += 1 + values.size() / 4;
+  for (const auto& [k, v] : P.text) text += k.size() + v.size();
+  return raw + 2 * text + 2048 * objects + 32768;
+}
+
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
                      const Provenance& prov) {
   const std::string tmp = path + ".tmp";
-  std::vector<char> image;
-  H5E_BEGIN_TRY { image = BuildImage(tmp, layout, data, prov); }
-  H5E_END_TRY;
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    throw RuntimeFailure("cannot create " + tmp + ": " + std::strerror(errno) + "; " + path + " is unchanged");
-  size_t done = 0;
-  while (done < image.size()) {
-    const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = n < 0 ? std::strerror(errno) : "short write";
-      ::close(fd);
-      std::remove(tmp.c_str());
-      throw RuntimeFailure("cannot write " + tmp + " (" + why + "; disk full?); " + path + " is unchanged");
-    }
-    done += size_t(n);
+  const std::string dir = fs::absolute(path).parent_path().string();
+  // A full disk is found here, before HDF5 writes anything: HDF5 itself does not recover
+  // cleanly from a write that fails inside the library (docs/RELIABILITY.md). The check is
+  // advisory (another process may fill the disk meanwhile); a later failure is still caught.
+  const std::uint64_t need = EstimateFileBytes(layout, data, prov);
+  // Tests unset the check to reach HDF5's own failure path (tests/cli/test_resume.py).
+  const bool check_space = std::getenv("HOPSTAB_TEST_NO_SPACE_CHECK") == nullptr;
+  struct statvfs vfs;
+  if (check_space && statvfs(dir.c_str(), &vfs) == 0) {
+    const std::uint64_t avail = std::uint64_t(vfs.f_bavail) * std::uint64_t(vfs.f_frsize);
+    if (avail < need)
+      throw RuntimeFailure("cannot write " + tmp + ": not enough space on the device (disk full: " +
+                           std::to_string(avail) + " bytes free, up to " + std::to_string(need) +
+                           " needed); " + path + " is unchanged");
   }
-  if (fsync(fd) != 0 || ::close(fd) != 0) {
+  struct rlimit fsize;
+  if (check_space && getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY &&
+      std::uint64_t(fsize.rlim_cur) < need)
+    throw RuntimeFailure("cannot write " + tmp +
+                         ": file too large for this process's file-size "
+                         "limit (ulimit -f: " +
+                         std::to_string(fsize.rlim_cur) + " bytes, up to " + std::to_string(need) +
+                         " needed); " + path + " is unchanged");
+  try {
+    H5E_BEGIN_TRY { WriteHdf5(tmp, layout, data, prov); }
+    H5E_END_TRY;
+  } catch (const RuntimeFailure& e) {
+    std::remove(tmp.c_str());
+    throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp +
+                         " (disk full or not writable?); " + path + " is unchanged");
+  }
+  int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || fsync(fd) != 0) {
     const std::string why = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
     std::remove(tmp.c_str());
     throw RuntimeFailure("cannot sync " + tmp + " (" + why + "); " + path + " is unchanged");
   }
+  ::close(fd);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(tmp.c_str());
     throw RuntimeFailure("cannot rename " + tmp + " to " + path + ": " + why);
   }
-  const std::string dir = fs::absolute(path).parent_path().string();
   Fsync(dir);
 }
+
+bool Hdf5FileLeftOpen() { return g_hdf5_file_left_open; }
 
 void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Provenance* P,
                     bool with_data) {
@@ -421,19 +476,22 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
       L->fields.push_back(fl);
       if (with_data && D) {
         D->fields.emplace_back(L->points() * fl.size());
-        Check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->fields.back().data()), n);
+        Check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->fields.back().data()),
+              n);
       }
     }
     if (with_data && D) {
       D->status.resize(L->points());
-      Check(H5Dread(st, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->status.data()), "status");
+      Check(H5Dread(st, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->status.data()),
+            "status");
     }
     L->options.clear();
     if (H5Lexists(f, "options", H5P_DEFAULT) > 0) {
       Id opts(H5Gopen2(f, "options", H5P_DEFAULT), H5Gclose);
       for (const std::string& g : LinkNames(opts)) {
         Id grp(H5Gopen2(opts, g.c_str(), H5P_DEFAULT), H5Gclose);
-        for (const std::string& a : AttrNames(grp)) L->options[g][a] = ReadDoubleAttr(grp, a.c_str());
+        for (const std::string& a : AttrNames(grp))
+          L->options[g][a] = ReadDoubleAttr(grp, a.c_str());
       }
     }
     if (P && H5Lexists(f, "provenance", H5P_DEFAULT) > 0) {

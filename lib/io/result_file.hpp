@@ -13,12 +13,12 @@
 namespace hopstab::io {
 
 struct AxisLayout {
-  std::string name;   // dataset name under /grid
-  std::string key;    // "model.theta_td"
-  std::string units;  // SI unit of the stored values
+  std::string name;          // dataset name under /grid
+  std::string key;           // "model.theta_td"
+  std::string units;         // SI unit of the stored values
   std::string written_unit;  // unit the job file used ("deg"), "" if none
   double written_factor = 1.0;
-  std::string spec;   // axis text as written
+  std::string spec;  // axis text as written
   std::vector<double> values;
 };
 
@@ -36,11 +36,11 @@ struct ResultLayout {
   // Root attributes.
   std::string job_name, analysis, model, job_hash, description;
   // /job attributes: identity and the job as read.
-  std::string canonical;        // canonical job text (its hash is job_hash)
+  std::string canonical;  // canonical job text (its hash is job_hash)
   // Written to /provenance (they vary between runs of the same job):
-  std::string sources;          // every file read, concatenated with headers
-  std::string overrides;        // --set arguments, one per line
-  std::string grid_mode;        // cartesian | zip | random
+  std::string sources;               // every file read, concatenated with headers
+  std::string overrides;             // --set arguments, one per line
+  std::string grid_mode;             // cartesian | zip | random
   std::vector<std::uint64_t> shape;  // grid shape
   std::vector<AxisLayout> axes;
   std::vector<FieldLayout> fields;
@@ -62,8 +62,8 @@ struct ResultLayout {
 };
 
 struct ResultData {
-  std::vector<std::int8_t> status;           // per point (Outcome codes)
-  std::vector<std::vector<double>> fields;   // per field: points * field size, point-major
+  std::vector<std::int8_t> status;          // per point (Outcome codes)
+  std::vector<std::vector<double>> fields;  // per field: points * field size, point-major
 };
 
 // Provenance: not part of the result's identity (excluded from determinism comparisons).
@@ -72,10 +72,20 @@ struct Provenance {
   std::map<std::string, double> numbers;
 };
 
-// Writes PATH.tmp, fsyncs it and renames it to PATH. Throws RuntimeFailure on I/O errors
-// (PATH is then untouched).
+// Writes PATH.tmp (HDF5's POSIX driver, straight from the arrays), fsyncs it and renames it
+// to PATH. Throws RuntimeFailure on I/O errors, including too little free space for
+// EstimateFileBytes() found before anything is written (PATH is then untouched).
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
                      const Provenance& prov);
+
+// An upper bound on the size of the file WriteResultFile writes for these contents.
+std::uint64_t EstimateFileBytes(const ResultLayout& layout, const ResultData& data,
+                                const Provenance& prov);
+
+// True once HDF5 failed to close a file it was writing (an I/O error in its last flush): the
+// library still holds it and its exit-time clean-up would crash, so the process must end
+// with _Exit after flushing its own streams (apps/hopstab does).
+bool Hdf5FileLeftOpen();
 
 // Reads a result file. Throws RuntimeFailure if it cannot be opened or is not a hopstab file.
 // With `with_data` false, only the layout (and provenance) are read.

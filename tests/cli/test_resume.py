@@ -384,6 +384,18 @@ class ResumeTest(TempDirTest):
             shrink()
             self._disk_full(os.path.join(mnt, "b.h5"), extra_sets=["job.snapshot_seconds=0.01"],
                             grow=grow)
+            # The same with the free-space check off, so that HDF5's own write fails inside
+            # the library: still exit 3 with the old file intact (HDF5's exit-time clean-up
+            # used to crash on the file it could not close: exit -11).
+            for n in os.listdir(mnt):
+                os.remove(os.path.join(mnt, n))
+            shrink()
+            os.environ["HOPSTAB_TEST_NO_SPACE_CHECK"] = "1"
+            try:
+                self._disk_full(os.path.join(mnt, "c.h5"),
+                                extra_sets=["job.snapshot_seconds=0.01"], grow=grow)
+            finally:
+                del os.environ["HOPSTAB_TEST_NO_SPACE_CHECK"]
             return
         # No mount here: limit the file size of the run instead (EFBIG instead of ENOSPC).
         limit = 370 * 1024  # above the 366 kB snapshot, below the 384 kB full journal
