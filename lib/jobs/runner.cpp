@@ -10,8 +10,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <ctime>
 #include <filesystem>
@@ -69,6 +69,33 @@ std::string FormatDuration(double s) {
   return o.str();
 }
 
+// Grid indices a run visits, in order: first, first + stride, ... (every point, or a shard's
+// round-robin share) without storing them, or an explicit list (what a resume has left).
+class PointList {
+ public:
+  static PointList Strided(std::uint64_t first, std::uint64_t stride, std::uint64_t npoints) {
+    PointList p;
+    p.first_ = first;
+    p.stride_ = stride;
+    p.count_ = npoints > first ? (npoints - first + stride - 1) / stride : 0;
+    return p;
+  }
+  static PointList Listed(std::vector<std::uint64_t> list) {
+    PointList p;
+    p.count_ = list.size();
+    p.list_ = std::move(list);
+    return p;
+  }
+  std::uint64_t size() const { return count_; }
+  std::uint64_t operator[](std::uint64_t k) const {
+    return list_.empty() ? first_ + k * stride_ : list_[k];
+  }
+
+ private:
+  std::uint64_t first_ = 0, stride_ = 1, count_ = 0;
+  std::vector<std::uint64_t> list_;
+};
+
 // Computes one point into `payload` (pre-filled with NaN); the worker's own model cache.
 struct Worker {
   ParamSet model_params, analysis_params;
@@ -76,7 +103,7 @@ struct Worker {
   std::vector<double> key;        // model-axis values of the current point
   std::unique_ptr<models::Model> model;
   std::vector<double> payload;
-  std::vector<char> records;      // encoded journal records not yet appended
+  std::vector<char> records;  // encoded journal records not yet appended
   std::vector<std::uint64_t> indices;
   std::vector<std::int32_t> statuses;
   std::vector<double> payloads;
@@ -93,9 +120,12 @@ std::string Summary(const std::map<int, std::uint64_t>& counts, std::uint64_t* o
   std::ostringstream reasons;
   for (const auto& [code, n] : counts) {
     const Outcome o = Outcome(code);
-    if (o == Outcome::kOk) *ok += n;
-    else if (o == Outcome::kPending) *pending += n;
-    else if (o == Outcome::kNotInShard) continue;
+    if (o == Outcome::kOk)
+      *ok += n;
+    else if (o == Outcome::kPending)
+      *pending += n;
+    else if (o == Outcome::kNotInShard)
+      continue;
     else {
       *failed += n;
       reasons << (reasons.tellp() > 0 ? ", " : "") << OutcomeName(o) << " " << n;
@@ -134,10 +164,9 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   const std::uint64_t npoints = layout.points();
   const std::uint64_t payload = layout.payload();
 
-  // The points this run owns.
-  std::vector<std::uint64_t> owned;
-  for (std::uint64_t i = 0; i < npoints; ++i)
-    if (InShard(i, opt.shard_index, opt.shard_count)) owned.push_back(i);
+  // The points this run owns: every point, or shard I of N's round-robin share.
+  const PointList owned = PointList::Strided(opt.shard_count ? opt.shard_index - 1 : 0,
+                                             opt.shard_count ? opt.shard_count : 1, npoints);
 
   std::unique_ptr<analyses::Analysis> analysis =
       job.analysis->make(job.analysis_params, *MakeModel(job, job.model_params), job.file);
@@ -170,7 +199,9 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
       return Outcome::kInvalidPoint;
     } catch (const std::exception& e) {
       static std::once_flag once;
-      std::call_once(once, [&] { err << "hopstab: point " << index << ": internal error: " << e.what() << "\n"; });
+      std::call_once(once, [&] {
+        err << "hopstab: point " << index << ": internal error: " << e.what() << "\n";
+      });
       return Outcome::kInternalError;
     }
   };
@@ -190,7 +221,9 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     for (size_t k = 0; k < samples; ++k) evaluate(w, owned[k * owned.size() / samples]);
     const double per_point = samples ? Seconds(t0, Clock::now()) / double(samples) : 0.0;
     out << job.name << ": " << npoints << " grid points";
-    if (opt.shard_count) out << " (" << owned.size() << " in shard " << opt.shard_index << "/" << opt.shard_count << ")";
+    if (opt.shard_count)
+      out << " (" << owned.size() << " in shard " << opt.shard_index << "/" << opt.shard_count
+          << ")";
     out << ", analysis " << job.analysis->name << ", model " << job.model->name << "\n";
     out << "estimated run time: " << FormatDuration(per_point * double(owned.size()) / threads)
         << " on " << threads << " thread" << (threads > 1 ? "s" : "") << " ("
@@ -251,7 +284,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     if (old.shard_index != layout.shard_index || old.shard_count != layout.shard_count)
       throw OutputConflict(output + " holds shard " + std::to_string(old.shard_index) + "/" +
                            std::to_string(old.shard_count) + " of this job, not " +
-                           std::to_string(layout.shard_index) + "/" + std::to_string(layout.shard_count));
+                           std::to_string(layout.shard_index) + "/" +
+                           std::to_string(layout.shard_count));
     if (!opt.restart) data = std::move(old_data);
   }
   io::JournalHeader jh{layout.job_hash, std::uint32_t(payload), npoints};
@@ -270,7 +304,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     p.text["state"] = state;
     p.text["hopstab_version"] = Version();
     p.text["git_revision"] = GitRevision();
-    p.text["libraries"] = LibraryVersions() + ", oneTBB " + TBB_VERSION_STRING + ", " + io::Hdf5Version();
+    p.text["libraries"] =
+        LibraryVersions() + ", oneTBB " + TBB_VERSION_STRING + ", " + io::Hdf5Version();
     p.text["host"] = Hostname();
     p.text["command"] = opt.command_line;
     p.numbers["threads"] = threads;
@@ -280,7 +315,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   };
 
   // Snapshot first (a journal never exists without a snapshot beside it), then the journal.
-  if (!fs::exists(paths.h5) || opt.restart) io::WriteResultFile(paths.h5, layout, data, provenance("running"));
+  if (!fs::exists(paths.h5) || opt.restart)
+    io::WriteResultFile(paths.h5, layout, data, provenance("running"));
   io::Journal journal;
   std::uint64_t replayed = 0;
   journal.Open(paths.journal, jh, [&](const io::JournalRecord& r) {
@@ -289,10 +325,20 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   });
 
   // What is left to do.
-  std::vector<std::uint64_t> todo;
-  for (std::uint64_t i : owned) {
+  auto needs_work = [&](std::uint64_t i) {
     const Outcome s = Outcome(data.status[i]);
-    if (s == Outcome::kPending || (opt.retry_failed && IsFailure(s))) todo.push_back(i);
+    return s == Outcome::kPending || (opt.retry_failed && IsFailure(s));
+  };
+  bool all_owned = true;
+  for (std::uint64_t k = 0; k < owned.size() && all_owned; ++k) all_owned = needs_work(owned[k]);
+  // A fresh run computes every owned point and needs no index list (memory stays the result
+  // arrays alone); a resume lists what is left.
+  PointList todo = owned;
+  if (!all_owned) {
+    std::vector<std::uint64_t> left;
+    for (std::uint64_t k = 0; k < owned.size(); ++k)
+      if (needs_work(owned[k])) left.push_back(owned[k]);
+    todo = PointList::Listed(std::move(left));
   }
   const std::uint64_t already = owned.size() - todo.size();
 
@@ -362,7 +408,9 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
             Worker& w = workers.local();
             w.buffer_start = Clock::now();
             for (size_t k = r.begin(); k != r.end(); ++k) {
-              if (stop.load(std::memory_order_relaxed) || g_stop_signal.load(std::memory_order_relaxed)) break;
+              if (stop.load(std::memory_order_relaxed) ||
+                  g_stop_signal.load(std::memory_order_relaxed))
+                break;
               const std::uint64_t index = todo[k];
               const Outcome o = evaluate(w, index);
               journal.Encode(index, std::int32_t(o), w.payload.data(), &w.records);
@@ -415,8 +463,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   std::string snapshot_error;
   try {
     std::uint64_t pending = 0;
-    for (std::uint64_t i : owned)
-      if (Outcome(data.status[i]) == Outcome::kPending) ++pending;
+    for (std::uint64_t k = 0; k < owned.size(); ++k)
+      if (Outcome(data.status[owned[k]]) == Outcome::kPending) ++pending;
     const std::string state = pending == 0 ? "complete" : (sig ? "stopped" : "error");
     // The snapshot is durable (fsync'd, renamed, directory fsync'd) before the journal is
     // dropped, so the journal needs no fsync of its own here.
