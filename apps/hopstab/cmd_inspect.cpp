@@ -26,9 +26,12 @@ void PrintCounts(const io::ResultData& data, std::ostream& out) {
   std::map<int, std::uint64_t> failures;
   for (const auto& [code, n] : jobs::CountStatus(data)) {
     const Outcome o = Outcome(code);
-    if (o == Outcome::kOk) ok += n;
-    else if (o == Outcome::kPending) pending += n;
-    else if (o == Outcome::kNotInShard) other += n;
+    if (o == Outcome::kOk)
+      ok += n;
+    else if (o == Outcome::kPending)
+      pending += n;
+    else if (o == Outcome::kNotInShard)
+      other += n;
     else {
       failed += n;
       failures[code] += n;
@@ -72,18 +75,25 @@ int Inspect(const std::vector<std::string>& args) {
   std::cout << "grid (" << L.grid_mode << ", " << L.points() << " points, shape [";
   for (size_t i = 0; i < L.shape.size(); ++i) std::cout << (i ? ", " : "") << L.shape[i];
   std::cout << "]):\n";
-  for (const io::AxisLayout& a : L.axes)
-    std::cout << "  /grid/" << a.name << " [" << a.values.size() << "] " << a.units << "  "
-              << a.key << " = " << a.spec << "\n";
-  std::cout << "datasets:\n  /results/status " << "[grid] int8 outcome codes\n";
+  for (const io::AxisLayout& a : L.axes) {
+    std::cout << "  /grid/" << a.name << " [" << a.values.size() << "] " << a.units << "  " << a.key
+              << " = " << a.spec;
+    if (!a.labels.empty()) std::cout << "  (labels; values are choice indices)";
+    std::cout << "\n";
+  }
+  std::cout << "datasets:\n  /results/status "
+            << "[grid] int8 outcome codes\n";
   for (const io::FieldLayout& f : L.fields) {
     std::cout << "  /results/" << f.name << " [grid";
     for (auto s : f.shape) std::cout << ", " << s;
     std::cout << "] " << f.units << "  " << f.doc << "\n";
   }
   PrintCounts(D, std::cout);
-  if (jr) std::cout << "(" << jr << " points from the journal " << path << ".journal not yet in the snapshot)\n";
-  if (P.text.count("state")) std::cout << "state: " << P.text["state"] << ", updated " << P.text["updated_utc"] << "\n";
+  if (jr)
+    std::cout << "(" << jr << " points from the journal " << path
+              << ".journal not yet in the snapshot)\n";
+  if (P.text.count("state"))
+    std::cout << "state: " << P.text["state"] << ", updated " << P.text["updated_utc"] << "\n";
   return kExitOk;
 }
 

@@ -106,6 +106,21 @@ std::string ReadStringAttr(hid_t obj, const char* name) {
   Check(H5Aread(a, ftype, s.data()), name);
   return s.substr(0, s.find('\0'));
 }
+std::vector<std::string> ReadStringListAttr(hid_t obj, const char* name) {
+  std::vector<std::string> out;
+  if (!HasAttr(obj, name)) return out;
+  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Id space(H5Aget_space(a), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n <= 0) return out;
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, H5T_VARIABLE);
+  std::vector<char*> p(static_cast<size_t>(n), nullptr);
+  Check(H5Aread(a, type, p.data()), name);
+  for (char* c : p) out.push_back(c ? c : "");
+  H5Dvlen_reclaim(type, space, H5P_DEFAULT, p.data());
+  return out;
+}
 double ReadDoubleAttr(hid_t obj, const char* name, double dflt = NAN) {
   if (!HasAttr(obj, name)) return dflt;
   Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
@@ -262,6 +277,7 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
     StringAttr(d, "key", ax.key);
     StringAttr(d, "spec", ax.spec);
     StringAttr(d, "written_unit", ax.written_unit);
+    if (!ax.labels.empty()) StringListAttr(d, "labels", ax.labels);
     DoubleAttr(d, "written_factor", ax.written_factor);
     Check(H5DSset_scale(d, ax.name.c_str()), "set scale " + ax.name);
     scales.push_back(d);
@@ -352,6 +368,7 @@ std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, cons
   for (const AxisLayout& ax : L.axes) {
     raw += 8 * ax.values.size();
     text += ax.spec.size() + ax.key.size() + ax.units.size() + ax.written_unit.size();
+    for (const std::string& l : ax.labels) text += l.size() + 16;
   }
   for (const FieldLayout& fl : L.fields) text += fl.doc.size() + fl.units.size() + fl.name.size();
   for (const auto& [group, values] : L.options) objects += 1 + values.size() / 4;
@@ -446,6 +463,7 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
       ax.spec = ReadStringAttr(d, "spec");
       ax.written_unit = ReadStringAttr(d, "written_unit");
       ax.written_factor = ReadDoubleAttr(d, "written_factor", 1.0);
+      ax.labels = ReadStringListAttr(d, "labels");
       Id sp(H5Dget_space(d), H5Sclose);
       hsize_t len = 0;
       H5Sget_simple_extent_dims(sp, &len, nullptr);

@@ -20,6 +20,7 @@ struct AxisLayout {
   double written_factor = 1.0;
   std::string spec;  // axis text as written
   std::vector<double> values;
+  std::vector<std::string> labels;  // an enumerated key's choice names (values = indices)
 };
 
 struct FieldLayout {

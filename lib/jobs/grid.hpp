@@ -17,14 +17,17 @@ namespace hopstab::jobs {
 enum class GridMode { kCartesian, kZip, kRandom };
 
 struct Axis {
-  std::string key;      // "model.theta_td"
-  std::string section;  // "model"
-  std::string name;     // "theta_td"
-  std::string spec;     // the text as written (for provenance)
-  std::string unit;     // unit as written ("deg"), "" if none
-  double factor = 1.0;  // SI value = written value * factor
+  std::string key;             // "model.theta_td"
+  std::string section;         // "model"
+  std::string name;            // "theta_td"
+  std::string spec;            // the text as written (for provenance)
+  std::string unit;            // unit as written ("deg"), "" if none
+  double factor = 1.0;         // SI value = written value * factor
   std::vector<double> values;  // SI values (random mode: filled by Grid::Expand)
-  double lo = 0, hi = 0;       // random mode: uniform bounds (SI)
+  // An enumerated key's axis ("model.stance = numerical, approximate"): values are the choice
+  // indices (as the key's ParamSet value is), labels the choice names, one per value.
+  std::vector<std::string> labels;
+  double lo = 0, hi = 0;  // random mode: uniform bounds (SI)
 };
 
 class Grid {

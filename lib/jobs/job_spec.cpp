@@ -16,9 +16,10 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::set<std::string> kSections = {"job", "model", "grid", "analysis", "integrator"};
-const std::set<std::string> kJobKeys = {"name", "analysis", "description", "seed", "max_points",
-                                        "output", "journal_sync_seconds", "snapshot_seconds",
-                                        "chunk"};
+const std::set<std::string> kJobKeys = {
+    "name",       "analysis", "description",          "seed",
+    "max_points", "output",   "journal_sync_seconds", "snapshot_seconds",
+    "chunk"};
 
 std::string Num17(double v) {
   char b[64];
@@ -44,8 +45,9 @@ std::uint64_t PositiveInteger(const IniEntry& e, const std::string& where, doubl
   auto q = ParseQuantity(e.value, &err);
   if (!q || !q->unit.empty() || q->si_value != std::floor(q->si_value) || q->si_value < lo ||
       q->si_value > hi)
-    throw ConfigError(e.file, where, "'" + e.value + "' must be an integer in [" + Num17(lo) +
-                                         ", " + Num17(hi) + "]");
+    throw ConfigError(
+        e.file, where,
+        "'" + e.value + "' must be an integer in [" + Num17(lo) + ", " + Num17(hi) + "]");
   return static_cast<std::uint64_t>(q->si_value);
 }
 
@@ -57,10 +59,42 @@ double PositiveReal(const IniEntry& e, const std::string& where) {
   return q->si_value;
 }
 
+// An enumerated key's axis: a list of its choice names ("numerical, approximate"), stored as
+// the choice indices (the key's ParamSet value) with the names as labels.
+Axis ChoiceAxis(const IniEntry& e, const ParamSpec& spec, GridMode mode) {
+  const std::string where = "grid." + e.key;
+  std::string allowed;
+  for (const std::string& c : spec.choices) allowed += (allowed.empty() ? "" : ", ") + c;
+  if (mode == GridMode::kRandom)
+    throw ConfigError(e.file, where,
+                      "an enumerated key cannot be a random axis; list some of {" + allowed +
+                          "} in a cartesian or zip grid");
+  Axis a;
+  a.key = e.key;
+  a.section = e.key.substr(0, e.key.find('.'));
+  a.name = e.key.substr(e.key.find('.') + 1);
+  a.spec = Trim(e.value);
+  std::string item;
+  std::istringstream in(a.spec);
+  while (std::getline(in, item, ',')) {
+    item = Trim(item);
+    size_t i = 0;
+    while (i < spec.choices.size() && spec.choices[i] != item) ++i;
+    if (i == spec.choices.size())
+      throw ConfigError(e.file, where,
+                        "'" + item + "' is not allowed; a list of some of {" + allowed + "}");
+    a.values.push_back(double(i));
+    a.labels.push_back(item);
+  }
+  if (a.values.empty())
+    throw ConfigError(e.file, where, "empty list; a list of some of {" + allowed + "}");
+  return a;
+}
+
 // Resolves one section against its table; `skip` keys are handled by the caller.
 ParamSet ResolveSection(const IniDoc& doc, const std::string& section, const ParamTable& table,
-                        const std::set<std::string>& skip, const std::map<std::string, double>& axis_first,
-                        const std::string& file) {
+                        const std::set<std::string>& skip,
+                        const std::map<std::string, double>& axis_first, const std::string& file) {
   std::map<std::string, double> given;
   std::string last_file = file;
   for (const IniEntry* e : doc.Section(section)) {
@@ -137,18 +171,22 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   job.analysis = analyses::FindAnalysis(an->value);
   if (!job.analysis) {
     std::string names;
-    for (const auto& a : analyses::AnalysisRegistry()) names += (names.empty() ? "" : ", ") + a.name;
-    throw ConfigError(an->file, "job.analysis", "'" + an->value + "' is not an analysis; one of {" + names + "}");
+    for (const auto& a : analyses::AnalysisRegistry())
+      names += (names.empty() ? "" : ", ") + a.name;
+    throw ConfigError(an->file, "job.analysis",
+                      "'" + an->value + "' is not an analysis; one of {" + names + "}");
   }
   const IniEntry* nm = doc.Find("job", "name");
   job.name = nm ? nm->value : fs::path(path).stem().string();
   if (job.name.empty() || job.name.find('/') != std::string::npos)
     throw ConfigError(nm ? nm->file : path, "job.name", "must be a non-empty name without '/'");
   if (const IniEntry* e = doc.Find("job", "description")) job.description = e->value;
-  if (const IniEntry* e = doc.Find("job", "seed")) job.seed = PositiveInteger(*e, "job.seed", 0, 1.8e19);
+  if (const IniEntry* e = doc.Find("job", "seed"))
+    job.seed = PositiveInteger(*e, "job.seed", 0, 1.8e19);
   if (const IniEntry* e = doc.Find("job", "max_points"))
     job.max_points = PositiveInteger(*e, "job.max_points", 1, 1e12);
-  if (const IniEntry* e = doc.Find("job", "chunk")) job.chunk = PositiveInteger(*e, "job.chunk", 1, 1e6);
+  if (const IniEntry* e = doc.Find("job", "chunk"))
+    job.chunk = PositiveInteger(*e, "job.chunk", 1, 1e6);
   if (const IniEntry* e = doc.Find("job", "journal_sync_seconds"))
     job.journal_sync_seconds = PositiveReal(*e, "job.journal_sync_seconds");
   if (const IniEntry* e = doc.Find("job", "snapshot_seconds"))
@@ -163,7 +201,8 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   if (!job.model) {
     std::string names;
     for (const auto& m : models::ModelRegistry()) names += (names.empty() ? "" : ", ") + m.name;
-    throw ConfigError(mn->file, "model.name", "'" + mn->value + "' is not a model; one of {" + names + "}");
+    throw ConfigError(mn->file, "model.name",
+                      "'" + mn->value + "' is not a model; one of {" + names + "}");
   }
 
   // [grid]
@@ -180,13 +219,19 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
       job.grid.samples = PositiveInteger(*e, "grid.samples", 1, 1e12);
       continue;
     }
-    Axis a = ParseAxis(e->file, e->key, e->value, job.grid.mode);
-    const ParamTable& table = a.section == "model" ? job.model->params : analysis_table;
-    const ParamSpec* spec = FindParam(table, a.name);
+    // The key first (its spec says whether the axis lists numbers or choice names).
+    const size_t dot = e->key.find('.');
+    const std::string section = dot == std::string::npos ? "" : e->key.substr(0, dot);
+    const std::string name = dot == std::string::npos ? "" : e->key.substr(dot + 1);
+    const ParamSpec* spec = nullptr;
+    if (section == "model" || section == "analysis")
+      spec = FindParam(section == "model" ? job.model->params : analysis_table, name);
+    const bool enumerated = spec && !spec->choices.empty();
+    Axis a = enumerated ? ChoiceAxis(*e, *spec, job.grid.mode)
+                        : ParseAxis(e->file, e->key, e->value, job.grid.mode);
     if (!spec || a.name == "name")
-      throw ConfigError(e->file, "grid." + e->key, "'" + a.section + "." + a.name + "' is not a key of [" + a.section + "]");
-    if (!spec->choices.empty())
-      throw ConfigError(e->file, "grid." + e->key, "an enumerated key cannot be a grid axis (yet)");
+      throw ConfigError(e->file, "grid." + e->key,
+                        "'" + a.section + "." + a.name + "' is not a key of [" + a.section + "]");
     for (double v : a.values) {
       std::string why = spec->Check(v);
       if (!why.empty()) throw ConfigError(e->file, "grid." + e->key, "axis value " + why);
@@ -213,9 +258,9 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     throw ConfigError(path, "grid.mode", "zip and random modes need at least one axis");
   if (job.grid.Size() == 0) throw ConfigError(path, "grid", "the grid is empty");
   if (job.grid.Size() > job.max_points)
-    throw ConfigError(path, "grid", "the grid has " + std::to_string(job.grid.Size()) +
-                                        " points, more than job.max_points = " +
-                                        std::to_string(job.max_points));
+    throw ConfigError(path, "grid",
+                      "the grid has " + std::to_string(job.grid.Size()) +
+                          " points, more than job.max_points = " + std::to_string(job.max_points));
   job.grid.Expand();
 
   // [model], [analysis], [integrator] against their tables.
@@ -235,7 +280,8 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   lines.push_back("job.analysis = " + job.analysis->name);
   lines.push_back("job.seed = " + std::to_string(job.seed));
   lines.push_back("model.name = " + job.model->name);
-  auto add = [&](const std::string& sec, const ParamSet& ps, const std::set<std::string>& axis_keys) {
+  auto add = [&](const std::string& sec, const ParamSet& ps,
+                 const std::set<std::string>& axis_keys) {
     for (const auto& [k, v] : ps.values())
       if (!axis_keys.count(k)) lines.push_back(sec + "." + k + " = " + Num17(v));
   };
@@ -245,10 +291,13 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   add("analysis", job.analysis_params, a_axes);
   add("integrator", job.integrator_params, {});
   lines.push_back("grid.mode = " + std::string(job.grid.mode == GridMode::kCartesian ? "cartesian"
-                                               : job.grid.mode == GridMode::kZip ? "zip" : "random"));
-  if (job.grid.mode == GridMode::kRandom) lines.push_back("grid.samples = " + std::to_string(job.grid.samples));
+                                               : job.grid.mode == GridMode::kZip     ? "zip"
+                                                                                     : "random"));
+  if (job.grid.mode == GridMode::kRandom)
+    lines.push_back("grid.samples = " + std::to_string(job.grid.samples));
   for (size_t i = 0; i < job.grid.axes.size(); ++i)
-    lines.push_back("grid.axis" + std::to_string(i) + " = " + job.grid.axes[i].key + " = " + job.grid.axes[i].spec);
+    lines.push_back("grid.axis" + std::to_string(i) + " = " + job.grid.axes[i].key + " = " +
+                    job.grid.axes[i].spec);
   std::sort(lines.begin(), lines.end());
   for (const std::string& l : lines) job.canonical += l + "\n";
   job.hash = Fnv1a64Hex(job.canonical);

@@ -11,7 +11,8 @@
 namespace hopstab::jobs {
 namespace fs = std::filesystem;
 
-io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index, std::uint64_t shard_count) {
+io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
+                           std::uint64_t shard_count) {
   io::ResultLayout L;
   L.job_name = job.name;
   L.analysis = job.analysis->name;
@@ -38,6 +39,7 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index, std::u
     ax.written_factor = a.factor;
     ax.spec = a.spec;
     ax.values = a.values;
+    ax.labels = a.labels;
     L.axes.push_back(std::move(ax));
   }
   auto probe = MakeModel(job, job.model_params);
@@ -64,7 +66,8 @@ io::ResultData EmptyData(const io::ResultLayout& L) {
   D.status.assign(n, std::int8_t(Outcome::kPending));
   if (L.shard_count)
     for (std::uint64_t i = 0; i < n; ++i)
-      if (!InShard(i, L.shard_index, L.shard_count)) D.status[i] = std::int8_t(Outcome::kNotInShard);
+      if (!InShard(i, L.shard_index, L.shard_count))
+        D.status[i] = std::int8_t(Outcome::kNotInShard);
   for (const io::FieldLayout& f : L.fields)
     D.fields.emplace_back(n * f.size(), std::numeric_limits<double>::quiet_NaN());
   return D;
