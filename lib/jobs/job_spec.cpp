@@ -272,7 +272,29 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
 
   // The model and analysis must accept the base point (catches invalid combinations now).
   std::unique_ptr<models::Model> probe = MakeModel(job, job.model_params);
-  job.analysis->make(job.analysis_params, *probe, path);
+  const std::unique_ptr<analyses::Analysis> base =
+      job.analysis->make(job.analysis_params, *probe, path);
+  // An analysis is built once per job, so its field shapes must not depend on an [analysis]
+  // axis (a history length, say): each axis value must give the same fields as the base.
+  for (const Axis& a : job.grid.axes) {
+    if (a.section != "analysis") continue;
+    std::vector<double> values = a.values;
+    if (job.grid.mode == GridMode::kRandom) values = {a.lo, a.hi};
+    for (double v : values) {
+      ParamSet p = job.analysis_params;
+      p.Set(a.name, v);
+      const auto other = job.analysis->make(p, *probe, path);
+      bool same = other->Fields().size() == base->Fields().size();
+      for (size_t k = 0; same && k < base->Fields().size(); ++k)
+        same = other->Fields()[k].name == base->Fields()[k].name &&
+               other->Fields()[k].shape == base->Fields()[k].shape;
+      if (!same)
+        throw ConfigError(path, "grid." + a.key,
+                          "'" + a.key +
+                              "' sets the shape of the result fields, so it cannot be a "
+                              "grid axis; run one job per value");
+    }
+  }
 
   // Identity.
   std::vector<std::string> lines;
