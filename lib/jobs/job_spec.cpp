@@ -274,8 +274,19 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   std::unique_ptr<models::Model> probe = MakeModel(job, job.model_params);
   const std::unique_ptr<analyses::Analysis> base =
       job.analysis->make(job.analysis_params, *probe, path);
-  // An analysis is built once per job, so its field shapes must not depend on an [analysis]
-  // axis (a history length, say): each axis value must give the same fields as the base.
+  // An analysis is built once per job and its fields are laid out from the [analysis] values,
+  // so no [analysis] axis value may need larger fields (a longer history, say) than those: an
+  // analysis that supports such an axis treats the [analysis] value as the capacity.
+  auto fits = [](const std::vector<analyses::FieldSpec>& f,
+                 const std::vector<analyses::FieldSpec>& cap) {
+    if (f.size() != cap.size()) return false;
+    for (size_t k = 0; k < f.size(); ++k) {
+      if (f[k].name != cap[k].name || f[k].shape.size() != cap[k].shape.size()) return false;
+      for (size_t d = 0; d < f[k].shape.size(); ++d)
+        if (f[k].shape[d] > cap[k].shape[d]) return false;
+    }
+    return true;
+  };
   for (const Axis& a : job.grid.axes) {
     if (a.section != "analysis") continue;
     std::vector<double> values = a.values;
@@ -283,16 +294,14 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     for (double v : values) {
       ParamSet p = job.analysis_params;
       p.Set(a.name, v);
-      const auto other = job.analysis->make(p, *probe, path);
-      bool same = other->Fields().size() == base->Fields().size();
-      for (size_t k = 0; same && k < base->Fields().size(); ++k)
-        same = other->Fields()[k].name == base->Fields()[k].name &&
-               other->Fields()[k].shape == base->Fields()[k].shape;
-      if (!same)
+      if (!fits(job.analysis->make(p, *probe, path)->Fields(), base->Fields()))
         throw ConfigError(path, "grid." + a.key,
-                          "'" + a.key +
-                              "' sets the shape of the result fields, so it cannot be a "
-                              "grid axis; run one job per value");
+                          "value " + Num17(v) +
+                              " needs larger result fields than the [analysis] "
+                              "value " +
+                              Num17(job.analysis_params.Get(a.name)) +
+                              " lays out (once per job); set [analysis] " + a.name +
+                              " to at least the largest axis value, or run one job per value");
     }
   }
 

@@ -83,18 +83,18 @@ class EnumeratedAxisTest(TempDirTest):
             self.assertRegex(r.stderr, pattern)
             self.assertIn("grid.model.stance", r.stderr)
 
-    def test_shape_setting_key_is_not_an_axis(self):
-        # n_steps sets the length of every history field: one job per value, not an axis
-        # (the analysis is built once per job, so an axis would overflow or be ignored).
+    def test_axis_needing_larger_fields_is_refused(self):
+        # n_steps sets the length of every history field, laid out once per job from the
+        # [analysis] value (9 here): an axis value above it would overflow the fields.
         text = open(os.path.join(SOURCE_DIR, "jobs", "smoke", "control_convergence.ini")).read()
         text = text.replace("include = configs/", "include = " + SOURCE_DIR + "/configs/")
-        text = text.replace("n_steps = 9\n", "")
-        text = text.replace("[grid]\n", "[grid]\nanalysis.n_steps = 3, 5\n")
+        text = text.replace("[grid]\n", "[grid]\nanalysis.n_steps = 3, 12\n")
         p = write(self.path("steps.ini"), text)
         r = run(["validate", p])
         self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
         self.assertIn("grid.analysis.n_steps", r.stderr)
-        self.assertRegex(r.stderr, r"sets the shape of the result fields")
+        self.assertRegex(r.stderr, r"value 12 needs larger result fields than the \[analysis\] "
+                                   r"value 9")
 
 
 if __name__ == "__main__":
