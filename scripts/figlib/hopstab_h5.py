@@ -19,6 +19,9 @@ def axes(f):
         unit = _s(d.attrs.get("written_unit", "")) or _s(d.attrs.get("units", ""))
         factor = float(d.attrs.get("written_factor", 1.0))
         label = f"{name} [{unit}]" if unit and unit != "1" else name
+        if "labels" in d.attrs:  # an enumerated key: values are choice indices
+            names = [_s(x) for x in d.attrs["labels"]]
+            label = f"{name} (" + ", ".join(f"{i:g} = {n}" for i, n in zip(d[()], names)) + ")"
         out.append((label, d[()] / factor, _s(d.attrs.get("key", name))))
     return out
 
