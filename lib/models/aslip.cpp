@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "common/errors.hpp"
@@ -13,7 +14,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kInactive = -1.0;  // guard value of a guard not used in a domain (rising)
 }  // namespace
 
 const ParamTable& AslipParams::Table() {
@@ -125,11 +125,16 @@ AslipStance::AslipStance(const AslipParams& p, double l_c1, double l_c2)
       l_c1_(l_c1),
       l_c2_(l_c2),
       inv_w2_(p.mass / p.k),
+      w2_(p.k / p.mass),
       inv_m_(1.0 / p.mass),
       inv_mgl0_(1.0 / (p.mass * p.g * p.l0)) {}
 
+constexpr AslipStance::GuardList AslipStance::kGuardList = AslipStance::MakeGuardList();
+
 const AslipStance::Eval& AslipStance::EvaluateCached(int d, double t, const State& x) const {
-  if (d != cache_d_ || t != cache_t_ || x != cache_x_) {
+  // Bitwise key comparison (a -0.0 / 0.0 or NaN mismatch only costs a recomputation).
+  if (d != cache_d_ || std::memcmp(&t, &cache_t_, sizeof t) != 0 ||
+      std::memcmp(x.data(), cache_x_.data(), sizeof(State)) != 0) {
     cache_e_ = Evaluate(d, x);
     cache_d_ = d;
     cache_t_ = t;
@@ -138,76 +143,43 @@ const AslipStance::Eval& AslipStance::EvaluateCached(int d, double t, const Stat
   return cache_e_;
 }
 
-void AslipStance::Flow(int d, double, const State& x, State& dx) const {
-  const Eval e = Evaluate(d, x);
-  const double a = e.force * inv_m_ * e.inv_l;
-  dx[kX] = x[kXd];
-  dx[kY] = x[kYd];
-  dx[kXd] = a * x[kX];
-  dx[kYd] = a * x[kY] - p_.g;
-  dx[kLact] = e.v_act;
-  dx[kLc] = e.v_c;
-  dx[kWork] = e.force * e.v_act * inv_mgl0_;  // actuator power dE/dt = F v_act, in M g l0
-}
-
-hybrid::GuardDirection AslipStance::Direction(int d, int g) const {
-  using hybrid::GuardDirection;
-  switch (g) {
-    case kTakeOff:
-    case kFell:
-    case kBackwards:
-    case kBottom:
-      return GuardDirection::kFalling;
-    case kUpper:
-      return ModeOf(d) == kPosHigh ? GuardDirection::kFalling : GuardDirection::kRising;
-    case kLower:
-      return ModeOf(d) == kPosLow ? GuardDirection::kFalling : GuardDirection::kRising;
-    case kRateP:
-      return ModeOf(d) == kRateUp ? GuardDirection::kFalling : GuardDirection::kRising;
-    case kRateN:
-      return ModeOf(d) == kRateDown ? GuardDirection::kFalling : GuardDirection::kRising;
-    default:
-      return GuardDirection::kRising;
-  }
-}
-
-double AslipStance::GuardValue(int d, int g, double t, const State& x) const {
-  if (g == kFell) return x[kY];
-  if (g == kBackwards) return x[kXd];
+void AslipStance::AllGuards(int d, const Eval& e, const State& x, double* all) const {
+  // Computed without branching on the guard (the per-domain lists pick the ones that apply;
+  // an unlisted entry may be meaningless in d, e.g. kLcArrive while l_c rests).
   const Mode m = ModeOf(d);
-  if (g >= kPhase && g <= kLcArrive && Phase(d) == 1 && Motion(d) == 0) return kInactive;
-  const Eval& e = EvaluateCached(d, t, x);
-  switch (g) {
-    case kTakeOff:
-      return e.force;
-    case kBottom:
-      return p_.l_k0 + e.l - p_.l0 - e.l_act - p_.l_k_min;
-    case kPhase:
-      return Phase(d) == 0 ? e.ld : kInactive;
-    case kLcArrive: {
-      const int mo = Motion(d);
-      const double tg = Target(Phase(d));
-      return mo == 1 ? x[kLc] - tg : (mo == 2 ? tg - x[kLc] : kInactive);
-    }
-    case kUpper:
-      if (m == kTrack || m == kPosHigh) return e.l_cmd - p_.l_act_max;
-      if (m == kRateUp) return x[kLact] - p_.l_act_max;
-      return kInactive;
-    case kLower:
-      if (m == kTrack || m == kPosLow) return -e.l_cmd - p_.l_act_max;
-      if (m == kRateDown) return -x[kLact] - p_.l_act_max;
-      return kInactive;
-    case kRateP:
-      if (m == kTrack) return e.v_cmd - p_.v_act_max;
-      if (m == kRateUp) return e.l_cmd - x[kLact];
-      return kInactive;
-    case kRateN:
-      if (m == kTrack) return -e.v_cmd - p_.v_act_max;
-      if (m == kRateDown) return x[kLact] - e.l_cmd;
-      return kInactive;
-    default:
-      return kInactive;
+  const double tg = Target(Phase(d));
+  all[kTakeOff] = e.force;
+  all[kFell] = x[kY];
+  all[kBackwards] = x[kXd];
+  all[kBottom] = p_.l_k0 + e.l - p_.l0 - e.l_act - p_.l_k_min;
+  all[kPhase] = e.ld;
+  all[kLcArrive] = Motion(d) == 1 ? x[kLc] - tg : tg - x[kLc];
+  // Tracking and the position limits compare the command; a rate limit the actual length.
+  all[kUpper] = (m == kRateUp ? x[kLact] : e.l_cmd) - p_.l_act_max;
+  all[kLower] = -(m == kRateDown ? x[kLact] : e.l_cmd) - p_.l_act_max;
+  all[kRateP] = m == kTrack ? e.v_cmd - p_.v_act_max : e.l_cmd - x[kLact];
+  all[kRateN] = m == kTrack ? -e.v_cmd - p_.v_act_max : x[kLact] - e.l_cmd;
+}
+
+double AslipStance::GuardValue(int d, int i, double t, const State& x) const {
+  const Guard g = GlobalGuard(d, i);
+  double all[kNumGuards];
+  // The guards that need no kinematics skip the evaluation (root finding asks one guard).
+  if (g == kFell || g == kBackwards || g == kLcArrive || (g == kUpper && ModeOf(d) == kRateUp) ||
+      (g == kLower && ModeOf(d) == kRateDown)) {
+    static const Eval kNone{};
+    AllGuards(d, kNone, x, all);
+  } else {
+    AllGuards(d, EvaluateCached(d, t, x), x, all);
   }
+  return all[g];
+}
+
+void AslipStance::GuardValues(int d, double t, const State& x, double* v) const {
+  double all[kNumGuards];
+  AllGuards(d, EvaluateCached(d, t, x), x, all);  // the cache also serves the observer
+  const int n = kGuardList.n[d];
+  for (int i = 0; i < n; ++i) v[i] = all[kGuardList.g[d][i]];
 }
 
 void AslipStance::SyncLact(int d, State& x) const {
@@ -240,7 +212,8 @@ int AslipStance::RateOrTrack(int phase, int motion, State& x) const {
   return d;
 }
 
-hybrid::Jump AslipStance::OnGuard(int d, int g, double, State& x) const {
+hybrid::Jump AslipStance::OnGuard(int d, int i, double, State& x) const {
+  const Guard g = GlobalGuard(d, i);
   const int phase = Phase(d), motion = Motion(d);
   const Mode m = ModeOf(d);
   SyncLact(d, x);
@@ -461,11 +434,10 @@ struct StanceObserver {
     }
   }
   void Event(int d, int g, double t, const AslipStance::State& x) {
-    if (g == AslipStance::kPhase) {
+    if (AslipStance::GlobalGuard(d, g) == AslipStance::kPhase) {
       t_bottom = t;
       l_bottom = std::hypot(x[0], x[1]);
     }
-    (void)d;
   }
 };
 }  // namespace

@@ -108,6 +108,65 @@ class AslipStance {
     kRateN,        // -v_act_max exceeded (track) or caught up (rate-down)
     kNumGuards
   };
+  static constexpr int kNumDomains = 30;  // phase 0..1, motion 0..2, mode 0..4
+  // Per-domain guard lists (built at compile time from the rules in GuardActive()).
+  static constexpr bool GuardActive(int d, int g) {
+    const int phase = d / 15, motion = (d / 5) % 3, mode = d % 5;
+    switch (g) {
+      case kPhase:
+        return phase == 0;
+      case kLcArrive:
+        return motion != 0;
+      case kUpper:
+        return mode == kTrack || mode == kPosHigh || mode == kRateUp;
+      case kLower:
+        return mode == kTrack || mode == kPosLow || mode == kRateDown;
+      case kRateP:
+        return mode == kTrack || mode == kRateUp;
+      case kRateN:
+        return mode == kTrack || mode == kRateDown;
+      default:
+        return true;  // take-off, fell, backwards, spring stop
+    }
+  }
+  // Crossing direction: the limits are left (falling) in the mode they hold, entered
+  // (rising) otherwise; the other guards fire when their value falls through 0.
+  static constexpr bool GuardFalls(int d, int g) {
+    const int mode = d % 5;
+    switch (g) {
+      case kPhase:
+      case kLcArrive:
+        return false;
+      case kUpper:
+        return mode == kPosHigh;
+      case kLower:
+        return mode == kPosLow;
+      case kRateP:
+        return mode == kRateUp;
+      case kRateN:
+        return mode == kRateDown;
+      default:
+        return true;  // take-off, fell, backwards, spring stop
+    }
+  }
+  struct GuardList {
+    signed char n[kNumDomains];
+    signed char g[kNumDomains][kNumGuards];
+    bool falls[kNumDomains][kNumGuards];
+  };
+  static constexpr GuardList MakeGuardList() {
+    GuardList l{};
+    for (int d = 0; d < kNumDomains; ++d) {
+      l.n[d] = 0;
+      for (int g = 0; g < kNumGuards; ++g)
+        if (GuardActive(d, g)) {
+          l.falls[d][l.n[d]] = GuardFalls(d, g);
+          l.g[d][l.n[d]++] = static_cast<signed char>(g);
+        }
+    }
+    return l;
+  }
+  static const GuardList kGuardList;
   static int Phase(int d) { return d / 15; }
   static int Motion(int d) { return (d / 5) % 3; }
   static Mode ModeOf(int d) { return static_cast<Mode>(d % 5); }
@@ -136,10 +195,20 @@ class AslipStance {
   const Eval& EvaluateCached(int d, double t, const State& x) const;
 
   void Flow(int d, double, const State& x, State& dx) const;
-  int NumGuards(int) const { return kNumGuards; }
-  hybrid::GuardDirection Direction(int d, int g) const;
-  double GuardValue(int d, int g, double, const State& x) const;
-  hybrid::Jump OnGuard(int d, int g, double, State& x) const;
+  // Guards are listed per domain (engine index i = 0 .. NumGuards(d) - 1, in the order of enum
+  // Guard): a guard that cannot fire in a domain (kPhase after the bottom, kLcArrive while
+  // l_c rests, the limits a mode cannot reach) is not in its list, so it costs nothing.
+  int NumGuards(int d) const { return kGuardList.n[d]; }
+  // The Guard of engine index i in domain d.
+  static Guard GlobalGuard(int d, int i) { return static_cast<Guard>(kGuardList.g[d][i]); }
+  hybrid::GuardDirection Direction(int d, int i) const {
+    return kGuardList.falls[d][i] ? hybrid::GuardDirection::kFalling
+                                  : hybrid::GuardDirection::kRising;
+  }
+  double GuardValue(int d, int i, double t, const State& x) const;
+  // All listed guard values at once (one kinematics evaluation; hybrid/engine.hpp).
+  void GuardValues(int d, double t, const State& x, double* v) const;
+  hybrid::Jump OnGuard(int d, int i, double, State& x) const;
 
   // Domain (and l_act) for a state whose actuator is at its command: tracking, or the
   // saturation the command already violates. Used at touch-down and on leaving a saturation.
@@ -152,9 +221,13 @@ class AslipStance {
   const AslipParams& params() const { return p_; }
 
  private:
+  // The values of all guards (listed in d or not) from an evaluation of (d, x).
+  void AllGuards(int d, const Eval& e, const State& x, double* all) const;
+
   AslipParams p_;
   double l_c1_, l_c2_;
   double inv_w2_;    // M / k
+  double w2_;        // k / M
   double inv_m_;     // 1 / M
   double inv_mgl0_;  // 1 / (M g l0): the work state is integrated in units of M g l0
   mutable int cache_d_ = -1;
@@ -166,13 +239,14 @@ class AslipStance {
 inline AslipStance::Eval AslipStance::Evaluate(int d, const State& x) const {
   Eval e;
   const double l2 = x[kX] * x[kX] + x[kY] * x[kY];
+  const double inv_l2 = 1.0 / l2;  // the division does not wait for the square root
   e.l = std::sqrt(l2);
-  const double inv_l = 1.0 / e.l;
+  const double inv_l = e.l * inv_l2;
   e.inv_l = inv_l;
   e.s = x[kY] * inv_l;
   e.c = x[kX] * inv_l;
   e.ld = (x[kX] * x[kXd] + x[kY] * x[kYd]) * inv_l;
-  e.thd = (x[kX] * x[kYd] - x[kY] * x[kXd]) * (inv_l * inv_l);
+  e.thd = (x[kX] * x[kYd] - x[kY] * x[kXd]) * inv_l2;
   if (p_.pfl) {
     e.l_nl = (p_.g * e.s - e.l * e.thd * e.thd) * inv_w2_;         // eq. (4)
     e.v_nl = 3.0 * e.thd * (p_.g * e.c + e.ld * e.thd) * inv_w2_;  // d/dt of eq. (4)
@@ -209,6 +283,65 @@ inline AslipStance::Eval AslipStance::Evaluate(int d, const State& x) const {
   }
   e.force = p_.k * (p_.l0 + e.l_act - e.l);
   return e;
+}
+
+// The flow evaluates only what the derivative needs, arranged so that the square root and the
+// division run side by side (1/l = l / l^2) and the acceleration does not wait for l_act:
+// with F = k (l0 + l_act - l), w^2 = k / M and, when tracking with the cancellation,
+// l_act = l_nl + l_c and w^2 l_nl / l = g y / l^2 - thetadot^2 (eq. (4)),
+//   F / (M l) = w^2 (l0 + l_c) / l + g y / l^2 - thetadot^2 - w^2.
+inline void AslipStance::Flow(int d, double, const State& x, State& dx) const {
+  const double px = x[kX], py = x[kY], vx = x[kXd], vy = x[kYd];
+  const double l2 = px * px + py * py;
+  const double inv_l2 = 1.0 / l2;
+  const double l = std::sqrt(l2);
+  const double inv_l = l * inv_l2;
+  const int motion = Motion(d);
+  const double v_c = motion == 1 ? p_.v_c : (motion == 2 ? -p_.v_c : 0.0);
+  double l_act, v_act, a;
+  const Mode m = ModeOf(d);
+  if (m == kTrack && p_.pfl) {
+    const double thd = (px * vy - py * vx) * inv_l2;
+    const double thd2 = thd * thd;
+    a = w2_ * (p_.l0 + x[kLc]) * inv_l + (p_.g * py * inv_l2 - thd2) - w2_;
+    const double l_nl = (p_.g * py * inv_l - l * thd2) * inv_w2_;  // eq. (4)
+    const double ld = (px * vx + py * vy) * inv_l;
+    const double v_nl = 3.0 * thd * (p_.g * px * inv_l + ld * thd) * inv_w2_;
+    l_act = l_nl + x[kLc];
+    v_act = v_nl + v_c;
+  } else {
+    switch (m) {
+      case kTrack:
+        l_act = x[kLc];
+        v_act = v_c;
+        break;
+      case kPosHigh:
+        l_act = p_.l_act_max;
+        v_act = 0.0;
+        break;
+      case kPosLow:
+        l_act = -p_.l_act_max;
+        v_act = 0.0;
+        break;
+      case kRateUp:
+        l_act = x[kLact];
+        v_act = p_.v_act_max;
+        break;
+      default:
+        l_act = x[kLact];
+        v_act = -p_.v_act_max;
+        break;
+    }
+    a = w2_ * (p_.l0 + l_act) * inv_l - w2_;
+  }
+  dx[kX] = vx;
+  dx[kY] = vy;
+  dx[kXd] = a * px;
+  dx[kYd] = a * py - p_.g;
+  dx[kLact] = v_act;
+  dx[kLc] = v_c;
+  // Actuator power dE/dt = F v_act, in M g l0.
+  dx[kWork] = p_.k * (p_.l0 + l_act - l) * v_act * inv_mgl0_;
 }
 
 class AslipModel : public Model {
