@@ -1,4 +1,4 @@
-// `hopstab list`: models with their parameters, and analyses, from the registries.
+// `hopstab list`: models with their parameters, analyses and controllers, from the registries.
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -7,6 +7,7 @@
 #include "analyses/analysis.hpp"
 #include "commands.hpp"
 #include "common/errors.hpp"
+#include "control/controller_registry.hpp"
 #include "models/registry.hpp"
 
 namespace hopstab::cli {
@@ -36,6 +37,13 @@ int List(const std::vector<std::string>& args) {
   std::cout << "analyses:\n";
   for (const analyses::AnalysisEntry& a : analyses::AnalysisRegistry())
     std::cout << "  " << std::left << std::setw(16) << a.name << a.doc << "\n";
+  std::cout << "controllers (analysis key controller; models they apply to):\n";
+  for (const control::ControllerEntry& c : control::ControllerRegistry()) {
+    std::string models;
+    for (const models::ModelEntry& m : models::ModelRegistry())
+      if (c.applies(m.name)) models += (models.empty() ? "" : ",") + m.name;
+    std::cout << "  " << std::left << std::setw(16) << c.name << c.doc << " [" << models << "]\n";
+  }
   return kExitOk;
 }
 

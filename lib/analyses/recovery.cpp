@@ -6,9 +6,11 @@
 #include <limits>
 #include <random>
 
-#include "analyses/convergence.hpp"
+#include "analyses/loop_history.hpp"
 #include "common/errors.hpp"
 #include "control/apex_control.hpp"
+#include "control/closed_loop.hpp"
+#include "control/controller_registry.hpp"
 
 namespace hopstab::analyses {
 namespace {
@@ -70,6 +72,19 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
   nk.doc = "max: every PE_c of eq. (13) within the tolerance; euclid: J of eq. (14)";
   nk.choices = {"max", "euclid"};
   t.push_back(nk);
+  for (const models::Component& c : e.state)
+    t.push_back({"check_" + c.name,
+                 "1",
+                 1.0,
+                 0,
+                 1,
+                 true,
+                 true,
+                 "1: PE_" + c.name +
+                     " counts in the recovery error; 0: ignored (e.g. a neutral "
+                     "component such as the TSLIP's apex height)",
+                 {},
+                 true});
   t.push_back({"n_steps",
                "1",
                double(kDefaultSteps),
@@ -98,20 +113,27 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
                "input (1-based, model order) the re-plan chooses (aslip: 3 = l_c2)",
                {},
                true});
-  for (const ParamSpec& p : LoopControllerKeys(e)) t.push_back(p);
+  control::AppendKeys(t, control::ControllerKeys(e));
+  control::AppendKeys(t, control::TargetKeys(e));  // the criterion's target ...
+  control::AppendKeys(t, control::ScaleKeys(e));   // ... and its eq. (13) scales
   return t;
 }
 }  // namespace
 
 RecoveryAnalysis::RecoveryAnalysis(const models::Model& probe, const ParamSet& base,
                                    const std::string& file) {
-  (void)MakeLoopController(base, probe, file);  // validates the controller for this model
+  (void)control::MakeController(base, probe, file);  // validates the controller for this model
   for (size_t c = 0; c < probe.State().size(); ++c)
     if (probe.State()[c].name == "y") y_index_ = int(c);
   if (int(base.Get("perturbation")) != kState && y_index_ < 0)
     throw ConfigError(
         file, "analysis.perturbation",
         "terrain needs a section-state component named y (model " + probe.Name() + ")");
+  bool any = false;
+  for (const models::Component& c : probe.State()) any = any || base.Get("check_" + c.name) != 0;
+  if (!any)
+    throw ConfigError(file, "analysis.check_" + probe.State()[0].name,
+                      "every check_<component> is 0: the recovery error would be empty");
   n_ = int(base.Get("n_steps"));
   const size_t na = size_t(n_) + 1, nd = size_t(n_);
   fields_.push_back({"steps_to_recover",
@@ -126,15 +148,9 @@ RecoveryAnalysis::RecoveryAnalysis(const models::Model& probe, const ParamSet& b
   for (const models::Component& c : probe.State())
     fields_.push_back(
         {"pe_" + c.name, "1", "percentage error of " + c.name + " (eq. (13)) [%]", {na}});
-  for (const models::Component& c : probe.State())
-    fields_.push_back({"apex_" + c.name,
-                       c.unit,
-                       "apex-by-apex (relative to the current "
-                       "ground): " +
-                           c.doc,
-                       {na}});
-  for (const models::Component& c : probe.Inputs())
-    fields_.push_back({"input_" + c.name, c.unit, "input used from apex k: " + c.doc, {nd}});
+  AddComponentFields(fields_, probe.State(), "apex_",
+                     "apex-by-apex (relative to the current ground): ", na);
+  AddComponentFields(fields_, probe.Inputs(), "input_", "input used from apex k: ", nd);
   fields_.push_back({"J_predicted", "1", "optimiser's J at decision k [%]", {nd}});
   fields_.push_back({"evaluations", "1", "objective evaluations at decision k", {nd}});
 }
@@ -143,14 +159,14 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
   const models::Model& m = ctx.model;
   const ParamSet& p = ctx.params;
   const models::Vec base = InitialState(m, p);
-  const models::Vec target = LoopTarget(m, p, base);
-  const models::Vec scale = LoopScales(m, p);
+  const models::Vec target = control::TargetApex(m, p, base);
+  const models::Vec scale = control::Scales(m, p);
   const int ns = int(base.size()), ni = int(m.Inputs().size());
-  auto ctrl = MakeLoopController(p, m, "", target);
+  const control::LoopController lc = control::MakeController(p, m, "", target);
   models::Vec s0 = base, offset = models::Vec::Zero(ns);
   const bool terrain = int(p.Get("perturbation")) == kTerrain;
   const bool rough = int(p.Get("perturbation")) == kRough;
-  StepDisturbance dist;
+  control::StepDisturbance dist;
   if (rough) {
     std::seed_seq seq{std::uint32_t(ctx.seed), std::uint32_t(ctx.seed >> 32),
                       std::uint32_t(ctx.point_index), std::uint32_t(ctx.point_index >> 32)};
@@ -170,34 +186,42 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
   } else {
     for (int c = 0; c < ns; ++c) s0[c] += p.Get("offset_" + m.State()[c].name);
   }
-  std::function<void(const models::Vec&, models::Vec&)> replan;
+  control::ClosedLoopOptions o;
+  o.n_steps = n_;
+  o.first_offset = terrain ? &offset : nullptr;
+  o.per_step = rough ? &dist : nullptr;
+  o.record_decisions = true;
+  o.desired = lc.desired;
   const int ri = int(p.Get("replan_input")) - 1;
-  if ((terrain || rough) && ctrl && int(p.Get("replan")) == 1 && ri < ni) {
-    replan = [&](const models::Vec& s_true, models::Vec& u) {
+  if ((terrain || rough) && lc.get() && int(p.Get("replan")) == 1 && ri < ni) {
+    o.replan = [&](const models::Vec& s_true, models::Vec& u) {
       // Only input ri is free: the flight and the first half of stance (theta_td, l_c1) are
       // already under way. For the active SLIP l_c2 acts only after the bottom of the stance,
       // so choosing it from the true apex is the same as re-planning during the first half.
-      const control::ApexControlOptions o = control::ApexControlOptions::FromParams(p, m, "");
-      const control::MapView inner(m, o.inner);
+      const control::ApexControlOptions ao = control::ApexControlOptions::FromParams(p, m, "");
+      const control::MapView inner(m, ao.inner);
       const OneInput view(inner, u, ri);
-      control::ApexControlOptions o1 = o;
-      o1.lower = o.lower.segment(ri, 1);
-      o1.upper = o.upper.segment(ri, 1);
+      control::ApexControlOptions o1 = ao;
+      o1.lower = ao.lower.segment(ri, 1);
+      o1.upper = ao.upper.segment(ri, 1);
       control::ApexSolution sol;
       if (control::SolveApex(view, s_true, target, u.segment(ri, 1), o1, &sol).ok())
         u[ri] = sol.u[0];
     };
   }
-  const ControlledRun run = RunControlled(m, ctrl.get(), s0, n_, terrain ? &offset : nullptr,
-                                          replan, rough ? &dist : nullptr);
+  const control::ClosedLoopRun run = control::RunClosedLoop(m, lc.get(), s0, o);
   const double tol = p.Get("tolerance");
   const bool euclid = int(p.Get("error_norm")) == kEuclid;
+  models::Vec check(ns);
+  for (int c = 0; c < ns; ++c) check[c] = p.Get("check_" + m.State()[c].name) != 0 ? 1.0 : 0.0;
   const size_t na = size_t(n_) + 1, nd = size_t(n_), nv = run.apex.size();
   std::vector<double> err(nv);
   std::vector<models::Vec> pe(nv);
   for (size_t k = 0; k < nv; ++k) {
     pe[k] = 100.0 * (run.apex[k] - target).cwiseQuotient(scale).cwiseAbs();
-    err[k] = euclid ? pe[k].norm() : pe[k].maxCoeff();
+    // Unchecked components count as 0 (PE_c >= 0, so 0 never wins the max).
+    const models::Vec counted = (check.array() > 0).select(pe[k], 0.0);
+    err[k] = euclid ? counted.norm() : counted.maxCoeff();
   }
   double steps = kNaN;
   if (run.status.ok()) {
@@ -205,22 +229,17 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
     while (k >= 1 && err[k] <= tol) --k;
     if (k + 1 <= int(nv) - 1) steps = k + 1;
   }
-  double* o = out;
-  *o++ = steps;
-  *o++ = steps == steps ? 1.0 : 0.0;
-  *o++ = double(nv);
-  std::copy(err.begin(), err.end(), o);
-  o += na;
-  *o++ = *std::max_element(err.begin(), err.end());
-  for (int c = 0; c < ns; ++c, o += na)
-    for (size_t k = 0; k < nv; ++k) o[k] = pe[k][c];
-  for (int c = 0; c < ns; ++c, o += na)
-    for (size_t k = 0; k < nv; ++k) o[k] = run.apex[k][c];
-  for (int c = 0; c < ni; ++c, o += nd)
-    for (size_t k = 0; k < run.inputs.size(); ++k) o[k] = run.inputs[k][c];
-  for (size_t k = 0; k < run.predicted.size(); ++k) o[k] = run.predicted[k];
-  o += nd;
-  for (size_t k = 0; k < run.evals.size(); ++k) o[k] = run.evals[k];
+  FieldWriter w(out);
+  w.Scalar(steps);
+  w.Scalar(steps == steps ? 1.0 : 0.0);
+  w.Scalar(double(nv));
+  w.Series(err, na);
+  w.Scalar(*std::max_element(err.begin(), err.end()));
+  w.Components(pe, size_t(ns), na);
+  w.Components(run.apex, size_t(ns), na);
+  w.Components(run.inputs, size_t(ni), nd);
+  w.Series(run.cost, nd);
+  w.Series(run.iterations, nd);
   return run.status;
 }
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "analyses/response.hpp"
-#include "analyses/vpp_control.hpp"
+#include "control/closed_loop.hpp"
+#include "control/controller_registry.hpp"
 
 namespace hopstab::analyses {
 namespace {
@@ -47,14 +47,14 @@ ParamTable RobustnessKeys(const models::ModelEntry& e) {
                "largest perturbation tried (delta_max = delta_cap is reported as capped)"});
   t.push_back({"resolution", "1", 1e-3, 0, kInf, false, false,
                "bisection stops when the bracket is narrower than this"});
-  for (const ParamSpec& q : ControllerKeys()) t.push_back(q);
+  control::AppendKeys(t, control::ControllerKeys(e));
   return t;
 }
 }  // namespace
 
 RobustnessAnalysis::RobustnessAnalysis(const models::Model& probe, const ParamSet& base,
                                        const std::string& file) {
-  (void)MakeController(base, probe, file);
+  (void)control::MakeController(base, probe, file);  // validates the controller for this model
   const models::Component& c = probe.State()[size_t(base.Get("perturb"))];
   fields_ = {
       {"delta_max", c.unit, "largest tolerated perturbation of " + c.name, {}},
@@ -70,7 +70,9 @@ RobustnessAnalysis::RobustnessAnalysis(const models::Model& probe, const ParamSe
 Status RobustnessAnalysis::Run(const PointContext& ctx, double* out) const {
   const models::Model& m = ctx.model;
   const ParamSet& p = ctx.params;
-  auto ctrl = MakeController(p, m, "");
+  const control::LoopController lc = control::MakeController(p, m, "");
+  control::ClosedLoopOptions loop;
+  loop.n_steps = int(p.Get("n_steps"));
   const models::Vec base = InitialState(m, p);
   const int comp = int(p.Get("perturb"));
   const double dir = p.Get("direction") < 0 ? -1.0 : 1.0;
@@ -85,7 +87,7 @@ Status RobustnessAnalysis::Run(const PointContext& ctx, double* out) const {
     ++evals;
     models::Vec s0 = base;
     s0[comp] += dir * delta;
-    ClosedLoopRun run = RunClosedLoop(m, ctrl.get(), s0, n_steps, false);
+    const control::ClosedLoopRun run = control::RunClosedLoop(m, lc.get(), s0, loop);
     *reached = int(run.apex.size()) - 1;
     *err = std::numeric_limits<double>::quiet_NaN();
     if (!run.status.ok()) return false;

@@ -1,8 +1,10 @@
 // `robustness`: the largest tolerable perturbation of one section-state component (Sharbafi
 // et al., sec. II-B): starting from the base apex state (the state keys), component `perturb`
 // is offset by direction * delta; the perturbation is tolerated when, within n_steps apices
-// (open loop or with the apex controller of `controller`), the error |s_k[c] - base[c]| has
-// fallen below the limit at each of the last `hold_steps` apices up to step n_steps:
+// (open loop or with the apex controller of `controller`: any controller registered for the
+// model in control/controller_registry.hpp; run by control::RunClosedLoop), the error
+// |s_k[c] - base[c]| has fallen below the limit at each of the last `hold_steps` apices up to
+// step n_steps:
 //   criterion = absolute: limit = threshold (paper: xdot0 reduced below 0.05 m/s in 50 steps);
 //   criterion = relative: limit = fraction * delta (paper: |phi0 - 90 deg| below a tenth).
 // A failed step (fall, no apex, ...) is not tolerated. The limit is bracketed by doubling from

@@ -6,21 +6,11 @@
 #include <limits>
 
 #include "common/errors.hpp"
+#include "control/vpp_entries.hpp"
 #include "models/tslip.hpp"
 
 namespace hopstab::analyses {
 namespace {
-constexpr double kDefaultYDesign = 1.125;  // nominal hopping height y* (sec. II-B) [m]
-
-ParamTable DesignKeys() {
-  ParamTable t;
-  t.push_back({"y_design", "m", kDefaultYDesign, 0, std::numeric_limits<double>::infinity(), false,
-               false, "apex height of the nominal fixed point S* the gains are designed at"});
-  for (const ParamSpec& p : control::VppDesign::Table()) t.push_back(p);
-  for (const ParamSpec& p : poincare::NewtonOptions::Table()) t.push_back(p);
-  return t;
-}
-
 // Eigenvalues sorted by decreasing modulus (ties by real, then imaginary part).
 std::vector<std::complex<double>> Eig(const control::Mat& M) {
   Eigen::EigenSolver<control::Mat> es(M, false);
@@ -34,30 +24,6 @@ std::vector<std::complex<double>> Eig(const control::Mat& M) {
   return v;
 }
 }  // namespace
-
-ParamTable ControllerKeys() {
-  ParamTable t;
-  ParamSpec c;
-  c.key = "controller";
-  c.unit = "1";
-  c.doc = "apex controller in the loop: none, or the VPP angle law gamma = -K X (sec. II-D-2)";
-  c.choices = {"none", "vpp_deadbeat", "vpp_lqr"};
-  t.push_back(c);
-  for (const ParamSpec& p : DesignKeys()) t.push_back(p);
-  return t;
-}
-
-std::unique_ptr<control::Controller> MakeController(const ParamSet& p, const models::Model& probe,
-                                                    const std::string& file) {
-  const int kind = int(p.Get("controller"));
-  if (kind == 0) return nullptr;
-  if (!dynamic_cast<const models::TslipModel*>(&probe))
-    throw ConfigError(file, "analysis.controller",
-                      "the VPP controllers need model tslip, got " + probe.Name());
-  control::VppDesign d = control::VppDesign::FromParams(p);
-  d.method = kind == 1 ? control::VppDesign::kDeadBeat : control::VppDesign::kLqr;
-  return std::make_unique<control::VppController>(d, p.Get("y_design"));
-}
 
 VppControlAnalysis::VppControlAnalysis(const control::VppDesign& d, double y_design)
     : d_(d), y_design_(y_design) {
@@ -146,7 +112,7 @@ AnalysisEntry VppControlAnalysis::Entry() {
           "with and without the eq. 13 final-fixed-point estimate",
           [](const models::ModelEntry& e) {
             ParamTable t = StateKeys(e);
-            for (const ParamSpec& p : DesignKeys()) t.push_back(p);
+            for (const ParamSpec& p : control::VppDesignKeys()) t.push_back(p);
             return t;
           },
           [](const ParamSet& base, const models::Model& probe, const std::string& file) {

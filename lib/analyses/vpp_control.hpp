@@ -6,25 +6,16 @@
 // the closed-loop eigenvalues at S_f* without the estimate (A_f - B_f K_0: the nominal gain
 // applied at the final height) and with it (A_f - B_f K_f).
 //
-// Also here: the [analysis] keys that put a VPP controller in the loop of the generic
-// closed-loop analyses (`response`, `robustness`), and the factory that builds it.
+// The VPP controllers in the loop of the closed-loop analyses are registry entries
+// (control/vpp_entries.hpp); this analysis shares their design keys (control::VppDesignKeys).
 #pragma once
 
 #include <memory>
 
 #include "analyses/analysis.hpp"
-#include "control/controller.hpp"
 #include "control/vpp_gains.hpp"
 
 namespace hopstab::analyses {
-
-// Keys: controller = none | vpp_deadbeat | vpp_lqr, y_design, the VppDesign keys
-// (estimate_final, w_*, lqr_*), and the Newton / finite-difference keys of the linearisation.
-ParamTable ControllerKeys();
-// nullptr for controller = none. Throws ConfigError when a VPP controller is asked for a model
-// other than tslip.
-std::unique_ptr<control::Controller> MakeController(const ParamSet& p, const models::Model& probe,
-                                                    const std::string& file);
 
 class VppControlAnalysis : public Analysis {
  public:
