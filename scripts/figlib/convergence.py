@@ -2,8 +2,8 @@
 
 On a 2-D grid of initial apex states (e.g. xdot x y, jobs/aslip_fig11.ini): maps of J (eq. 14)
 after n = 1, 3, 6, 9 steps (those within the stored history), failed points grey. Otherwise
-(a list of points, jobs/aslip_fig12.ini): per point, the apex errors (eqs. 15-16) and J per
-step. draw(h5file_or_File, out_png)."""
+(a list of points, jobs/aslip_fig12.ini, jobs/tslip_convergence.ini): per point, the apex
+errors (eqs. 15-16) of every section-state component and J per step. draw(h5file_or_File, out_png)."""
 import os
 import sys
 
@@ -44,25 +44,30 @@ def draw(h5file, out_png):
         fig.suptitle(hh.title(f, "J (eq. 14) after n steps; grey = failed"), fontsize=8)
     else:
         npts = st.size
-        ey = r["error_y"][()].reshape(npts, -1) if "error_y" in r else None
-        ex = r["error_xdot"][()].reshape(npts, -1) if "error_xdot" in r else None
+        # One row per section-state component (error_<c>: y, xdot for the SLIPs; y, phi, xdot,
+        # phidot for the TSLIP), then J.
+        comps = sorted((k[6:] for k in r.keys() if k.startswith("error_")),
+                       key=lambda c: (c != "y", c))
         Jf = J.reshape(npts, -1)
         nv = r["n_valid"][()].reshape(npts)
-        fig, axs = plt.subplots(3, npts, figsize=(4 * npts, 7), squeeze=False, sharex=True)
+        rows = len(comps) + 1
+        fig, axs = plt.subplots(rows, npts, figsize=(4 * npts, 2.3 * rows), squeeze=False,
+                                sharex=True)
         for p in range(npts):
             k = np.arange(int(nv[p]))
-            y0 = r["apex_y"][()].reshape(npts, -1)[p, 0] if "apex_y" in r else np.nan
-            x0 = r["apex_xdot"][()].reshape(npts, -1)[p, 0] if "apex_xdot" in r else np.nan
-            if ey is not None:
-                axs[0, p].plot(k, ey[p, : len(k)], "o-")
-            if ex is not None:
-                axs[1, p].plot(k, ex[p, : len(k)], "d-")
-            axs[2, p].plot(k, Jf[p, : len(k)], "s-")
-            axs[0, p].set_title(f"s0 = {{{y0:.2f}, {x0:.2f}}}, status {int(st.reshape(-1)[p])}")
-            axs[0, p].set_ylabel("Delta y [m]")
-            axs[1, p].set_ylabel("Delta xdot [m/s]")
-            axs[2, p].set_ylabel("J [%]")
-            axs[2, p].set_xlabel("step n")
+            s0 = [r["apex_" + c][()].reshape(npts, -1)[p, 0] for c in comps if "apex_" + c in r]
+            for i, (c, mk) in enumerate(zip(comps, "odsv^<>")):
+                e = r["error_" + c][()].reshape(npts, -1)
+                axs[i, p].plot(k, e[p, : len(k)], mk + "-")
+                unit = r["error_" + c].attrs.get("units", "")
+                if isinstance(unit, bytes):
+                    unit = unit.decode()
+                axs[i, p].set_ylabel(f"Delta {c} [{unit}]")
+            axs[-1, p].plot(k, Jf[p, : len(k)], "s-")
+            axs[0, p].set_title("s0 = {" + ", ".join(f"{v:.2f}" for v in s0) +
+                                f"}}, status {int(st.reshape(-1)[p])}", fontsize=9)
+            axs[-1, p].set_ylabel("J [%]")
+            axs[-1, p].set_xlabel("step n")
             for a in axs[:, p]:
                 a.grid(alpha=0.3)
         fig.suptitle(hh.title(f, "apex errors (eqs. 15-16) and J (eq. 14) per step"), fontsize=8)
