@@ -71,8 +71,6 @@ Status RobustnessAnalysis::Run(const PointContext& ctx, double* out) const {
   const models::Model& m = ctx.model;
   const ParamSet& p = ctx.params;
   const control::LoopController lc = control::MakeController(p, m, "");
-  control::ClosedLoopOptions loop;
-  loop.n_steps = int(p.Get("n_steps"));
   const models::Vec base = InitialState(m, p);
   const int comp = int(p.Get("perturb"));
   const double dir = p.Get("direction") < 0 ? -1.0 : 1.0;
@@ -80,6 +78,8 @@ Status RobustnessAnalysis::Run(const PointContext& ctx, double* out) const {
   const double thr = p.Get("threshold"), frac = p.Get("fraction");
   const int n_steps = int(p.Get("n_steps"));
   const int hold = std::min(int(p.Get("hold_steps")), n_steps);
+  control::ClosedLoopOptions loop;
+  loop.n_steps = n_steps;
   const double cap = p.Get("delta_cap"), res = p.Get("resolution");
   int evals = 0;
   // One trial: tolerated?, the hold-window error and the apices reached.
