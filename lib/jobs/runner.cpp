@@ -396,6 +396,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   };
 
   tbb::enumerable_thread_specific<Worker> workers(new_worker);
+  const auto t_sweep = Clock::now();  // set-up (load, first snapshot, journal) ends here
   std::atomic<bool> finished{false};
   std::mutex done_mu;
   std::condition_variable done_cv;
@@ -456,8 +457,11 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   if (draw) out << "\n";
 
   const int sig = g_stop_signal.load();
-  const double elapsed = Seconds(t_start, Clock::now());
-  const double rate = counters.done / std::max(1e-9, elapsed);
+  const auto t_swept = Clock::now();
+  const double elapsed = Seconds(t_start, t_swept);
+  // The scheduler's throughput: points over the sweep itself (journal appends included).
+  const double sweep_seconds = Seconds(t_sweep, t_swept);
+  const double rate = counters.done / std::max(1e-9, sweep_seconds);
 
   // Final snapshot; on a complete run the journal is then redundant.
   std::string snapshot_error;
@@ -487,7 +491,9 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   s << job.name << ": " << ok + failed << "/" << owned.size() << " points done (" << ok << " ok, "
     << failed << " failed" << (reasons.empty() ? "" : ": " + reasons) << "); " << counters.done
     << " computed now in " << FormatDuration(elapsed) << " (" << std::setprecision(4) << rate
-    << " points/s, " << threads << " thread" << (threads > 1 ? "s" : "") << ")";
+    << " points/s over the sweep, " << threads << " thread" << (threads > 1 ? "s" : "")
+    << "; set-up " << std::setprecision(2) << Seconds(t_start, t_sweep) << " s, final write "
+    << Seconds(t_swept, Clock::now()) << " s)";
   if (replayed) s << ", " << replayed << " recovered from the journal";
   s << " -> " << output;
   out << s.str() << "\n";
