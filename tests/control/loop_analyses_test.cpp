@@ -145,5 +145,24 @@ TEST(Recovery, StateOffsetWithoutPerturbationRecoversAtOnce) {
   EXPECT_EQ(p("apex_y", 0), 1.5);
 }
 
+TEST(Recovery, UncheckedComponentsDoNotCountInTheError) {
+  // check_xdot = 0: the error is PE_y alone, for both norms; pe_xdot is still stored.
+  for (double norm : {0.0, 1.0}) {
+    const Point p = RunPoint("recovery", {{"y", 1.8},
+                                          {"xdot", 1.5},
+                                          {"controller", kApex},
+                                          {"inner_map", kNumerical},
+                                          {"terrain_step", -0.3},
+                                          {"error_norm", norm},
+                                          {"check_xdot", 0},
+                                          {"n_steps", 3}});
+    ASSERT_TRUE(p.status.ok()) << p.status.message;
+    for (int k = 0; k <= 3; ++k) {
+      EXPECT_EQ(p("error", k), p("pe_y", k));
+      EXPECT_EQ(p("pe_xdot", k), 100 * std::fabs(p("apex_xdot", k) - 1.5));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hopstab::analyses
