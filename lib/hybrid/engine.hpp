@@ -13,6 +13,13 @@
 //   // Called at a located crossing; may change x (the reset map); says what comes next.
 //   Jump OnGuard(int domain, int guard, double t, State& x) const;
 //
+// Optionally also (found by detail::HasGuardValues; without it the engine asks GuardValue once
+// per guard, as before):
+//
+//   // All guard values at once, v[g] = GuardValue(domain, g, t, x) for g < NumGuards(domain);
+//   // used at every step end and after resets, so shared work is done once per point.
+//   void GuardValues(int domain, double t, const State& x, double* v) const;
+//
 // Integration uses Boost.Odeint's Dormand-Prince 5(4) dense-output stepper; each crossing is
 // located on the stepper's own dense output with Boost.Math's toms748 (PERFORMANCE_FACTS.md:
 // a cubic Hermite interpolant is 85x less accurate).
@@ -37,6 +44,8 @@
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 
 #include "common/status.hpp"
 #include "hybrid/options.hpp"
@@ -87,6 +96,13 @@ inline bool BeforeSide(GuardDirection d, double g) {
 inline bool AfterSide(GuardDirection d, double g) {
   return d == GuardDirection::kRising ? g > 0.0 : g < 0.0;
 }
+// Does System have the optional GuardValues(domain, t, x, v) (see the header comment)?
+template <class System, class = void>
+struct HasGuardValues : std::false_type {};
+template <class System>
+struct HasGuardValues<System, std::void_t<decltype(std::declval<const System&>().GuardValues(
+                                  0, 0.0, std::declval<const typename System::State&>(),
+                                  static_cast<double*>(nullptr)))>> : std::true_type {};
 template <size_t N>
 bool AllFinite(const std::array<double, N>& x) {
   for (double v : x)
@@ -121,12 +137,20 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
                      ? odeint::make_dense_output(opt.atol, opt.rtol, opt.max_step, Base())
                      : odeint::make_dense_output(opt.atol, opt.rtol, Base());
 
+  constexpr bool kBatch = detail::HasGuardValues<System>::value;
   std::array<double, kMaxGuards> gval{};
   std::array<bool, kMaxGuards> armed{};
+  // The batch of guard values at one point (kBatch only).
+  [[maybe_unused]] std::conditional_t<kBatch, std::array<double, kMaxGuards>, char> gnow;
   auto arm = [&](double t, const State& x) -> bool {
     const int ng = sys.NumGuards(cur);
+    if constexpr (kBatch) sys.GuardValues(cur, t, x, gnow.data());
     for (int g = 0; g < ng; ++g) {
-      gval[g] = sys.GuardValue(cur, g, t, x);
+      if constexpr (kBatch) {
+        gval[g] = gnow[g];
+      } else {
+        gval[g] = sys.GuardValue(cur, g, t, x);
+      }
       if (!std::isfinite(gval[g])) return false;
       armed[g] = detail::BeforeSide(sys.Direction(cur, g), gval[g]);
     }
@@ -161,9 +185,15 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     const int ng = sys.NumGuards(cur);
     int first = -1;
     double t_first = tb;
+    if constexpr (kBatch) sys.GuardValues(cur, tb, xb, gnow.data());
     for (int g = 0; g < ng; ++g) {
       const GuardDirection dir = sys.Direction(cur, g);
-      const double gb = sys.GuardValue(cur, g, tb, xb);
+      double gb;
+      if constexpr (kBatch) {
+        gb = gnow[g];
+      } else {
+        gb = sys.GuardValue(cur, g, tb, xb);
+      }
       if (!std::isfinite(gb)) return finish(Outcome::kNonFinite, g, tb, xb);
       // Bracket start: the step start for an armed guard; for an unarmed one, the last
       // sampled point of this step strictly on the before side (if any).
