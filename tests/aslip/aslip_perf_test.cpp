@@ -21,16 +21,42 @@ double CpuMicros() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
 }
-template <class F>
-double MedianMicros(F&& f, int reps, int batch) {
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    const double a = CpuMicros();
-    for (int j = 0; j < batch; ++j) f();
-    t.push_back((CpuMicros() - a) / batch);
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1))];
+}
+
+// One round = one batch of each map in turn (interleaved, so that a change in the machine's
+// load hits all of them alike); per map the median over rounds of the time per call, and
+// per ratio the median (and quartiles) over rounds of the ratio within the round.
+struct Timed {
+  std::vector<std::vector<double>> t;  // [map][round] us per call
+};
+template <class... F>
+Timed Interleaved(int rounds, const std::vector<int>& batch, F&&... f) {
+  Timed r;
+  r.t.resize(sizeof...(F));
+  for (int i = 0; i < rounds; ++i) {
+    int k = 0;
+    (
+        [&](auto& g) {
+          const double a = CpuMicros();
+          for (int j = 0; j < batch[k]; ++j) g();
+          r.t[k].push_back((CpuMicros() - a) / batch[k]);
+          ++k;
+        }(f),
+        ...);
   }
-  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
-  return t[t.size() / 2];
+  return r;
+}
+std::vector<double> Ratios(const Timed& r, int a, int b) {
+  std::vector<double> q;
+  for (size_t i = 0; i < r.t[a].size(); ++i) q.push_back(r.t[a][i] / r.t[b][i]);
+  return q;
 }
 
 TEST(AslipPerf, DISABLED_MedianMapTimes) {
@@ -54,43 +80,41 @@ TEST(AslipPerf, DISABLED_MedianMapTimes) {
     u0 << ap.theta_td, 0.0, 0.0;
     u1 << ap.theta_td, 0.03, -0.02;
     volatile double sink = 0;
-    long rs = 0, rn = 0;
-    const double t_slip = MedianMicros(
+    long rs = 0, rn0 = 0, rn1 = 0;
+    const Timed r = Interleaved(
+        400, {100, 100, 100, 500, 500},
         [&] {
-          auto r = slip.Map(s, us);
-          sink = sink + r.next[0];
-          rs = r.rhs_evals;
+          auto q = slip.Map(s, us);
+          sink = sink + q.next[0];
+          rs = q.rhs_evals;
         },
-        200, 200);
-    const double t_num0 = MedianMicros(
         [&] {
-          auto r = aslip.MapNumerical(s, u0);
-          sink = sink + r.next[0];
-          rn = r.rhs_evals;
+          auto q = aslip.MapNumerical(s, u0);
+          sink = sink + q.next[0];
+          rn0 = q.rhs_evals;
         },
-        200, 200);
-    const double t_num1 = MedianMicros(
         [&] {
-          auto r = aslip.MapNumerical(s, u1);
-          sink = sink + r.next[0];
+          auto q = aslip.MapNumerical(s, u1);
+          sink = sink + q.next[0];
+          rn1 = q.rhs_evals;
         },
-        200, 200);
-    const double t_app0 = MedianMicros(
         [&] {
-          auto r = aslip.MapApproximate(s, u0);
-          sink = sink + r.next[0];
+          auto q = aslip.MapApproximate(s, u0);
+          sink = sink + q.next[0];
         },
-        200, 1000);
-    const double t_app1 = MedianMicros(
         [&] {
-          auto r = aslip.MapApproximate(s, u1);
-          sink = sink + r.next[0];
-        },
-        200, 1000);
+          auto q = aslip.MapApproximate(s, u1);
+          sink = sink + q.next[0];
+        });
+    const std::vector<double> q0 = Ratios(r, 1, 0), q1 = Ratios(r, 2, 0);
     std::printf(
         "tol %g: slip %.2f us (%ld rhs) | aslip numerical l_c=0 %.2f us (%ld rhs), "
-        "l_c=(0.03,-0.02) %.2f us | approximate %.3f us, %.3f us | ratio num/approx %.0f\n",
-        tol, t_slip, rs, t_num0, rn, t_num1, t_app0, t_app1, t_num1 / t_app1);
+        "l_c=(0.03,-0.02) %.2f us (%ld rhs) | approximate %.3f us, %.3f us\n"
+        "  numerical / slip: l_c=0 %.2f (quartiles %.2f-%.2f), l_c=(0.03,-0.02) %.2f "
+        "(%.2f-%.2f) | numerical / approximate %.1f\n",
+        tol, Median(r.t[0]), rs, Median(r.t[1]), rn0, Median(r.t[2]), rn1, Median(r.t[3]),
+        Median(r.t[4]), Median(q0), Quantile(q0, 0.25), Quantile(q0, 0.75), Median(q1),
+        Quantile(q1, 0.25), Quantile(q1, 0.75), Median(Ratios(r, 2, 4)));
   }
 }
 
