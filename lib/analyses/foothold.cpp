@@ -1,6 +1,8 @@
 #include "analyses/foothold.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <random>
 
@@ -9,7 +11,16 @@
 namespace hopstab::analyses {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kDefaultSteps = 50;  // Fig. 18
+constexpr int kMaxHorizon = 20;    // upper bound of the horizon key
+enum OnFailure { kStop = 0, kReinit = 1 };
+
+double ThreadCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+}
 
 ParamTable FootholdKeys(const models::ModelEntry& e) {
   ParamTable t = StateKeys(e);
@@ -20,10 +31,12 @@ ParamTable FootholdKeys(const models::ModelEntry& e) {
                1e6,
                true,
                true,
-               "apex-to-apex steps simulated",
+               "apex-to-apex steps simulated (a grid axis over it must not exceed the [analysis] "
+               "value, which sets the field sizes)",
                {},
                true});
-  t.push_back({"horizon", "1", 4, 1, 20, true, true, "planning horizon N (Fig. 18: 4)", {}, true});
+  t.push_back(
+      {"horizon", "1", 4, 1, kMaxHorizon, true, true, "planning horizon N (Fig. 18: 4)", {}, true});
   t.push_back({"w_y", "1", 0.8, 0, kInf, true, false, "eq. (17) height weight (Fig. 18: 0.8)"});
   t.push_back({"w_xdot", "1", 1.0, 0, kInf, true, false, "eq. (17) speed weight (Fig. 18: 1)"});
   t.push_back({"y_des", "m", 1.4, 0, kInf, false, false, "desired apex height (Fig. 18: 1.4 m)"});
@@ -31,6 +44,32 @@ ParamTable FootholdKeys(const models::ModelEntry& e) {
                "first allowed foothold, from the initial apex x = 0"});
   t.push_back({"spacing_min", "m", 0.6, 0, kInf, false, false, "foothold spacing lower bound"});
   t.push_back({"spacing_max", "m", 1.2, 0, kInf, false, false, "foothold spacing upper bound"});
+  t.push_back({"max_step_length", "m", 4.0, 0, kInf, false, false,
+               "footholds are laid out to (n_steps + horizon + 1) times this from x = 0"});
+  ParamSpec of;
+  of.key = "on_failure";
+  of.unit = "";
+  of.doc =
+      "a failed step (plant or planner): stop the run, or reinit (record it, restart from the "
+      "initial apex state at the same forward position, go on)";
+  of.choices = {"stop", "reinit"};
+  t.push_back(of);
+  ParamSpec ct;
+  ct.key = "cpu_time";
+  ct.unit = "";
+  ct.doc =
+      "on: record the thread CPU time of each decision (differs between runs); off: leave the "
+      "cpu_time fields NaN (bit-identical results)";
+  ct.choices = {"on", "off"};
+  t.push_back(ct);
+  for (const models::Component& c : e.state) {
+    t.push_back({"plan_" + c.name + "_min", c.unit, -kInf, -kInf, kInf, true, true,
+                 "lowest " + c.name + " a planned apex may have without penalty (-inf: none)"});
+    t.push_back({"plan_" + c.name + "_max", c.unit, kInf, -kInf, kInf, true, true,
+                 "highest " + c.name + " a planned apex may have without penalty (+inf: none)"});
+  }
+  t.push_back({"plan_bound_weight", "1", 100.0, 0, kInf, true, false,
+               "weight of the squared distance of a planned apex outside the plan_* box"});
   for (const ParamSpec& p : control::ApexControlOptions::Table(e.state)) t.push_back(p);
   return t;
 }
@@ -57,6 +96,14 @@ control::FootholdOptions Options(const ParamSet& p, const models::Model& m,
   o.w_y = p.Get("w_y");
   o.w_xdot = p.Get("w_xdot");
   o.y_des = p.Get("y_des");
+  const auto& st = m.State();
+  o.state_lower = models::Vec(long(st.size()));
+  o.state_upper = models::Vec(long(st.size()));
+  for (size_t c = 0; c < st.size(); ++c) {
+    o.state_lower[long(c)] = p.Get("plan_" + st[c].name + "_min");
+    o.state_upper[long(c)] = p.Get("plan_" + st[c].name + "_max");
+  }
+  o.w_bound = p.Get("plan_bound_weight");
   return o;
 }
 }  // namespace
@@ -65,21 +112,43 @@ FootholdAnalysis::FootholdAnalysis(const models::Model& probe, const ParamSet& b
                                    const std::string& file) {
   control::FootholdPlanner check(Options(base, probe, file), probe, file);  // validates
   n_ = int(base.Get("n_steps"));
-  // Enough footholds for steps up to 10 spacings long.
-  n_foot_ = 10 * (n_ + int(base.Get("horizon"))) + 2;
+  // Footholds out to (n + N_max + 1) maximal steps (N_max: the horizon key's upper bound, so
+  // that a grid over the horizon is covered).
+  const double reach = double(n_ + kMaxHorizon + 1) * base.Get("max_step_length");
+  n_foot_ = int(std::ceil(reach / base.Get("spacing_min"))) + 2;
   const size_t na = size_t(n_) + 1, nd = size_t(n_);
-  fields_.push_back({"n_valid", "1", "apices reached, the initial one included", {}});
-  fields_.push_back({"mean_error", "m", "mean foothold error over the steps done", {}});
+  auto scalar = [this](const char* n, const char* u, const char* d) {
+    fields_.push_back({n, u, d, {}});
+  };
+  scalar("n_valid", "1", "apices reached before the first failure, the initial one included");
+  scalar("n_ok", "1", "steps that succeeded");
+  scalar("n_failures", "1", "steps that failed (on_failure = reinit: each one re-initialised)");
+  scalar("first_failure", "1", "index k of the first failed step (NaN: none)");
+  scalar("mean_error", "m", "mean foothold error over the steps that succeeded");
+  scalar("mean_evaluations", "1", "mean horizon evaluations per decision");
+  scalar("mean_cpu_time", "s", "mean thread CPU time per decision (cpu_time = on)");
   fields_.push_back(
       {"foothold_error", "m", "distance of step k's foot to the nearest foothold", {nd}});
   fields_.push_back({"foot_x", "m", "touch-down foot position of step k", {nd}});
-  fields_.push_back({"apex_x", "m", "apex forward position", {na}});
+  fields_.push_back(
+      {"step_status", "1", "outcome code of step k (0 ok; plant or planner failure)", {nd}});
+  fields_.push_back({"apex_x", "m", "forward position of the apex step k starts from", {na}});
   for (const models::Component& c : probe.State())
-    fields_.push_back({"apex_" + c.name, c.unit, "apex-by-apex: " + c.doc, {na}});
+    fields_.push_back(
+        {"apex_" + c.name,
+         c.unit,
+         "apex step k starts from (after a failure: the re-initialised one): " + c.doc,
+         {na}});
   for (const models::Component& c : probe.Inputs())
-    fields_.push_back({"input_" + c.name, c.unit, "input used from apex k: " + c.doc, {nd}});
+    fields_.push_back({"input_" + c.name, c.unit, "input chosen at apex k: " + c.doc, {nd}});
+  for (const models::Component& c : probe.State())
+    fields_.push_back({"predicted_" + c.name,
+                       c.unit,
+                       "next apex the planner's inner map predicts for input k: " + c.doc,
+                       {nd}});
   fields_.push_back({"plan_cost", "m^2", "eq. (17) J_N^f of the plan chosen at apex k", {nd}});
   fields_.push_back({"evaluations", "1", "horizon evaluations at decision k", {nd}});
+  fields_.push_back({"cpu_time", "s", "thread CPU time of decision k", {nd}});
   fields_.push_back({"footholds", "m", "allowed foothold positions", {size_t(n_foot_)}});
 }
 
@@ -88,65 +157,112 @@ Status FootholdAnalysis::Run(const PointContext& ctx, double* out) const {
   control::FootholdOptions o = Options(ctx.params, m, "");
   o.footholds = Footholds(ctx.params, n_foot_, ctx.seed, ctx.point_index);
   const std::vector<double> feet = o.footholds;
+  const control::MapView inner(m, o.apex.inner);
   const control::FootholdPlanner planner(std::move(o), m, "");
+  const bool reinit = int(ctx.params.Get("on_failure")) == kReinit;
+  const bool timed = int(ctx.params.Get("cpu_time")) == 0;
   int td = -1, sl = -1;
   for (size_t i = 0; i < m.Extras().size(); ++i) {
     if (m.Extras()[i].name == "td_time") td = int(i);
     if (m.Extras()[i].name == "step_length") sl = int(i);
   }
   const size_t na = size_t(n_) + 1, nd = size_t(n_), ns = m.State().size(), ni = m.Inputs().size();
-  std::vector<models::Vec> apex{InitialState(m, ctx.params)}, inputs;
-  std::vector<double> ax{0.0}, fx, err, cost, evals;
-  control::ControllerState st = planner.Start(m, apex[0]);
-  Status status = Status::Ok();
-  for (int k = 0; k < n_; ++k) {
-    models::Vec u;
+  const models::Vec s0 = InitialState(m, ctx.params);
+  std::vector<models::Vec> apex{s0}, inputs, predicted;
+  std::vector<double> ax{0.0}, fx, err, code, cost, evals, cpu;
+  control::ControllerState st = planner.Start(m, s0);
+  Status first = Status::Ok();
+  int n_valid = 1, n_fail = 0, first_fail = -1;
+  const int n_run = int(ctx.params.Get("n_steps"));
+  if (n_run > n_) return Status::Fail(Outcome::kInvalidPoint, "n_steps above the [analysis] value");
+  for (int k = 0; k < n_run; ++k) {
+    models::Vec u = models::Vec::Constant(long(ni), kNaN);
     control::DecisionInfo info;
     st.step = k;
-    status = planner.Decide(m, apex.back(), st, &u, &info);
-    if (!status.ok()) break;
-    const models::MapResult r = m.Map(apex.back(), u);
-    if (!r.status.ok()) {
-      status = r.status;
-      break;
-    }
-    const double f = planner.FootX(ax.back(), apex.back(), u, r.extras[td]);
-    fx.push_back(f);
-    err.push_back(planner.NearestDistance(f));
-    inputs.push_back(u);
+    const double c0 = timed ? ThreadCpuSeconds() : 0.0;
+    Status status = planner.Decide(m, apex.back(), st, &u, &info);
+    cpu.push_back(timed ? ThreadCpuSeconds() - c0 : kNaN);
     cost.push_back(info.cost);
     evals.push_back(info.iterations);
-    control::FootholdPlanner::Advance(st, r.extras[sl]);
-    ax.push_back(ax.back() + r.extras[sl]);
-    apex.push_back(r.next);
+    models::MapResult r;
+    if (status.ok()) {
+      const models::MapResult pr = inner.Map(apex.back(), u);
+      predicted.push_back(pr.status.ok() ? pr.next : models::Vec::Constant(long(ns), kNaN));
+      r = m.Map(apex.back(), u);
+      status = r.status;
+    } else {
+      predicted.push_back(models::Vec::Constant(long(ns), kNaN));
+    }
+    inputs.push_back(u);
+    code.push_back(double(int(status.code)));
+    if (status.ok()) {
+      const double f = planner.FootX(ax.back(), apex.back(), u, r.extras[td]);
+      fx.push_back(f);
+      err.push_back(planner.NearestDistance(f));
+      control::FootholdPlanner::Advance(st, r.extras[sl]);
+      ax.push_back(ax.back() + r.extras[sl]);
+      apex.push_back(r.next);
+      if (n_fail == 0) ++n_valid;
+      continue;
+    }
+    fx.push_back(kNaN);
+    err.push_back(kNaN);
+    if (n_fail++ == 0) {
+      first = status;
+      first_fail = k;
+    }
+    if (!reinit) break;
+    // Re-initialise: the initial apex state at the same forward position, a fresh plan.
+    st = planner.Start(m, s0);
+    control::FootholdPlanner::Advance(st, ax.back());
+    ax.push_back(ax.back());
+    apex.push_back(s0);
   }
   double* p = out;
-  *p++ = double(apex.size());
-  double sum = 0;
-  for (double e : err) sum += e;
-  *p++ = err.empty() ? std::nan("") : sum / double(err.size());
-  std::copy(err.begin(), err.end(), p);
-  p += nd;
-  std::copy(fx.begin(), fx.end(), p);
-  p += nd;
-  std::copy(ax.begin(), ax.end(), p);
-  p += na;
+  double sum = 0, sum_ev = 0, sum_cpu = 0;
+  int n_ok = 0;
+  for (size_t k = 0; k < err.size(); ++k) {
+    sum_ev += evals[k];
+    sum_cpu += cpu[k];
+    if (code[k] == 0) {
+      sum += err[k];
+      ++n_ok;
+    }
+  }
+  const double steps = double(err.size());
+  *p++ = double(n_valid);
+  *p++ = double(n_ok);
+  *p++ = double(n_fail);
+  *p++ = first_fail < 0 ? kNaN : double(first_fail);
+  *p++ = n_ok ? sum / n_ok : kNaN;
+  *p++ = steps > 0 ? sum_ev / steps : kNaN;
+  *p++ = steps > 0 ? sum_cpu / steps : kNaN;
+  auto put = [&p](const std::vector<double>& v, size_t len) {
+    std::copy(v.begin(), v.end(), p);
+    p += len;
+  };
+  put(err, nd);
+  put(fx, nd);
+  put(code, nd);
+  put(ax, na);
   for (size_t c = 0; c < ns; ++c, p += na)
-    for (size_t k = 0; k < apex.size(); ++k) p[k] = apex[k][c];
+    for (size_t k = 0; k < apex.size(); ++k) p[k] = apex[k][long(c)];
   for (size_t c = 0; c < ni; ++c, p += nd)
-    for (size_t k = 0; k < inputs.size(); ++k) p[k] = inputs[k][c];
-  std::copy(cost.begin(), cost.end(), p);
-  p += nd;
-  std::copy(evals.begin(), evals.end(), p);
-  p += nd;
-  std::copy(feet.begin(), feet.end(), p);
-  return status;
+    for (size_t k = 0; k < inputs.size(); ++k) p[k] = inputs[k][long(c)];
+  for (size_t c = 0; c < ns; ++c, p += nd)
+    for (size_t k = 0; k < predicted.size(); ++k) p[k] = predicted[k][long(c)];
+  put(cost, nd);
+  put(evals, nd);
+  put(cpu, nd);
+  put(feet, size_t(n_foot_));
+  return first;
 }
 
 AnalysisEntry FootholdAnalysis::Entry() {
   return {"foothold",
-          "foothold placement over a planning horizon N (eq. (17)) on seeded random footholds: "
-          "foothold errors, apex states, planner evaluations per step",
+          "foothold placement over a planning horizon N (eq. (17)) on seeded random footholds, "
+          "re-planned at every apex from the plant's state: foothold errors, apex states, "
+          "inner-model predictions, planner evaluations and CPU time per step, failures",
           FootholdKeys,
           [](const ParamSet& base, const models::Model& probe, const std::string& file) {
             return std::unique_ptr<Analysis>(new FootholdAnalysis(probe, base, file));

@@ -42,7 +42,7 @@ double PlanCost(unsigned n, const double* x, double* grad, void* data) {
     }
     const double d = ob->planner->NearestDistance(ob->planner->FootX(xa, s, u, r.extras[ob->td]));
     const double dy = r.next[0] - ob->o->y_des;
-    j += d * d + ob->o->w_y * dy * dy;
+    j += d * d + ob->o->w_y * dy * dy + ob->planner->BoxPenalty(r.next);
     xa += r.extras[ob->sl];
     s = r.next;
     xd_prev = xd_last;
@@ -113,6 +113,16 @@ double FootholdPlanner::NearestDistance(double x_f) const {
   return d;
 }
 
+double FootholdPlanner::BoxPenalty(const Vec& s) const {
+  double p = 0;
+  for (long c = 0; c < o_.state_lower.size() && c < s.size(); ++c) {
+    const double v =
+        std::max(0.0, o_.state_lower[c] - s[c]) + std::max(0.0, s[c] - o_.state_upper[c]);
+    p += v * v;
+  }
+  return o_.w_bound * p;
+}
+
 ControllerState FootholdPlanner::Start(const models::Model& m, const Vec& s0) const {
   (void)s0;
   const int ni = int(m.Inputs().size()), N = o_.horizon;
@@ -144,30 +154,49 @@ Status FootholdPlanner::Decide(const models::Model& m, const Vec& s, ControllerS
     }
   const auto t0 = std::chrono::steady_clock::now();
   const double j0 = PlanCost(unsigned(n), x.data(), nullptr, &ob);
-  if (j0 >= o_.apex.fail_cost && N > 1) {
-    // The shifted plan fails within the horizon (always at the first apex for long horizons):
-    // build a feasible start greedily, one step at a time with horizon 1 from the predicted
-    // apex, so that Nelder-Mead does not start on the flat failure plateau.
+  // Greedy plan: one step at a time with horizon 1 from the predicted apex, starting each step
+  // from xs; overwrites xs with the steps it finds.
+  auto greedy = [&](std::vector<double>& xs) {
     Vec sg = s, ug(ni);
     double xg = st.memory[0];
     for (int i = 0; i < N; ++i) {
       PlanObjective g{this, &o_, &inner, xg, &sg, ni, td_time_, step_length_, 1, 0, kInf, {}};
-      std::vector<double> xi(x.begin() + i * ni, x.begin() + (i + 1) * ni);
+      std::vector<double> xi(xs.begin() + i * ni, xs.begin() + (i + 1) * ni);
       std::vector<double> li(lo.begin(), lo.begin() + ni), hi1(hi.begin(), hi.begin() + ni),
           si(step.begin(), step.begin() + ni);
       RunNelderMead(g, xi, li, hi1, si, o_.apex, o_.apex.max_evals / N);
+      // No input of that search gave a successful step: restart from points on the diagonal
+      // of the bound box (as SolveApex does), lo + f (hi - lo), f = (j + 1/2) / restarts.
+      for (int j = 0; j < o_.apex.restarts && !(g.best < o_.apex.fail_cost); ++j) {
+        const double f = (j + 0.5) / o_.apex.restarts;
+        for (int c = 0; c < ni; ++c) xi[c] = li[c] + f * (hi1[c] - li[c]);
+        RunNelderMead(g, xi, li, hi1, si, o_.apex, o_.apex.max_evals / N);
+      }
       ob.evals += g.evals;
       if (g.best_x.empty()) break;
-      std::copy(g.best_x.begin(), g.best_x.end(), x.begin() + i * ni);
+      std::copy(g.best_x.begin(), g.best_x.end(), xs.begin() + i * ni);
       for (int c = 0; c < ni; ++c) ug[c] = g.best_x[c];
       const models::MapResult r = inner.Map(sg, ug);
       if (!r.status.ok()) break;
       xg += r.extras[step_length_];
       sg = r.next;
     }
-    for (int i = 0; i < n; ++i) step[i] = std::copysign(step[i], 1.0);
-    for (int k = 0; k < n; ++k)
-      if (x[k] + step[k] > hi[k]) step[k] = -step[k];
+  };
+  // Signs of the simplex steps for a start point (a step that would leave the box is flipped).
+  auto steps_for = [&](const std::vector<double>& xs) {
+    std::vector<double> sp(n);
+    for (int k = 0; k < n; ++k) {
+      sp[k] = std::fabs(step[k]);
+      if (xs[k] + sp[k] > hi[k]) sp[k] = -sp[k];
+    }
+    return sp;
+  };
+  if (j0 >= o_.apex.fail_cost) {
+    // The shifted plan fails within the horizon (always at the first apex for long horizons):
+    // start from the greedy plan instead, so that Nelder-Mead does not start on the flat
+    // failure plateau.
+    greedy(x);
+    step = steps_for(x);
     PlanCost(unsigned(n), x.data(), nullptr, &ob);
   }
   RunNelderMead(ob, x, lo, hi, step, o_.apex, o_.apex.max_evals);
@@ -177,7 +206,10 @@ Status FootholdPlanner::Decide(const models::Model& m, const Vec& s, ControllerS
     info->cost = ob.best;
     info->wall_seconds = dt.count();  // provenance only
   }
-  if (ob.best_x.empty()) return Status::Fail(Outcome::kOptimizerFailed, "foothold planner");
+  // No plan whose first step succeeds in the inner model (a failing first step costs
+  // fail_cost * N): no feasible input.
+  if (ob.best_x.empty() || !(ob.best < o_.apex.fail_cost * N))
+    return Status::Fail(Outcome::kOptimizerFailed, "foothold planner: no feasible first step");
   for (int k = 0; k < n; ++k) st.memory[1 + k] = ob.best_x[k];
   *u = st.memory.segment(1, ni);
   Status r = Status::Ok();

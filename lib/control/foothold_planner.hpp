@@ -9,8 +9,19 @@
 // t_td the apex-to-touch-down time of the map (extra td_time): the paper's formula with our
 // angle convention (theta_td from +x, > 90 deg = foot ahead). The apex positions x_i follow from
 // the step_length extra. A failed inner step within the horizon costs opt_fail_cost per
-// remaining step. Nelder-Mead over 3N variables starts from the previous plan shifted by one
-// step (its last step repeated; the nominal input at the first apex).
+// remaining step. Optional apex-state box (state_lower/upper, per section component; default
+// unbounded): every predicted apex of the horizon outside it adds
+//   w_bound * sum_c (distance of s_i,c outside [lower_c, upper_c])^2,
+// which keeps plans inside the state domain where the inner map is trusted (our reading for
+// the approximate map: Table I's apex domain y in [1, 2.5] m, xdot in [0.5, 3] m/s, the
+// domain of the paper's error study, Fig. 9). Without it, plans on the approximate map may
+// aim at near-zero apex speeds (Fig. 18: predicted 0.19 m/s at step 12), which the map's
+// ~0.2 m/s speed error turns into a plant that goes backwards.
+// Nelder-Mead over 3N variables starts from the previous plan shifted by one step (its last
+// step repeated; the nominal input at the first apex). When that plan fails inside the horizon
+// the start is the greedy plan instead (built one step at a time, each a horizon-1 search from
+// the predicted apex, with restarts on the bound-box diagonal when a step finds no feasible
+// input).
 //
 // The forward position is not part of the section state: the caller reports each executed
 // step's length with Advance(). ControllerState::memory = [x | previous plan (3N)].
@@ -29,6 +40,8 @@ struct FootholdOptions {
   double w_xdot = 1.0;            // Fig. 18
   double y_des = 1.4;             // desired apex height [m] (Fig. 18)
   std::vector<double> footholds;  // allowed touch-down positions [m], increasing
+  Vec state_lower, state_upper;   // predicted-apex box (empty = unbounded), section units
+  double w_bound = 100.0;         // weight of the squared box violation [1/unit^2]
 };
 
 class FootholdPlanner : public Controller {
@@ -44,6 +57,8 @@ class FootholdPlanner : public Controller {
   double FootX(double x, const Vec& s, const Vec& u, double td_time) const;
   // Distance from x_f to the nearest allowed foothold.
   double NearestDistance(double x_f) const;
+  // w_bound times the squared distance of apex s outside [state_lower, state_upper].
+  double BoxPenalty(const Vec& s) const;
 
  private:
   FootholdOptions o_;
