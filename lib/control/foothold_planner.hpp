@@ -16,12 +16,13 @@
 // the approximate map: Table I's apex domain y in [1, 2.5] m, xdot in [0.5, 3] m/s, the
 // domain of the paper's error study, Fig. 9). Without it, plans on the approximate map may
 // aim at near-zero apex speeds (Fig. 18: predicted 0.19 m/s at step 12), which the map's
-// ~0.2 m/s speed error turns into a plant that goes backwards.
+// speed error (up to 0.18 m/s along that run) turns into a plant that goes backwards.
 // Nelder-Mead over 3N variables starts from the previous plan shifted by one step (its last
 // step repeated; the nominal input at the first apex). When that plan fails inside the horizon
 // the start is the greedy plan instead (built one step at a time, each a horizon-1 search from
 // the predicted apex, with restarts on the bound-box diagonal when a step finds no feasible
-// input).
+// input). Decide() fails (kOptimizerFailed) when no plan found has a first step that succeeds
+// in the inner model (the plant is then not stepped with it).
 //
 // The forward position is not part of the section state: the caller reports each executed
 // step's length with Advance(). ControllerState::memory = [x | previous plan (3N)].
