@@ -20,6 +20,7 @@
 #include <iostream>
 #include <limits>
 #include <mutex>
+#include <shared_mutex>
 #include <sstream>
 #include <thread>
 
@@ -108,10 +109,6 @@ struct Worker {
   std::vector<std::int32_t> statuses;
   std::vector<double> payloads;
   Clock::time_point buffer_start;
-};
-
-struct Counters {
-  std::uint64_t done = 0, failed = 0;
 };
 
 std::string Summary(const std::map<int, std::uint64_t>& counts, std::uint64_t* ok,
@@ -342,51 +339,59 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   }
   const std::uint64_t already = owned.size() - todo.size();
 
-  // Shared state of the sweep, guarded by `mu`.
-  std::mutex mu;
-  Counters counters;
-  std::string io_error;
+  // Shared state of the sweep. Workers scatter their finished points into the arrays under a
+  // shared lock of `data_mu` (each point belongs to one worker, so scatters never overlap),
+  // then append their journal records under `journal_mu`; a snapshot holds `journal_mu` and
+  // `data_mu` exclusively. Scatter before append: a snapshot may then hold points whose records
+  // come after its journal truncation (replaying them again is harmless), but never miss a
+  // journalled point. Lock order journal_mu -> data_mu; a worker never holds both.
+  std::shared_mutex data_mu;
+  std::mutex journal_mu;
+  std::atomic<std::uint64_t> done_count{0};
+  std::string io_error;  // under journal_mu
   std::atomic<bool> stop{false};
-  auto last_sync = Clock::now(), last_snapshot = Clock::now();
-  std::atomic<std::uint64_t> done_now{0};
+  auto last_sync = Clock::now(), last_snapshot = Clock::now();  // under journal_mu
 
   auto write_progress = [&](const std::string& state, double rate) {
     std::ofstream f(paths.progress + ".tmp", std::ios::trunc);
     f << "state = " << state << "\npid = " << getpid() << "\nupdated_utc = " << UtcNow()
-      << "\ntotal = " << owned.size() << "\ndone = " << already + done_now.load()
+      << "\ntotal = " << owned.size() << "\ndone = " << already + done_count.load()
       << "\nrate_points_per_second = " << rate << "\nthreads = " << threads << "\n";
     f.close();
     if (f) std::rename((paths.progress + ".tmp").c_str(), paths.progress.c_str());
   };
 
-  // Under `mu`: append a worker's buffered records to the journal, scatter them into the
-  // in-memory arrays, and sync / snapshot when due.
+  // A worker's buffered points: into the in-memory arrays, then into the journal; sync and
+  // snapshot when due.
   auto flush = [&](Worker& w) {
     if (w.indices.empty()) return;
-    std::lock_guard<std::mutex> g(mu);
-    if (io_error.empty()) {
-      try {
-        journal.Append(w.records);
-        for (size_t k = 0; k < w.indices.size(); ++k) {
+    if (!stop.load()) {
+      {
+        std::shared_lock<std::shared_mutex> g(data_mu);
+        for (size_t k = 0; k < w.indices.size(); ++k)
           ApplyRecord(layout, w.indices[k], w.statuses[k], w.payloads.data() + k * payload, &data);
-          ++counters.done;
-          if (IsFailure(Outcome(w.statuses[k]))) ++counters.failed;
+      }
+      done_count.fetch_add(w.indices.size());
+      std::lock_guard<std::mutex> j(journal_mu);
+      if (io_error.empty()) {
+        try {
+          journal.Append(w.records);
+          const auto now = Clock::now();
+          if (Seconds(last_sync, now) >= job.journal_sync_seconds) {
+            journal.Sync();
+            last_sync = now;
+            write_progress("running", done_count.load() / std::max(1e-9, Seconds(t_start, now)));
+          }
+          if (Seconds(last_snapshot, now) >= job.snapshot_seconds) {
+            std::unique_lock<std::shared_mutex> d(data_mu);
+            io::WriteResultFile(paths.h5, layout, data, provenance("running"));
+            journal.Truncate();  // the snapshot now holds every journalled record
+            last_snapshot = now;
+          }
+        } catch (const std::exception& e) {
+          io_error = e.what();
+          stop.store(true);
         }
-        done_now.store(counters.done);
-        const auto now = Clock::now();
-        if (Seconds(last_sync, now) >= job.journal_sync_seconds) {
-          journal.Sync();
-          last_sync = now;
-          write_progress("running", counters.done / std::max(1e-9, Seconds(t_start, now)));
-        }
-        if (Seconds(last_snapshot, now) >= job.snapshot_seconds) {
-          io::WriteResultFile(paths.h5, layout, data, provenance("running"));
-          journal.Truncate();  // the snapshot now holds every journalled record
-          last_snapshot = now;
-        }
-      } catch (const std::exception& e) {
-        io_error = e.what();
-        stop.store(true);
       }
     }
     w.records.clear();
@@ -444,7 +449,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     }
     if (draw && !finished.load()) {
       const double el = Seconds(t_start, Clock::now());
-      const double d = double(done_now.load());
+      const double d = double(done_count.load());
       const double rate = d / std::max(1e-9, el);
       const double eta = rate > 0 ? (double(todo.size()) - d) / rate : NAN;
       out << "\r" << job.name << ": " << already + std::uint64_t(d) << "/" << owned.size()
@@ -461,7 +466,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   const double elapsed = Seconds(t_start, t_swept);
   // The scheduler's throughput: points over the sweep itself (journal appends included).
   const double sweep_seconds = Seconds(t_sweep, t_swept);
-  const double rate = counters.done / std::max(1e-9, sweep_seconds);
+  const std::uint64_t computed = done_count.load();
+  const double rate = computed / std::max(1e-9, sweep_seconds);
 
   // Final snapshot; on a complete run the journal is then redundant.
   std::string snapshot_error;
@@ -489,7 +495,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   const std::string reasons = Summary(CountStatus(data), &ok, &failed, &pending);
   std::ostringstream s;
   s << job.name << ": " << ok + failed << "/" << owned.size() << " points done (" << ok << " ok, "
-    << failed << " failed" << (reasons.empty() ? "" : ": " + reasons) << "); " << counters.done
+    << failed << " failed" << (reasons.empty() ? "" : ": " + reasons) << "); " << computed
     << " computed now in " << FormatDuration(elapsed) << " (" << std::setprecision(4) << rate
     << " points/s over the sweep, " << threads << " thread" << (threads > 1 ? "s" : "")
     << "; set-up " << std::setprecision(2) << Seconds(t_start, t_sweep) << " s, final write "
