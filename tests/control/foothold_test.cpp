@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/run_point.hpp"
 #include "analyses/analysis.hpp"
 #include "control/foothold_planner.hpp"
 #include "models/aslip.hpp"
@@ -209,34 +210,12 @@ TEST(Foothold, BoxPenaltyIsTheSquaredDistanceOutside) {
 namespace hopstab::analyses {
 namespace {
 
-struct FootPoint {
-  Status status;
-  std::map<std::string, std::vector<double>> f;
-  double operator()(const std::string& n, size_t i = 0) const { return f.at(n).at(i); }
-};
+using FootPoint = test_support::PointResult;
 
+// The foothold analysis on the active SLIP at gamma = 20, the integrator's default tolerance.
 FootPoint RunFoothold(const std::map<std::string, double>& a, std::uint64_t index,
                       std::uint64_t seed) {
-  const models::ModelEntry* e = models::FindModel("aslip");
-  const AnalysisEntry* ae = FindAnalysis("foothold");
-  EXPECT_NE(ae, nullptr);
-  ParamSet mp = ParamSet::Resolve(e->params, {{"gamma", 20.0}}, "test", "model");
-  hybrid::IntegratorOptions io;
-  auto m = e->make(mp, io, "test");
-  ParamSet ap = ParamSet::Resolve(ae->params(*e), a, "test", "analysis");
-  auto an = ae->make(ap, *m, "test");
-  size_t n = 0;
-  for (const auto& fs : an->Fields()) n += fs.size();
-  std::vector<double> out(n, std::nan(""));
-  PointContext ctx{*m, ap, index, seed};
-  FootPoint r;
-  r.status = an->Run(ctx, out.data());
-  size_t off = 0;
-  for (const auto& fs : an->Fields()) {
-    r.f[fs.name] = std::vector<double>(out.begin() + off, out.begin() + off + fs.size());
-    off += fs.size();
-  }
-  return r;
+  return test_support::RunPoint("foothold", "aslip", {{"gamma", 20.0}}, a, 1e-8, index, seed);
 }
 
 constexpr double kApproximate = 1, kReinit = 1, kCpuOff = 1;

@@ -7,40 +7,18 @@
 #include <string>
 #include <vector>
 
+#include "../support/run_point.hpp"
 #include "analyses/analysis.hpp"
 #include "models/registry.hpp"
 
 namespace hopstab::analyses {
 namespace {
 
-struct Point {
-  Status status;
-  std::map<std::string, std::vector<double>> f;
-  double operator()(const std::string& n, size_t i = 0) const { return f.at(n).at(i); }
-};
+using Point = test_support::PointResult;
 
+// The generic analyses on the active SLIP at gamma = 20 (Table I's other values).
 Point RunPoint(const std::string& analysis, const std::map<std::string, double>& a) {
-  const models::ModelEntry* e = models::FindModel("aslip");
-  const AnalysisEntry* ae = FindAnalysis(analysis);
-  EXPECT_NE(ae, nullptr);
-  ParamSet mp = ParamSet::Resolve(e->params, {{"gamma", 20.0}}, "test", "model");
-  hybrid::IntegratorOptions io;
-  io.rtol = io.atol = 1e-10;
-  auto m = e->make(mp, io, "test");
-  ParamSet ap = ParamSet::Resolve(ae->params(*e), a, "test", "analysis");
-  auto an = ae->make(ap, *m, "test");
-  size_t n = 0;
-  for (const auto& fs : an->Fields()) n += fs.size();
-  std::vector<double> out(n, std::nan(""));
-  PointContext ctx{*m, ap, 0, 1};
-  Point r;
-  r.status = an->Run(ctx, out.data());
-  size_t off = 0;
-  for (const auto& fs : an->Fields()) {
-    r.f[fs.name] = std::vector<double>(out.begin() + off, out.begin() + off + fs.size());
-    off += fs.size();
-  }
-  return r;
+  return test_support::RunPoint(analysis, "aslip", {{"gamma", 20.0}}, a);
 }
 
 constexpr int kApex = 1, kNumerical = 2, kGiven = 1, kState = 1;

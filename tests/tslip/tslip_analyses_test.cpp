@@ -9,12 +9,12 @@
 #include <cmath>
 #include <limits>
 
-#include "run_point.hpp"
+#include "../support/run_point.hpp"
 
 namespace hopstab {
 namespace {
-using tslip_test::PointResult;
-using tslip_test::RunPoint;
+using test_support::PointResult;
+using test_support::RunPoint;
 constexpr double kDeg = 3.14159265358979323846 / 180;
 
 PointResult Response(double k_tilde, double mu, double r_vpp, double xdot0, double phi0_deg,

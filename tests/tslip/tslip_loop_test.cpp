@@ -18,12 +18,12 @@
 #include <cmath>
 #include <limits>
 
-#include "run_point.hpp"
+#include "../support/run_point.hpp"
 
 namespace hopstab {
 namespace {
-using tslip_test::PointResult;
-using tslip_test::RunPoint;
+using test_support::PointResult;
+using test_support::RunPoint;
 constexpr double kDeg = 3.14159265358979323846 / 180;
 constexpr double kDeadBeat = 1, kLqr = 2, kNone = 0, kState = 1;
 

@@ -1,7 +1,10 @@
-// Test helper: runs one grid point of a registered analysis on a registered model, the way the
-// job runner does (registry make, ParamSet::Resolve of the [model] and [analysis] values).
+// Test helper (shared by the test folders): runs one grid point of a registered analysis on a
+// registered model, the way the job runner does (registry make, ParamSet::Resolve of the [model]
+// and [analysis] values).
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -9,7 +12,7 @@
 #include "analyses/analysis.hpp"
 #include "models/registry.hpp"
 
-namespace hopstab::tslip_test {
+namespace hopstab::test_support {
 
 struct PointResult {
   Status status;
@@ -20,7 +23,7 @@ struct PointResult {
 inline PointResult RunPoint(const std::string& analysis, const std::string& model,
                             const std::map<std::string, double>& model_values,
                             const std::map<std::string, double>& analysis_values,
-                            double tol = 1e-10) {
+                            double tol = 1e-10, std::uint64_t index = 0, std::uint64_t seed = 1) {
   const models::ModelEntry* e = models::FindModel(model);
   const analyses::AnalysisEntry* ae = analyses::FindAnalysis(analysis);
   ParamSet mp = ParamSet::Resolve(e->params, model_values, "test", "model");
@@ -32,7 +35,7 @@ inline PointResult RunPoint(const std::string& analysis, const std::string& mode
   size_t n = 0;
   for (const auto& fs : an->Fields()) n += fs.size();
   std::vector<double> out(n, std::nan(""));
-  analyses::PointContext ctx{*m, ap, 0, 1};
+  analyses::PointContext ctx{*m, ap, index, seed};
   PointResult r;
   r.status = an->Run(ctx, out.data());
   size_t off = 0;
@@ -43,4 +46,4 @@ inline PointResult RunPoint(const std::string& analysis, const std::string& mode
   return r;
 }
 
-}  // namespace hopstab::tslip_test
+}  // namespace hopstab::test_support
