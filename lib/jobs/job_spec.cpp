@@ -289,8 +289,14 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   };
   for (const Axis& a : job.grid.axes) {
     if (a.section != "analysis") continue;
-    std::vector<double> values = a.values;
-    if (job.grid.mode == GridMode::kRandom) values = {a.lo, a.hi};
+    // A numeric axis at its extremes (field sizes grow with a length key: two builds per axis
+    // at load, whatever its length); an enumerated one at every choice it lists.
+    std::vector<double> values = {a.lo, a.hi};
+    if (!a.labels.empty())
+      values = a.values;
+    else if (job.grid.mode != GridMode::kRandom)
+      values = {*std::min_element(a.values.begin(), a.values.end()),
+                *std::max_element(a.values.begin(), a.values.end())};
     for (double v : values) {
       ParamSet p = job.analysis_params;
       p.Set(a.name, v);
