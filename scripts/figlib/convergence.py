@@ -7,7 +7,6 @@ errors (eqs. 15-16) of every section-state component and J per step. draw(h5file
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -18,8 +17,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hopstab_h5 as hh  # noqa: E402
 
 
-def _open(h5file):
-    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+_open = hh.open_file
 
 
 def draw(h5file, out_png):

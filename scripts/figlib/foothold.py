@@ -13,7 +13,6 @@ side, the paper's comparison approximate N = 6 vs numerical N = 2 in the title).
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -24,8 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hopstab_h5 as hh  # noqa: E402
 
 
-def _open(h5file):
-    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+_open = hh.open_file
 
 
 def _per_point(f):

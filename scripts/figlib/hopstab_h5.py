@@ -6,6 +6,12 @@ OK = 0
 PENDING = -1
 
 
+def open_file(h5file):
+    """An open h5py.File as is, or a path opened read-only (draw() accepts either)."""
+    import h5py
+    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+
+
 def _s(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 

@@ -4,7 +4,6 @@ with *. Angles in degrees. Components that do not change (e.g. a constant apex h
 still drawn; the trunk angle and forward speed come first when present.
 
 draw(h5file_or_File, out_png)."""
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -16,8 +15,7 @@ def _s(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
-def _open(h5file):
-    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+from hopstab_h5 import open_file as _open  # noqa: E402
 
 
 def _point_labels(f, npts):

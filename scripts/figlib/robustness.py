@@ -5,7 +5,6 @@ axes. Angles are drawn in degrees; capped points (delta_cap itself tolerated) ar
 draw(h5file_or_File, out_png)."""
 import itertools
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -28,8 +27,7 @@ def _axes(ds):
     return out
 
 
-def _open(h5file):
-    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+from hopstab_h5 import open_file as _open  # noqa: E402
 
 
 def _show(values, unit):

@@ -4,7 +4,6 @@ draw(h5file, out_png): reads /results/lambda_max and /results/status of a `stabi
 the `tslip` model whose grid has the axes model.k_tilde (optional), model.mu, model.r_vpp.
 Unstable points (lambda_max >= 1) are drawn in grey, failed points in white.
 """
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -28,8 +27,7 @@ def _axes(ds):
     return out
 
 
-def _open(h5file):
-    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+from hopstab_h5 import open_file as _open  # noqa: E402
 
 
 def draw(h5file, out_png):

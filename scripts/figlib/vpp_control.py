@@ -4,7 +4,6 @@ final fixed point S_f* without and with the eq. 13 estimate, next to the open-lo
 Maps over a two-axis grid; lines over a one-axis grid.
 
 draw(h5file_or_File, out_png)."""
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -34,8 +33,7 @@ def _axes(ds):
     return out
 
 
-def _open(h5file):
-    return h5file if isinstance(h5file, h5py.File) else h5py.File(h5file, "r")
+from hopstab_h5 import open_file as _open  # noqa: E402
 
 
 def draw(h5file, out_png):

@@ -9,29 +9,16 @@
 #include <random>
 #include <vector>
 
+#include "aslip_fixtures.hpp"
 #include "models/aslip.hpp"
 
 namespace hopstab::models {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using aslip_test::Apex;
+using aslip_test::In;
+using aslip_test::kPi;
+using aslip_test::Table1;
 using S = AslipStance;
-
-AslipParams Table1() {
-  AslipParams p;
-  p.k = 20 * p.mass * p.g / p.l0;  // gamma = 20
-  p.theta_td = 103 * kPi / 180;
-  return p;
-}
-Vec Apex(double y, double xd) {
-  Vec s(2);
-  s << y, xd;
-  return s;
-}
-Vec In(double th_deg, double c1, double c2) {
-  Vec u(3);
-  u << th_deg * kPi / 180, c1, c2;
-  return u;
-}
 
 // The guards each domain must watch, from the header's table of guards: take-off, fell,
 // backwards and the spring stop always; the bottom only before it; l_c arrival only while l_c

@@ -5,36 +5,21 @@
 
 #include <cmath>
 
+#include "aslip_fixtures.hpp"
 #include "models/aslip.hpp"
 #include "models/slip.hpp"
 
 namespace hopstab::models {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using aslip_test::Apex;
+using aslip_test::In;
+using aslip_test::kPi;
+using aslip_test::Table1;
 
-AslipParams Table1() {
-  AslipParams p;
-  p.mass = 80;
-  p.l0 = 1;
-  p.g = 9.81;
-  p.k = 20 * p.mass * p.g / p.l0;  // gamma = 20
-  p.theta_td = 103 * kPi / 180;
-  return p;
-}
 hybrid::IntegratorOptions Tight() {
   hybrid::IntegratorOptions o;
   o.rtol = o.atol = 1e-11;
   return o;
-}
-Vec Apex(double y, double xd) {
-  Vec s(2);
-  s << y, xd;
-  return s;
-}
-Vec In(double th_deg, double c1, double c2) {
-  Vec u(3);
-  u << th_deg * kPi / 180, c1, c2;
-  return u;
 }
 
 // Energy bookkeeping: the apex energy change equals the actuator work (integrated power
