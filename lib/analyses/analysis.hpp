@@ -24,6 +24,14 @@ struct FieldSpec {
   std::string units;           // "m", "rad", "1", ...
   std::string doc;             // one line
   std::vector<size_t> shape;   // per-point shape; {} for a scalar
+  // One name per entry of `shape` (xarray dimension names; a name means one length in every
+  // field of a job, so histories of n + 1 apexes and n steps use different names). Empty:
+  // the store names them <field>_d<k>.
+  std::vector<std::string> dims = {};
+  // Per trailing dimension: coordinate labels (e.g. state names for Jacobian rows), or {}.
+  std::vector<std::vector<std::string>> labels = {};
+  // Run-dependent (timings, CPU time): stored under /timings, outside the result's identity.
+  bool run_dependent = false;
   size_t size() const {
     size_t n = 1;
     for (size_t d : shape) n *= d;
