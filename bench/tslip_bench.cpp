@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "models/tslip.hpp"
+#include "packages/tslip/tslip.hpp"
 #include "poincare/eigen.hpp"
 #include "poincare/fixed_point.hpp"
 

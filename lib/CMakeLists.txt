@@ -1,8 +1,9 @@
 # Each layer is a target; a layer links only the layers below it, so an upward include fails to
 # link (see docs/ARCHITECTURE.md):
-#   common < hybrid < models < poincare < control < analyses < io < jobs < apps
-# New source files are picked up by the globs: adding a model is a file pair plus one line in
-# models/registry.cpp.
+#   common < hybrid < models < poincare < control < analyses < packages < io < jobs < apps
+# `models` is the model interface only; each model is a package folder lib/packages/<name>/
+# (its model, capabilities and model-specific analyses) registered by one line in
+# packages/registry.cpp. New source files are picked up by the globs.
 # A layer with no sources yet is an INTERFACE target, so the graph stays the same as it grows.
 function(hopstab_layer name)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
@@ -28,16 +29,22 @@ target_compile_definitions(hopstab_common PRIVATE HOPSTAB_GIT_REV="${HOPSTAB_GIT
 hopstab_layer(hybrid hopstab_common Boost::boost)
 
 hopstab_layer(models hopstab_hybrid)
-# The engine's stepper is instantiated in the models. GCC 12 vectorises Odeint's small stage
-# loops badly (store-forwarding stalls): measured on the SLIP map at rtol 1e-8, 6.25 us ->
-# 5.2-5.6 us without tree vectorisation (docs/PERFORMANCE.md).
-target_compile_options(hopstab_models PRIVATE -fno-tree-vectorize)
 
 hopstab_layer(poincare hopstab_models)
 
 hopstab_layer(control hopstab_poincare NLopt::nlopt PkgConfig::IPOPT)
 
 hopstab_layer(analyses hopstab_control)
+
+# Model packages: lib/packages/<name>/*.cpp plus the registry (lib/packages/*.cpp).
+file(GLOB package_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/packages/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/packages/*/*.cpp)
+add_library(hopstab_packages STATIC ${package_srcs})
+target_link_libraries(hopstab_packages PUBLIC hopstab_analyses)
+# The engine's stepper is instantiated in the packages. GCC 12 vectorises Odeint's small
+# stage loops badly (store-forwarding stalls): measured on the SLIP map at rtol 1e-8,
+# 6.25 us -> 5.2-5.6 us without tree vectorisation (docs/PERFORMANCE.md).
+target_compile_options(hopstab_packages PRIVATE -fno-tree-vectorize)
 
 # HDF5 is linked statically where Debian ships the archive (libhdf5-dev does): the shared
 # library pulls in libcurl (its read-only S3 driver) with some 30 further libraries, and
@@ -58,4 +65,4 @@ endif()
 hopstab_layer(io hopstab_common ${hopstab_hdf5_libs})
 target_include_directories(hopstab_io ${kind_io} ${HDF5_INCLUDE_DIRS})
 
-hopstab_layer(jobs hopstab_analyses hopstab_io Boost::program_options TBB::tbb Threads::Threads)
+hopstab_layer(jobs hopstab_packages hopstab_io Boost::program_options TBB::tbb Threads::Threads)

@@ -46,16 +46,60 @@ struct PointContext {
   const ParamSet& params;  // [analysis] values of this point, including initial-state keys
   std::uint64_t point_index;  // linear index in the grid (for seeding per-point randomness)
   std::uint64_t seed;         // the job's seed ([job] seed)
+  // The point's [model] values and the integrator options the model was built from: a
+  // package's own analyses rebuild their concrete model from them (the typed path that needs
+  // no cast, docs/CONTRACTS.md). Null in contexts without a job.
+  const ParamSet* model_params = nullptr;
+  const hybrid::IntegratorOptions* integrator = nullptr;
+};
+
+// A point's output buffer seen through its fields: every write names its field and is
+// bounds-checked, so a write cannot land in another field's slots.
+class FieldSpan {
+ public:
+  FieldSpan(const FieldSpec* spec, double* data) : spec_(spec), data_(data) {}
+  size_t size() const { return spec_->size(); }
+  double& operator[](size_t i) const;  // throws std::logic_error past the end (a bug)
+  double& operator*() const { return (*this)[0]; }
+  void Set(double v) const;            // a scalar field's value
+  // The first min(v.size(), size()) slots from v (histories shorter than their field).
+  void Assign(const std::vector<double>& v) const;
+
+ private:
+  const FieldSpec* spec_;
+  double* data_;
+};
+
+class PointOutput {
+ public:
+  PointOutput(const std::vector<FieldSpec>& fields, double* data);
+  // The field `name` (throws std::logic_error for a name the analysis did not declare).
+  FieldSpan operator[](const std::string& name) const;
+  FieldSpan Field(size_t index) const;
+  void FillNaN() const;
+
+ private:
+  const std::vector<FieldSpec>& fields_;
+  double* data_;
+  size_t total_ = 0;
 };
 
 class Analysis {
  public:
   virtual ~Analysis() = default;
   virtual const std::vector<FieldSpec>& Fields() const = 0;
-  // Computes one point into `out` (sum of field sizes, in Fields() order, pre-filled with NaN).
-  // Returns kOk or the failure that makes this point's result invalid; partial results that
-  // are meaningful (e.g. a history up to a failure) may still be written.
-  virtual Status Run(const PointContext& ctx, double* out) const = 0;
+  // Computes one point into `out` (the sum of the field sizes, in Fields() order). A point
+  // whose status is not kOk is NaN in every field (so a filter on any field never picks a
+  // failed point's leftovers); so is a point whose computation throws.
+  Status Run(const PointContext& ctx, double* out) const;
+  // Analyses whose fields carry their own validity (closed-loop histories with a valid-count
+  // field; per-clearance optimiser status codes) keep what they wrote up to a failure: where
+  // the run ended is the result. Every other analysis is NaN in every field on failure.
+  virtual bool KeepsPartialResults() const { return false; }
+
+ protected:
+  // The analysis proper: fills `out` by field name. Slots not written stay NaN.
+  virtual Status Compute(const PointContext& ctx, const PointOutput& out) const = 0;
 };
 
 // Registry entry. `params` lists the [analysis] keys of this analysis for a given model (the
@@ -70,10 +114,16 @@ struct AnalysisEntry {
   std::function<std::unique_ptr<Analysis>(const ParamSet& base, const models::Model& probe,
                                           const std::string& file)>
       make;
+  // What a model must offer (packages::Incompatibility checks these before make()).
+  models::CapabilitySet needs = {};
+  unsigned needs_outputs = 0;   // bit set over models::StandardOutput
+  // The package that owns the analysis (set by the package registry), "" for generic ones.
+  std::string package = {};
 };
 
-const std::vector<AnalysisEntry>& AnalysisRegistry();
-const AnalysisEntry* FindAnalysis(const std::string& name);
+// The generic analyses (analyses/registry.cpp); with the package-owned ones they form
+// packages::Analyses().
+const std::vector<AnalysisEntry>& GenericAnalyses();
 
 // Helpers shared by analyses.
 // The section state given by the [analysis] initial-state keys, in the model's order.

@@ -37,22 +37,24 @@ ConvergenceAnalysis::ConvergenceAnalysis(const models::Model& probe, const Param
   n_ = int(base.Get("n_steps"));
   const size_t na = size_t(n_) + 1, nd = size_t(n_);
   fields_.push_back({"n_valid", "1", "apices reached, the initial one included", {}});
-  AddComponentFields(fields_, probe.State(), "apex_", "apex-by-apex: ", na);
+  AddComponentFields(fields_, probe.State(), "apex_", "apex-by-apex: ", na, "apex");
   AddComponentFields(fields_, probe.State(), "error_", "apex minus s_des,0 (eqs. (15)-(16)): ", na,
-                     true);
-  fields_.push_back({"J", "1", "eq. (14) percentage distance of apex k to s_des,0 [%]", {na}});
+                     "apex", true);
+  fields_.push_back({"J", "1", "eq. (14) percentage distance of apex k to s_des,0 [%]", {na}, {"apex"}});
   fields_.push_back({"J_final", "1", "J at the last apex reached [%]", {}});
-  AddComponentFields(fields_, probe.Inputs(), "input_", "input used from apex k: ", nd);
+  AddComponentFields(fields_, probe.Inputs(), "input_", "input used from apex k: ", nd, "step");
   AddComponentFields(fields_, probe.State(), "desired_",
-                     "desired apex the controller aimed at from apex k: ", nd, true);
+                     "desired apex the controller aimed at from apex k: ", nd, "step",
+                     true);
   fields_.push_back({"J_predicted",
                      "1",
                      "optimiser's J at decision k (inner model vs the desired apex) [%]",
-                     {nd}});
-  fields_.push_back({"evaluations", "1", "objective evaluations at decision k", {nd}});
+                     {nd},
+                     {"step"}});
+  fields_.push_back({"evaluations", "1", "objective evaluations at decision k", {nd}, {"step"}});
 }
 
-Status ConvergenceAnalysis::Run(const PointContext& ctx, double* out) const {
+Status ConvergenceAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   const models::Vec s0 = InitialState(m, ctx.params);
   const models::Vec target = control::TargetApex(m, ctx.params, s0);
@@ -70,7 +72,7 @@ Status ConvergenceAnalysis::Run(const PointContext& ctx, double* out) const {
     err.push_back(s - target);
     J.push_back(control::ApexCost(s, target, scale));
   }
-  FieldWriter w(out);
+  FieldWriter w(fields_, out);
   w.Scalar(double(run.apex.size()));
   w.Components(run.apex, ns, na);
   w.Components(err, ns, na);
@@ -80,6 +82,7 @@ Status ConvergenceAnalysis::Run(const PointContext& ctx, double* out) const {
   w.Components(run.desired, ns, nd);
   w.Series(run.cost, nd);
   w.Series(run.iterations, nd);
+  w.Done();
   return run.status;
 }
 

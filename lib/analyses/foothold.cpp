@@ -1,5 +1,7 @@
 #include "analyses/foothold.hpp"
 
+#include "analyses/loop_history.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -126,33 +128,37 @@ FootholdAnalysis::FootholdAnalysis(const models::Model& probe, const ParamSet& b
   scalar("first_failure", "1", "index k of the first failed step (NaN: none)");
   scalar("mean_error", "m", "mean foothold error over the steps that succeeded");
   scalar("mean_evaluations", "1", "mean horizon evaluations per decision");
-  scalar("mean_cpu_time", "s", "mean thread CPU time per decision (cpu_time = on)");
+  // CPU times vary between runs: stored under /timings, outside the result's identity.
+  fields_.push_back({"mean_cpu_time", "s", "mean thread CPU time per decision (cpu_time = on)", {},
+                     {}, {}, true});
   fields_.push_back(
-      {"foothold_error", "m", "distance of step k's foot to the nearest foothold", {nd}});
-  fields_.push_back({"foot_x", "m", "touch-down foot position of step k", {nd}});
+      {"foothold_error", "m", "distance of step k's foot to the nearest foothold", {nd}, {"step"}});
+  fields_.push_back({"foot_x", "m", "touch-down foot position of step k", {nd}, {"step"}});
   fields_.push_back(
-      {"step_status", "1", "outcome code of step k (0 ok; plant or planner failure)", {nd}});
-  fields_.push_back({"apex_x", "m", "forward position of the apex step k starts from", {na}});
+      {"step_status", "1", "outcome code of step k (0 ok; plant or planner failure)", {nd}, {"step"}});
+  fields_.push_back({"apex_x", "m", "forward position of the apex step k starts from", {na}, {"apex"}});
   for (const models::Component& c : probe.State())
     fields_.push_back(
         {"apex_" + c.name,
          c.unit,
          "apex step k starts from (after a failure: the re-initialised one): " + c.doc,
-         {na}});
+         {na},
+         {"apex"}});
   for (const models::Component& c : probe.Inputs())
-    fields_.push_back({"input_" + c.name, c.unit, "input chosen at apex k: " + c.doc, {nd}});
+    fields_.push_back({"input_" + c.name, c.unit, "input chosen at apex k: " + c.doc, {nd}, {"step"}});
   for (const models::Component& c : probe.State())
     fields_.push_back({"predicted_" + c.name,
                        c.unit,
                        "next apex the planner's inner map predicts for input k: " + c.doc,
-                       {nd}});
-  fields_.push_back({"plan_cost", "m^2", "eq. (17) J_N^f of the plan chosen at apex k", {nd}});
-  fields_.push_back({"evaluations", "1", "horizon evaluations at decision k", {nd}});
-  fields_.push_back({"cpu_time", "s", "thread CPU time of decision k", {nd}});
-  fields_.push_back({"footholds", "m", "allowed foothold positions", {size_t(n_foot_)}});
+                       {nd},
+                       {"step"}});
+  fields_.push_back({"plan_cost", "m^2", "eq. (17) J_N^f of the plan chosen at apex k", {nd}, {"step"}});
+  fields_.push_back({"evaluations", "1", "horizon evaluations at decision k", {nd}, {"step"}});
+  fields_.push_back({"cpu_time", "s", "thread CPU time of decision k", {nd}, {"step"}, {}, true});
+  fields_.push_back({"footholds", "m", "allowed foothold positions", {size_t(n_foot_)}, {"foothold"}});
 }
 
-Status FootholdAnalysis::Run(const PointContext& ctx, double* out) const {
+Status FootholdAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   control::FootholdOptions o = Options(ctx.params, m, "");
   o.footholds = Footholds(ctx.params, n_foot_, ctx.seed, ctx.point_index);
@@ -161,11 +167,6 @@ Status FootholdAnalysis::Run(const PointContext& ctx, double* out) const {
   const control::FootholdPlanner planner(std::move(o), m, "");
   const bool reinit = int(ctx.params.Get("on_failure")) == kReinit;
   const bool timed = int(ctx.params.Get("cpu_time")) == 0;
-  int td = -1, sl = -1;
-  for (size_t i = 0; i < m.Extras().size(); ++i) {
-    if (m.Extras()[i].name == "td_time") td = int(i);
-    if (m.Extras()[i].name == "step_length") sl = int(i);
-  }
   const size_t na = size_t(n_) + 1, nd = size_t(n_), ns = m.State().size(), ni = m.Inputs().size();
   const models::Vec s0 = InitialState(m, ctx.params);
   std::vector<models::Vec> apex{s0}, inputs, predicted;
@@ -196,11 +197,11 @@ Status FootholdAnalysis::Run(const PointContext& ctx, double* out) const {
     inputs.push_back(u);
     code.push_back(double(int(status.code)));
     if (status.ok()) {
-      const double f = planner.FootX(ax.back(), apex.back(), u, r.extras[td]);
+      const double f = planner.FootX(ax.back(), apex.back(), u, r.td_time);
       fx.push_back(f);
       err.push_back(planner.NearestDistance(f));
-      control::FootholdPlanner::Advance(st, r.extras[sl]);
-      ax.push_back(ax.back() + r.extras[sl]);
+      control::FootholdPlanner::Advance(st, r.step_length);
+      ax.push_back(ax.back() + r.step_length);
       apex.push_back(r.next);
       if (n_fail == 0) ++n_valid;
       continue;
@@ -218,7 +219,6 @@ Status FootholdAnalysis::Run(const PointContext& ctx, double* out) const {
     ax.push_back(ax.back());
     apex.push_back(s0);
   }
-  double* p = out;
   double sum = 0, sum_ev = 0, sum_cpu = 0;
   int n_ok = 0;
   for (size_t k = 0; k < err.size(); ++k) {
@@ -230,31 +230,26 @@ Status FootholdAnalysis::Run(const PointContext& ctx, double* out) const {
     }
   }
   const double steps = double(err.size());
-  *p++ = double(n_valid);
-  *p++ = double(n_ok);
-  *p++ = double(n_fail);
-  *p++ = first_fail < 0 ? kNaN : double(first_fail);
-  *p++ = n_ok ? sum / n_ok : kNaN;
-  *p++ = steps > 0 ? sum_ev / steps : kNaN;
-  *p++ = steps > 0 ? sum_cpu / steps : kNaN;
-  auto put = [&p](const std::vector<double>& v, size_t len) {
-    std::copy(v.begin(), v.end(), p);
-    p += len;
-  };
-  put(err, nd);
-  put(fx, nd);
-  put(code, nd);
-  put(ax, na);
-  for (size_t c = 0; c < ns; ++c, p += na)
-    for (size_t k = 0; k < apex.size(); ++k) p[k] = apex[k][long(c)];
-  for (size_t c = 0; c < ni; ++c, p += nd)
-    for (size_t k = 0; k < inputs.size(); ++k) p[k] = inputs[k][long(c)];
-  for (size_t c = 0; c < ns; ++c, p += nd)
-    for (size_t k = 0; k < predicted.size(); ++k) p[k] = predicted[k][long(c)];
-  put(cost, nd);
-  put(evals, nd);
-  put(cpu, nd);
-  put(feet, size_t(n_foot_));
+  FieldWriter w(fields_, out);
+  w.Scalar(double(n_valid));
+  w.Scalar(double(n_ok));
+  w.Scalar(double(n_fail));
+  w.Scalar(first_fail < 0 ? kNaN : double(first_fail));
+  w.Scalar(n_ok ? sum / n_ok : kNaN);
+  w.Scalar(steps > 0 ? sum_ev / steps : kNaN);
+  w.Scalar(steps > 0 ? sum_cpu / steps : kNaN);
+  w.Series(err, nd);
+  w.Series(fx, nd);
+  w.Series(code, nd);
+  w.Series(ax, na);
+  w.Components(apex, ns, na);
+  w.Components(inputs, ni, nd);
+  w.Components(predicted, ns, nd);
+  w.Series(cost, nd);
+  w.Series(evals, nd);
+  w.Series(cpu, nd);
+  w.Series(feet, size_t(n_foot_));
+  w.Done();
   return first;
 }
 
@@ -266,7 +261,9 @@ AnalysisEntry FootholdAnalysis::Entry() {
           FootholdKeys,
           [](const ParamSet& base, const models::Model& probe, const std::string& file) {
             return std::unique_ptr<Analysis>(new FootholdAnalysis(probe, base, file));
-          }};
+          },
+          models::Capability::kFootPlacement,
+          unsigned(models::StandardOutput::kTdTime) | unsigned(models::StandardOutput::kStepLength)};
 }
 
 }  // namespace hopstab::analyses

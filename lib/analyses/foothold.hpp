@@ -29,7 +29,11 @@ class FootholdAnalysis : public Analysis {
  public:
   FootholdAnalysis(const models::Model& probe, const ParamSet& base, const std::string& file);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+  bool KeepsPartialResults() const override { return true; }
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
 
   static AnalysisEntry Entry();
 

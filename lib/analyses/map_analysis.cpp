@@ -5,17 +5,20 @@ namespace hopstab::analyses {
 MapAnalysis::MapAnalysis(const models::Model& probe) {
   for (const models::Component& c : probe.State())
     fields_.push_back({"next_" + c.name, c.unit, "next apex: " + c.doc, {}});
+  for (const models::StandardOutputInfo& o : models::StandardOutputs())
+    if (probe.Info().Reports(o.which))
+      fields_.push_back({o.component.name, o.component.unit, o.component.doc, {}});
   for (const models::Component& c : probe.Extras()) fields_.push_back({c.name, c.unit, c.doc, {}});
 }
 
-Status MapAnalysis::Run(const PointContext& ctx, double* out) const {
+Status MapAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   models::MapResult r = m.Map(InitialState(m, ctx.params), m.NominalInput());
-  const size_t n = m.State().size();
-  if (r.status.ok())
-    for (size_t i = 0; i < n; ++i) out[i] = r.next[i];
-  // Extras are written even for a failed step: they say how far it got.
-  for (size_t i = 0; i < r.extras.size(); ++i) out[n + i] = r.extras[i];
+  if (!r.status.ok()) return r.status;  // every field NaN (Analysis::Run)
+  for (size_t i = 0; i < m.State().size(); ++i) out["next_" + m.State()[i].name].Set(r.next[i]);
+  for (const models::StandardOutputInfo& o : models::StandardOutputs())
+    if (m.Info().Reports(o.which)) out[o.component.name].Set(r.Standard(o.which));
+  for (size_t i = 0; i < m.Extras().size(); ++i) out[m.Extras()[i].name].Set(r.extras.at(i));
   return r.status;
 }
 

@@ -1,5 +1,5 @@
 // `map`: one return-map step per grid point. Fields: the next section state, the model's
-// extras (touch-down and take-off states and times, ...).
+// standard outputs it reports (step and phase times, step length) and its extras.
 #pragma once
 
 #include "analyses/analysis.hpp"
@@ -10,7 +10,10 @@ class MapAnalysis : public Analysis {
  public:
   explicit MapAnalysis(const models::Model& probe);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
 
   static AnalysisEntry Entry();
 

@@ -24,13 +24,14 @@ enum Perturbation { kTerrain = 0, kState = 1, kRough = 2 };
 // A model seen as a function of one of its inputs, the others fixed (for the re-plan).
 class OneInput : public models::Model {
  public:
-  OneInput(const models::Model& m, models::Vec u, int i) : m_(m), u_(std::move(u)), i_(i) {
-    inputs_ = {m.Inputs()[size_t(i)]};
+  // Capabilities are not forwarded: this map is not the plant's.
+  OneInput(const models::Model& m, models::Vec u, int i)
+      : m_(m), u_(std::move(u)), i_(i), info_(m.Info()) {
+    info_.inputs = {m.Inputs()[size_t(i)]};
+    info_.capabilities = {};
   }
-  const std::string& Name() const override { return m_.Name(); }
-  const std::vector<models::Component>& State() const override { return m_.State(); }
-  const std::vector<models::Component>& Inputs() const override { return inputs_; }
-  const std::vector<models::Component>& Extras() const override { return m_.Extras(); }
+  const models::ModelInfo& Info() const override { return info_; }
+  int HeightIndex() const override { return m_.HeightIndex(); }
   models::Vec NominalInput() const override { return u_.segment(i_, 1); }
   models::MapResult Map(const models::Vec& s, const models::Vec& v,
                         models::Trajectory* traj = nullptr) const override {
@@ -43,7 +44,7 @@ class OneInput : public models::Model {
   const models::Model& m_;
   models::Vec u_;
   int i_;
-  std::vector<models::Component> inputs_;
+  models::ModelInfo info_;
 };
 enum Norm { kMax = 0, kEuclid = 1 };
 
@@ -123,12 +124,12 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
 RecoveryAnalysis::RecoveryAnalysis(const models::Model& probe, const ParamSet& base,
                                    const std::string& file) {
   (void)control::MakeController(base, probe, file);  // validates the controller for this model
-  for (size_t c = 0; c < probe.State().size(); ++c)
-    if (probe.State()[c].name == "y") y_index_ = int(c);
+  y_index_ = probe.HeightIndex();
   if (int(base.Get("perturbation")) != kState && y_index_ < 0)
     throw ConfigError(
         file, "analysis.perturbation",
-        "terrain needs a section-state component named y (model " + probe.Name() + ")");
+        "terrain needs a model with an apex height in its section state (model " +
+                            probe.Name() + " has none)");
   bool any = false;
   for (const models::Component& c : probe.State()) any = any || base.Get("check_" + c.name) != 0;
   if (!any)
@@ -143,19 +144,19 @@ RecoveryAnalysis::RecoveryAnalysis(const models::Model& probe, const ParamSet& b
                      {}});
   fields_.push_back({"recovered", "1", "1 if recovered within the cap, else 0", {}});
   fields_.push_back({"n_valid", "1", "apices reached, the initial one included", {}});
-  fields_.push_back({"error", "1", "error of apex k (error_norm of the PE_c) [%]", {na}});
+  fields_.push_back({"error", "1", "error of apex k (error_norm of the PE_c) [%]", {na}, {"apex"}});
   fields_.push_back({"max_error", "1", "largest error over the apices reached [%]", {}});
   for (const models::Component& c : probe.State())
     fields_.push_back(
-        {"pe_" + c.name, "1", "percentage error of " + c.name + " (eq. (13)) [%]", {na}});
+        {"pe_" + c.name, "1", "percentage error of " + c.name + " (eq. (13)) [%]", {na}, {"apex"}});
   AddComponentFields(fields_, probe.State(), "apex_",
-                     "apex-by-apex (relative to the current ground): ", na);
-  AddComponentFields(fields_, probe.Inputs(), "input_", "input used from apex k: ", nd);
-  fields_.push_back({"J_predicted", "1", "optimiser's J at decision k [%]", {nd}});
-  fields_.push_back({"evaluations", "1", "objective evaluations at decision k", {nd}});
+                     "apex-by-apex (relative to the current ground): ", na, "apex");
+  AddComponentFields(fields_, probe.Inputs(), "input_", "input used from apex k: ", nd, "step");
+  fields_.push_back({"J_predicted", "1", "optimiser's J at decision k [%]", {nd}, {"step"}});
+  fields_.push_back({"evaluations", "1", "objective evaluations at decision k", {nd}, {"step"}});
 }
 
-Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
+Status RecoveryAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   const ParamSet& p = ctx.params;
   const models::Vec base = InitialState(m, p);
@@ -229,7 +230,7 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
     while (k >= 1 && err[k] <= tol) --k;
     if (k + 1 <= int(nv) - 1) steps = k + 1;
   }
-  FieldWriter w(out);
+  FieldWriter w(fields_, out);
   w.Scalar(steps);
   w.Scalar(steps == steps ? 1.0 : 0.0);
   w.Scalar(double(nv));
@@ -240,6 +241,7 @@ Status RecoveryAnalysis::Run(const PointContext& ctx, double* out) const {
   w.Components(run.inputs, size_t(ni), nd);
   w.Series(run.cost, nd);
   w.Series(run.iterations, nd);
+  w.Done();
   return run.status;
 }
 

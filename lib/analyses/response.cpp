@@ -42,16 +42,16 @@ ResponseAnalysis::ResponseAnalysis(const models::Model& probe, const ParamSet& b
   n_t_ = int(std::lround(base.Get("t_end") / dt_)) + 1;  // t_end rounded to a multiple of dt
   const size_t na = size_t(n_apex_) + 1;
   fields_.push_back({"n_valid_apex", "1", "apices reached, the initial one included", {}});
-  fields_.push_back({"apex_t", "s", "time of each apex", {na}});
-  AddComponentFields(fields_, probe.State(), "apex_", "apex-by-apex: ", na);
+  fields_.push_back({"apex_t", "s", "time of each apex", {na}, {"apex"}});
+  AddComponentFields(fields_, probe.State(), "apex_", "apex-by-apex: ", na, "apex");
   AddComponentFields(fields_, probe.Inputs(), "input_",
-                     "input used from apex k: ", size_t(n_apex_));
+                     "input used from apex k: ", size_t(n_apex_), "step");
   fields_.push_back({"n_valid_time", "1", "valid samples of the time histories", {}});
-  fields_.push_back({"hist_t", "s", "sample times of the time histories", {size_t(n_t_)}});
-  AddComponentFields(fields_, probe.State(), "hist_", "time history: ", size_t(n_t_));
+  fields_.push_back({"hist_t", "s", "sample times of the time histories", {size_t(n_t_)}, {"sample"}});
+  AddComponentFields(fields_, probe.State(), "hist_", "time history: ", size_t(n_t_), "sample");
 }
 
-Status ResponseAnalysis::Run(const PointContext& ctx, double* out) const {
+Status ResponseAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   const control::LoopController lc = control::MakeController(ctx.params, m, "");
   control::ClosedLoopOptions lo;
@@ -60,21 +60,21 @@ Status ResponseAnalysis::Run(const PointContext& ctx, double* out) const {
   const control::ClosedLoopRun run =
       control::RunClosedLoop(m, lc.get(), InitialState(m, ctx.params), lo);
   const size_t na = size_t(n_apex_) + 1, ns = m.State().size(), ni = m.Inputs().size();
-  FieldWriter w(out);
+  FieldWriter w(fields_, out);
   w.Scalar(double(run.apex.size()));
   w.Series(run.t, na);
   w.Components(run.apex, ns, na);
   w.Components(run.inputs, ni, size_t(n_apex_));
-  double* o = w.position();
   // Uniform resampling of the recorded samples (linear between samples), up to the last one.
   const auto& tr = run.traj;
   const double t_last = tr.t.empty() ? 0.0 : tr.t.back();
   int n_valid = 0;
   while (n_valid < n_t_ && n_valid * dt_ <= t_last) ++n_valid;
-  *o++ = n_valid;
-  for (int i = 0; i < n_t_; ++i) o[i] = i * dt_;
-  o += n_t_;
-  for (size_t c = 0; c < ns; ++c, o += n_t_) {
+  w.Scalar(n_valid);
+  const FieldSpan times = w.Next(size_t(n_t_));
+  for (int i = 0; i < n_t_; ++i) times[size_t(i)] = i * dt_;
+  for (size_t c = 0; c < ns; ++c) {
+    const FieldSpan o = w.Next(size_t(n_t_));
     int col = -1;
     for (size_t j = 0; j < tr.names.size(); ++j)
       if (tr.names[j] == m.State()[c].name) col = int(j);
@@ -84,14 +84,15 @@ Status ResponseAnalysis::Run(const PointContext& ctx, double* out) const {
       const double t = i * dt_;
       while (j + 1 < tr.t.size() && tr.t[j + 1] < t) ++j;
       if (j + 1 >= tr.t.size()) {
-        o[i] = tr.x[j][col];
+        o[size_t(i)] = tr.x[j][col];
         continue;
       }
       const double t0 = tr.t[j], t1 = tr.t[j + 1];
       const double a = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
-      o[i] = (1 - a) * tr.x[j][col] + a * tr.x[j + 1][col];
+      o[size_t(i)] = (1 - a) * tr.x[j][col] + a * tr.x[j + 1][col];
     }
   }
+  w.Done();
   return run.status;
 }
 
@@ -102,7 +103,9 @@ AnalysisEntry ResponseAnalysis::Entry() {
           ResponseKeys,
           [](const ParamSet& base, const models::Model& probe, const std::string& file) {
             return std::unique_ptr<Analysis>(new ResponseAnalysis(probe, base, file));
-          }};
+          },
+          {},
+          unsigned(models::StandardOutput::kStepTime)};  // the apex times
 }
 
 }  // namespace hopstab::analyses

@@ -67,7 +67,7 @@ RobustnessAnalysis::RobustnessAnalysis(const models::Model& probe, const ParamSe
   };
 }
 
-Status RobustnessAnalysis::Run(const PointContext& ctx, double* out) const {
+Status RobustnessAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   const ParamSet& p = ctx.params;
   const control::LoopController lc = control::MakeController(p, m, "");
@@ -124,13 +124,13 @@ Status RobustnessAnalysis::Run(const PointContext& ctx, double* out) const {
       steps_fail = reached;
     }
   }
-  out[0] = lo;
-  out[1] = lo;
-  out[2] = hi;
-  out[3] = std::isfinite(hi) ? 0.0 : 1.0;
-  out[4] = evals;
-  out[5] = err_lo;
-  out[6] = steps_fail;
+  out["delta_max"].Set(lo);
+  out["bracket_lo"].Set(lo);
+  out["bracket_hi"].Set(hi);
+  out["capped"].Set(std::isfinite(hi) ? 0.0 : 1.0);
+  out["evaluations"].Set(evals);
+  out["error_at_limit"].Set(err_lo);
+  out["steps_at_fail"].Set(steps_fail);
   return Status::Ok();
 }
 

@@ -20,7 +20,10 @@ class RobustnessAnalysis : public Analysis {
  public:
   RobustnessAnalysis(const models::Model& probe, const ParamSet& base, const std::string& file);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
 
   static AnalysisEntry Entry();
 

@@ -9,42 +9,54 @@ StabilityAnalysis::StabilityAnalysis(const models::Model& probe,
                                      const poincare::NewtonOptions& opt)
     : opt_(opt) {
   n_ = probe.State().size();
-  const models::Vec s0 = models::Vec::Zero(n_);
   n_eff_ = n_ - probe.DefaultPinned().size();
+  std::vector<std::string> names;
+  for (const models::Component& c : probe.State()) names.push_back(c.name);
   for (const models::Component& c : probe.State())
     fields_.push_back({"fp_" + c.name, c.unit, "fixed point: " + c.doc, {}});
   fields_.push_back({"newton_iterations", "1", "Newton iterations", {}});
   fields_.push_back({"residual", "1", "max |F(s*) - s*| at the fixed point", {}});
-  fields_.push_back({"jacobian", "1", "return-map Jacobian dF/ds at s* (row-major)", {n_, n_}});
-  fields_.push_back({"eig_re", "1", "all eigenvalues, real part (by decreasing modulus)", {n_}});
-  fields_.push_back({"eig_im", "1", "all eigenvalues, imaginary part", {n_}});
-  fields_.push_back({"eig_eff_re", "1", "effective (non-neutral) eigenvalues, real part", {n_eff_}});
-  fields_.push_back({"eig_eff_im", "1", "effective eigenvalues, imaginary part", {n_eff_}});
+  fields_.push_back({"jacobian", "1", "return-map Jacobian dF/ds at s* (row i = dF_i/ds)",
+                     {n_, n_}, {"jac_row", "jac_col"}, {names, names}});
+  fields_.push_back({"eig_re", "1", "all eigenvalues, real part (by decreasing modulus)", {n_},
+                     {"eig"}});
+  fields_.push_back({"eig_im", "1", "all eigenvalues, imaginary part", {n_}, {"eig"}});
+  fields_.push_back({"eig_eff_re", "1", "effective (non-neutral) eigenvalues, real part",
+                     {n_eff_}, {"eig_eff"}});
+  fields_.push_back({"eig_eff_im", "1", "effective eigenvalues, imaginary part", {n_eff_},
+                     {"eig_eff"}});
   fields_.push_back({"lambda_max", "1", "largest |effective eigenvalue|", {}});
   fields_.push_back({"stable", "1", "1 if lambda_max < 1 - stability_margin, else 0", {}});
 }
 
-Status StabilityAnalysis::Run(const PointContext& ctx, double* out) const {
+Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   const models::Vec u = m.NominalInput();
   poincare::FixedPointResult fp =
       poincare::FindFixedPoint(m, InitialState(m, ctx.params), u, m.DefaultPinned(), opt_);
-  double* o = out;
-  for (size_t i = 0; i < n_; ++i) *o++ = fp.s[i];
-  *o++ = fp.iterations;
-  *o++ = fp.residual;
-  if (!fp.status.ok()) return fp.status;
+  if (!fp.status.ok()) return fp.status;  // every field NaN, never the guess (Analysis::Run)
+  for (size_t i = 0; i < n_; ++i) out["fp_" + m.State()[i].name].Set(fp.s[i]);
+  out["newton_iterations"].Set(fp.iterations);
+  out["residual"].Set(fp.residual);
   poincare::JacobianResult jr = poincare::MapJacobian(m, fp.s, u, opt_.fd_step);
   if (!jr.status.ok()) return jr.status;
+  const FieldSpan jac = out["jacobian"];
   for (size_t i = 0; i < n_; ++i)
-    for (size_t j = 0; j < n_; ++j) *o++ = jr.A(i, j);
+    for (size_t j = 0; j < n_; ++j) jac[i * n_ + j] = jr.A(i, j);
   poincare::Spectrum sp = poincare::ComputeSpectrum(jr.A, m.NeutralLeftVectors(fp.s, u));
-  for (size_t i = 0; i < n_; ++i) *o++ = sp.all[i].real();
-  for (size_t i = 0; i < n_; ++i) *o++ = sp.all[i].imag();
-  for (size_t i = 0; i < n_eff_; ++i) *o++ = i < size_t(sp.effective.size()) ? sp.effective[i].real() : 0.0;
-  for (size_t i = 0; i < n_eff_; ++i) *o++ = i < size_t(sp.effective.size()) ? sp.effective[i].imag() : 0.0;
-  *o++ = sp.lambda_max;
-  *o++ = sp.lambda_max < 1.0 - opt_.stability_margin ? 1.0 : 0.0;
+  const FieldSpan re = out["eig_re"], im = out["eig_im"];
+  for (size_t i = 0; i < n_; ++i) {
+    re[i] = sp.all[i].real();
+    im[i] = sp.all[i].imag();
+  }
+  // Fewer effective eigenvalues than n_eff_ (a deflation that removed more) stay NaN.
+  const FieldSpan ere = out["eig_eff_re"], eim = out["eig_eff_im"];
+  for (size_t i = 0; i < n_eff_ && i < size_t(sp.effective.size()); ++i) {
+    ere[i] = sp.effective[i].real();
+    eim[i] = sp.effective[i].imag();
+  }
+  out["lambda_max"].Set(sp.lambda_max);
+  out["stable"].Set(sp.lambda_max < 1.0 - opt_.stability_margin ? 1.0 : 0.0);
   return Status::Ok();
 }
 

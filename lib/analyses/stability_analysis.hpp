@@ -12,7 +12,10 @@ class StabilityAnalysis : public Analysis {
  public:
   StabilityAnalysis(const models::Model& probe, const poincare::NewtonOptions& opt);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
 
   static AnalysisEntry Entry();
 

@@ -7,7 +7,7 @@
 
 #include "common/errors.hpp"
 #include "control/vpp_entries.hpp"
-#include "models/tslip.hpp"
+#include "analyses/loop_history.hpp"
 
 namespace hopstab::analyses {
 namespace {
@@ -28,20 +28,25 @@ std::vector<std::complex<double>> Eig(const control::Mat& M) {
 VppControlAnalysis::VppControlAnalysis(const control::VppDesign& d, double y_design)
     : d_(d), y_design_(y_design) {
   auto eig = [this](const std::string& n, const std::string& doc) {
-    fields_.push_back({n + "_re", "1", doc + ", real parts by decreasing modulus", {3}});
-    fields_.push_back({n + "_im", "1", doc + ", imaginary parts", {3}});
+    fields_.push_back({n + "_re", "1", doc + ", real parts by decreasing modulus", {3}, {"eig"}});
+    fields_.push_back({n + "_im", "1", doc + ", imaginary parts", {3}, {"eig"}});
     fields_.push_back({n + "_lmax", "1", doc + ", largest modulus", {}});
   };
   fields_.push_back({"y_f", "m", "eq. 13 final height estimate from the perturbed apex", {}});
   fields_.push_back({"ctrb_rank", "1", "rank of the controllability matrix of (A, B)", {}});
   fields_.push_back({"ctrb_sigma_min", "1", "its smallest singular value", {}});
-  fields_.push_back({"A", "1", "reduced Jacobian A of eq. 7 at S* (row-major)", {3, 3}});
-  fields_.push_back({"B", "1", "reduced input Jacobian B_gamma of eq. 7 at S*", {3}});
+  // Rows and columns of the eq. 7 matrices are the reduced state [phi, xdot, phidot].
+  const std::vector<std::string> x = {"phi", "xdot", "phidot"};
+  fields_.push_back({"A", "1", "reduced Jacobian A of eq. 7 at S* (row-major)", {3, 3},
+                     {"posture_row", "posture_col"}, {x, x}});
+  fields_.push_back({"B", "1", "reduced input Jacobian B_gamma of eq. 7 at S*", {3},
+                     {"posture_row"}, {x}});
   fields_.push_back({"b_y", "m/rad", "dy_{k+1}/dgamma at S* (0 by eq. 7)", {}});
   eig("open", "open-loop eigenvalues of A");
-  fields_.push_back({"k_deadbeat", "1", "dead-beat gain K (gamma = -K X)", {3}});
-  fields_.push_back({"k_lqr", "1", "DLQR gain K of eq. 11", {3}});
-  fields_.push_back({"lqr_p", "1", "DLQR Riccati solution P of eq. 12 (row-major)", {3, 3}});
+  fields_.push_back({"k_deadbeat", "1", "dead-beat gain K (gamma = -K X)", {3}, {"posture_col"}, {x}});
+  fields_.push_back({"k_lqr", "1", "DLQR gain K of eq. 11", {3}, {"posture_col"}, {x}});
+  fields_.push_back({"lqr_p", "1", "DLQR Riccati solution P of eq. 12 (row-major)", {3, 3},
+                     {"posture_row", "posture_col"}, {x, x}});
   fields_.push_back({"riccati_residual", "1", "max |rhs(P) - P| of eq. 12", {}});
   for (const char* m : {"deadbeat", "lqr"}) {
     const std::string s = m;
@@ -49,31 +54,39 @@ VppControlAnalysis::VppControlAnalysis(const control::VppDesign& d, double y_des
     eig("cl_" + s + "_final_without",
         "A_f - B_f K_0 at S_f*, gain designed at S* (" + s + ", no final-point estimate)");
     eig("cl_" + s + "_final_with", "A_f - B_f K_f at S_f*, gain designed at S_f* (" + s + ")");
-    fields_.push_back({"k_" + s + "_final", "1", "gain designed at S_f* (" + s + ")", {3}});
+    fields_.push_back({"k_" + s + "_final", "1", "gain designed at S_f* (" + s + ")", {3}, {"posture_col"},
+                       {x}});
   }
 }
 
-Status VppControlAnalysis::Run(const PointContext& ctx, double* out) const {
+Status VppControlAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
-  double* o = out;
-  auto put_eig = [&o](const control::Mat& M) {
+  FieldWriter fw(fields_, out);  // fields in declaration order, each length checked
+  auto put = [&fw](const control::Mat& M) {  // a row-major matrix (or a row / column vector)
+    const FieldSpan f = fw.Next(size_t(M.size()));
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+      for (Eigen::Index j = 0; j < M.cols(); ++j) f[size_t(i * M.cols() + j)] = M(i, j);
+  };
+  auto put_eig = [&fw](const control::Mat& M) {
     auto v = Eig(M);
-    for (int i = 0; i < 3; ++i) *o++ = v[i].real();
-    for (int i = 0; i < 3; ++i) *o++ = v[i].imag();
-    *o++ = std::abs(v[0]);
+    const FieldSpan re = fw.Next(3), im = fw.Next(3);
+    for (size_t i = 0; i < 3; ++i) {
+      re[i] = v[i].real();
+      im[i] = v[i].imag();
+    }
+    fw.Scalar(std::abs(v[0]));
   };
   const models::Vec s0 = InitialState(m, ctx.params);
   const double y_f = control::FinalHeightEstimate(m, s0);
-  *o++ = y_f;
+  fw.Scalar(y_f);
   control::VppLinearisation L0 = control::LineariseVpp(m, y_design_, d_.newton);
   if (!L0.status.ok()) return L0.status;
   const control::Controllability c = control::CheckControllability(L0.A, L0.B, d_.rank_tol);
-  *o++ = c.rank;
-  *o++ = c.sigma_min;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) *o++ = L0.A(i, j);
-  for (int i = 0; i < 3; ++i) *o++ = L0.B(i, 0);
-  *o++ = L0.B4(0, 0);
+  fw.Scalar(c.rank);
+  fw.Scalar(c.sigma_min);
+  put(L0.A);
+  put(L0.B);
+  fw.Scalar(L0.B4(0, 0));
   put_eig(L0.A);
   if (!c.controllable) return Status::Fail(Outcome::kNotControllable, "(A, B) not controllable");
   control::Mat Kdb, Klqr;
@@ -82,13 +95,12 @@ Status VppControlAnalysis::Run(const PointContext& ctx, double* out) const {
   Eigen::Vector3d w(d_.w_phi, d_.w_xdot, d_.w_phidot);
   const control::Mat W = w.asDiagonal();
   control::DlqrResult lq = control::Dlqr(L0.A, L0.B, W.transpose() * W, d_.lqr);
-  for (int i = 0; i < 3; ++i) *o++ = Kdb(0, i);
+  put(Kdb);
   if (!lq.status.ok()) return lq.status;
   Klqr = lq.K;
-  for (int i = 0; i < 3; ++i) *o++ = Klqr(0, i);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) *o++ = lq.P(i, j);
-  *o++ = lq.residual;
+  put(Klqr);
+  put(lq.P);
+  fw.Scalar(lq.residual);
   control::VppLinearisation Lf = control::LineariseVpp(m, y_f, d_.newton);
   for (int k = 0; k < 2; ++k) {
     const control::Mat& K0 = k == 0 ? Kdb : Klqr;
@@ -101,8 +113,9 @@ Status VppControlAnalysis::Run(const PointContext& ctx, double* out) const {
     Status sf = control::DesignGain(d, Lf.A, Lf.B, &Kf);
     if (!sf.ok()) return sf;
     put_eig(Lf.A - Lf.B * Kf);
-    for (int i = 0; i < 3; ++i) *o++ = Kf(0, i);
+    put(Kf);
   }
+  fw.Done();
   return Status::Ok();
 }
 
@@ -115,13 +128,11 @@ AnalysisEntry VppControlAnalysis::Entry() {
             for (const ParamSpec& p : control::VppDesignKeys()) t.push_back(p);
             return t;
           },
-          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
-            if (!dynamic_cast<const models::TslipModel*>(&probe))
-              throw ConfigError(file, "job.analysis",
-                                "vpp_control needs model tslip, got " + probe.Name());
+          [](const ParamSet& base, const models::Model&, const std::string&) {
             return std::unique_ptr<Analysis>(
                 new VppControlAnalysis(control::VppDesign::FromParams(base), base.Get("y_design")));
-          }};
+          },
+          models::Capability::kVppPosture};
 }
 
 }  // namespace hopstab::analyses

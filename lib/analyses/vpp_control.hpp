@@ -21,7 +21,10 @@ class VppControlAnalysis : public Analysis {
  public:
   VppControlAnalysis(const control::VppDesign& d, double y_design);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
 
   static AnalysisEntry Entry();
 

@@ -30,6 +30,26 @@ struct ParamSpec {
   // given; the one not given stays NaN.
   std::string alternative = {};
 
+  // Named construction, so a row reads as what it says instead of positional booleans:
+  //   ParamSpec::Real("l0", "m", "leg rest length").Default(1.0).Above(0)
+  static ParamSpec Real(std::string key, std::string unit, std::string doc) {
+    ParamSpec p;
+    p.key = std::move(key);
+    p.unit = std::move(unit);
+    p.doc = std::move(doc);
+    return p;
+  }
+  ParamSpec& Default(double v) { default_value = v; return *this; }
+  ParamSpec& Above(double lo) { min = lo; min_inclusive = false; return *this; }
+  ParamSpec& AtLeast(double lo) { min = lo; min_inclusive = true; return *this; }
+  ParamSpec& Below(double hi) { max = hi; max_inclusive = false; return *this; }
+  ParamSpec& AtMost(double hi) { max = hi; max_inclusive = true; return *this; }
+  ParamSpec& Integer() { integer = true; return *this; }
+  ParamSpec& Choices(std::vector<std::string> words) { choices = std::move(words); return *this; }
+  // Required, or (with `other`) one of a required pair such as gamma / k.
+  ParamSpec& Required() { default_value = std::numeric_limits<double>::quiet_NaN(); return *this; }
+  ParamSpec& OrElse(std::string other) { Required(); alternative = std::move(other); return *this; }
+
   bool required() const { return default_value != default_value && choices.empty(); }
   // "(0, inf) kg" style description of the valid range, for messages and `hopstab list`.
   std::string RangeText() const;

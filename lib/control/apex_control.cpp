@@ -7,20 +7,12 @@
 #include <nlopt.hpp>
 
 #include "common/errors.hpp"
-#include "models/aslip.hpp"
 
 namespace hopstab::control {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxInputs = 4;
-// Active-SLIP default touch-down angle range (Fig. 10) [rad].
-constexpr double kAslipThetaMin = 85.0 * kPi / 180.0;
-constexpr double kAslipThetaMax = 170.0 * kPi / 180.0;
-
-const models::AslipModel* AsAslip(const models::Model& m) {
-  return dynamic_cast<const models::AslipModel*>(&m);
-}
 
 struct Objective {
   const models::Model* inner;
@@ -53,18 +45,18 @@ double Evaluate(unsigned n, const double* x, double* grad, void* data) {
 }
 }  // namespace
 
-MapView::MapView(const models::Model& plant, InnerMap which) : plant_(plant), which_(which) {
-  aslip_ = AsAslip(plant);
-  if (which_ == InnerMap::kAuto) which_ = aslip_ ? InnerMap::kApproximate : InnerMap::kPlant;
+MapView::MapView(const models::Model& plant, InnerMap which)
+    : plant_(plant), which_(which), approx_(plant.AsApproximateStanceMap()) {
+  if (which_ == InnerMap::kAuto) which_ = approx_ ? InnerMap::kApproximate : InnerMap::kPlant;
 }
 
 bool MapView::Supports(const models::Model& plant, InnerMap which) {
   if (which == InnerMap::kAuto || which == InnerMap::kPlant) return true;
-  return AsAslip(plant) != nullptr;
+  return plant.AsApproximateStanceMap() != nullptr;
 }
 
 models::MapResult MapView::Map(const Vec& s, const Vec& u, models::Trajectory* traj) const {
-  const auto* a = static_cast<const models::AslipModel*>(aslip_);
+  const models::ApproximateStanceMap* a = approx_;
   switch (which_) {
     case InnerMap::kApproximate:
       if (a) return a->MapApproximate(s, u);
@@ -165,12 +157,7 @@ ApexControlOptions ApexControlOptions::FromParams(const ParamSet& p, const model
     throw ConfigError(file, "analysis.controller",
                       "the apex controller needs 1.." + std::to_string(kMaxInputs) +
                           " model inputs, model " + probe.Name() + " has " + std::to_string(ni));
-  o.lower = Vec::Constant(ni, -kInf);
-  o.upper = Vec::Constant(ni, kInf);
-  if (const auto* a = AsAslip(probe)) {
-    o.lower << kAslipThetaMin, -a->params().l_c_max, -a->params().l_c_max;
-    o.upper << kAslipThetaMax, a->params().l_c_max, a->params().l_c_max;
-  }
+  probe.DefaultInputBounds(&o.lower, &o.upper);  // the model's box, then the job's keys
   for (int i = 0; i < ni; ++i) {
     const std::string n = "u" + std::to_string(i + 1);
     const double lo = p.Get(n + "_min"), hi = p.Get(n + "_max");

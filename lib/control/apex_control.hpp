@@ -51,11 +51,15 @@ enum class InnerMap { kAuto = 0, kApproximate = 1, kNumerical = 2, kPlant = 3 };
 class MapView : public models::Model {
  public:
   MapView(const models::Model& plant, InnerMap which);
-  const std::string& Name() const override { return plant_.Name(); }
-  const std::vector<models::Component>& State() const override { return plant_.State(); }
-  const std::vector<models::Component>& Inputs() const override { return plant_.Inputs(); }
-  const std::vector<models::Component>& Extras() const override { return plant_.Extras(); }
+  const models::ModelInfo& Info() const override { return plant_.Info(); }
+  int HeightIndex() const override { return plant_.HeightIndex(); }
   models::Vec NominalInput() const override { return plant_.NominalInput(); }
+  void DefaultInputBounds(Vec* lower, Vec* upper) const override {
+    plant_.DefaultInputBounds(lower, upper);
+  }
+  const models::FootPlacement* AsFootPlacement() const override {
+    return plant_.AsFootPlacement();
+  }
   models::MapResult Map(const Vec& s, const Vec& u,
                         models::Trajectory* traj = nullptr) const override;
 
@@ -65,7 +69,7 @@ class MapView : public models::Model {
  private:
   const models::Model& plant_;
   InnerMap which_;
-  const void* aslip_ = nullptr;  // the plant as models::AslipModel, when it is one
+  const models::ApproximateStanceMap* approx_;  // the plant's, or null
 };
 
 // Knobs of the one-step optimisation (defaults documented in Table()).

@@ -21,7 +21,7 @@ ControllerEntry Entry(const std::string& name, bool adaptive, const std::string&
   ControllerEntry e;
   e.name = name;
   e.doc = doc;
-  e.applies = [](const std::string&) { return true; };
+  e.needs_inputs = true;  // any model with an input: the optimiser needs only the map
   e.params = ApexKeys;
   e.make = [adaptive](const ParamSet& p, const models::Model& probe, const std::string& file,
                       const Vec& target) -> std::unique_ptr<Controller> {

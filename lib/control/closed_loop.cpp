@@ -11,10 +11,6 @@ ClosedLoopRun RunClosedLoop(const models::Model& plant, const Controller* ctrl, 
                             const ClosedLoopOptions& o) {
   ClosedLoopRun run;
   const int ns = int(s0.size());
-  // Index of the model's apex-to-apex time extra (-1: none).
-  int step_time = -1;
-  for (size_t i = 0; i < plant.Extras().size(); ++i)
-    if (plant.Extras()[i].name == "step_time") step_time = int(i);
   if (o.record_times) run.t.push_back(0.0);
   ControllerState st;
   if (ctrl) st = ctrl->Start(plant, s0);
@@ -64,7 +60,7 @@ ClosedLoopRun RunClosedLoop(const models::Model& plant, const Controller* ctrl, 
       run.status = r.status;
       return run;
     }
-    t_apex += step_time >= 0 ? r.extras[size_t(step_time)] : kNaN;
+    t_apex += r.step_time;  // NaN for a model that does not report it
     if (o.record_times) run.t.push_back(t_apex);
     s = r.next;
     run.apex.push_back(s);

@@ -30,10 +30,11 @@ const ControllerEntry* FindController(const std::string& name) {
   return nullptr;
 }
 
-std::vector<const ControllerEntry*> ControllersFor(const std::string& model) {
+std::vector<const ControllerEntry*> ControllersFor(const models::ModelInfo& model) {
   std::vector<const ControllerEntry*> v;
   for (const ControllerEntry& e : ControllerRegistry())
-    if (e.applies(model)) v.push_back(&e);
+    if (model.capabilities.Covers(e.needs) && (!e.needs_inputs || !model.inputs.empty()))
+      v.push_back(&e);
   return v;
 }
 
@@ -49,7 +50,7 @@ ParamTable ControllerKeys(const models::ModelEntry& e) {
   c.unit = "";
   c.choices = {"none"};
   c.doc = "apex controller in the loop: none (the model's nominal input)";
-  const std::vector<const ControllerEntry*> list = ControllersFor(e.name);
+  const std::vector<const ControllerEntry*> list = ControllersFor(*e.info);
   for (const ControllerEntry* ce : list) {
     c.choices.push_back(ce->name);
     c.doc += ", " + ce->name;
@@ -65,7 +66,7 @@ LoopController MakeController(const ParamSet& p, const models::Model& probe,
   LoopController lc;
   const int kind = int(p.Get("controller"));
   if (kind == 0) return lc;
-  const std::vector<const ControllerEntry*> list = ControllersFor(probe.Name());
+  const std::vector<const ControllerEntry*> list = ControllersFor(probe.Info());
   if (kind < 0 || kind > int(list.size()))
     throw ConfigError(file, "analysis.controller",
                       "no controller " + std::to_string(kind) + " for model " + probe.Name());

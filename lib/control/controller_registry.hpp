@@ -25,8 +25,13 @@ namespace hopstab::control {
 struct ControllerEntry {
   std::string name;  // the word of the [analysis] key `controller`
   std::string doc;   // one line, with the paper it comes from
-  // Whether the controller can drive the registered model of this name.
-  std::function<bool(const std::string& model)> applies;
+  // What a model must offer for the controller to drive it (hopstab list's compatibility
+  // table and the `controller` key's choices come from these).
+  models::CapabilitySet needs = {};
+  bool needs_inputs = false;  // the model must have at least one input
+  bool Applies(const models::ModelEntry& m) const {
+    return m.capabilities().Covers(needs) && (!needs_inputs || !m.info->inputs.empty());
+  }
   // Its [analysis] keys for a model (initial-state names come from the entry).
   std::function<ParamTable(const models::ModelEntry&)> params;
   // Builds the controller for resolved keys `p` and a model built from them. `target` is the
@@ -44,12 +49,12 @@ struct ControllerEntry {
 const std::vector<ControllerEntry>& ControllerRegistry();
 const ControllerEntry* FindController(const std::string& name);
 // The entries that apply to the model `model`, in registry order.
-std::vector<const ControllerEntry*> ControllersFor(const std::string& model);
+std::vector<const ControllerEntry*> ControllersFor(const models::ModelInfo& model);
 
 // Appends the rows of `more` whose key `t` does not hold yet.
 void AppendKeys(ParamTable& t, const ParamTable& more);
 
-// The key `controller` (none + ControllersFor(e.name)) and the keys of those entries.
+// The key `controller` (none + ControllersFor(e)) and the keys of those entries.
 ParamTable ControllerKeys(const models::ModelEntry& e);
 
 // A controller chosen by the `controller` key, with what the runner needs to record it.

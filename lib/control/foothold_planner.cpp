@@ -7,7 +7,6 @@
 #include <nlopt.hpp>
 
 #include "common/errors.hpp"
-#include "models/aslip.hpp"
 
 namespace hopstab::control {
 namespace {
@@ -19,7 +18,7 @@ struct PlanObjective {
   const models::Model* inner;
   double x0;
   const Vec* s0;
-  int ni, td, sl;
+  int ni;
   int horizon;
   int evals = 0;
   double best = kInf;
@@ -40,10 +39,10 @@ double PlanCost(unsigned n, const double* x, double* grad, void* data) {
       j += ob->o->apex.fail_cost * (N - i);
       break;
     }
-    const double d = ob->planner->NearestDistance(ob->planner->FootX(xa, s, u, r.extras[ob->td]));
+    const double d = ob->planner->NearestDistance(ob->planner->FootX(xa, s, u, r.td_time));
     const double dy = r.next[0] - ob->o->y_des;
     j += d * d + ob->o->w_y * dy * dy + ob->planner->BoxPenalty(r.next);
-    xa += r.extras[ob->sl];
+    xa += r.step_length;
     s = r.next;
     xd_prev = xd_last;
     xd_last = s[1];
@@ -87,20 +86,18 @@ void RunNelderMead(PlanObjective& ob, std::vector<double> x, const std::vector<d
 FootholdPlanner::FootholdPlanner(FootholdOptions o, const models::Model& probe,
                                  const std::string& file)
     : o_(std::move(o)) {
-  const auto* a = dynamic_cast<const models::AslipModel*>(&probe);
-  if (!a)
-    throw ConfigError(file, "analysis.controller",
-                      "foothold planning needs model aslip, got " + probe.Name());
-  l0_ = a->params().l0;
-  for (size_t i = 0; i < probe.Extras().size(); ++i) {
-    if (probe.Extras()[i].name == "td_time") td_time_ = int(i);
-    if (probe.Extras()[i].name == "step_length") step_length_ = int(i);
-  }
+  feet_ = probe.AsFootPlacement();
+  if (!feet_ || !probe.Info().Reports(models::StandardOutput::kTdTime) ||
+      !probe.Info().Reports(models::StandardOutput::kStepLength))
+    throw ConfigError(file, "job.analysis",
+                      "foothold planning needs the foot_placement capability and the td_time "
+                      "and step_length outputs; model " +
+                          probe.Name() + " lacks them");
   std::sort(o_.footholds.begin(), o_.footholds.end());
 }
 
 double FootholdPlanner::FootX(double x, const Vec& s, const Vec& u, double td_time) const {
-  return x + s[1] * td_time - l0_ * std::cos(u[0]);
+  return feet_->FootX(x, s, u, td_time);
 }
 
 double FootholdPlanner::NearestDistance(double x_f) const {
@@ -140,7 +137,7 @@ Status FootholdPlanner::Decide(const models::Model& m, const Vec& s, ControllerS
   const int ni = int(m.Inputs().size()), N = o_.horizon, n = ni * N;
   if (st.memory.size() != 1 + n) st = Start(m, s);
   const MapView inner(m, o_.apex.inner);
-  PlanObjective ob{this, &o_, &inner, st.memory[0], &s, ni, td_time_, step_length_, N, 0, kInf, {}};
+  PlanObjective ob{this, &o_, &inner, st.memory[0], &s, ni, N, 0, kInf, {}};
   std::vector<double> x(n), lo(n), hi(n), step(n);
   for (int i = 0; i < N; ++i)
     for (int c = 0; c < ni; ++c) {
@@ -160,7 +157,7 @@ Status FootholdPlanner::Decide(const models::Model& m, const Vec& s, ControllerS
     Vec sg = s, ug(ni);
     double xg = st.memory[0];
     for (int i = 0; i < N; ++i) {
-      PlanObjective g{this, &o_, &inner, xg, &sg, ni, td_time_, step_length_, 1, 0, kInf, {}};
+      PlanObjective g{this, &o_, &inner, xg, &sg, ni, 1, 0, kInf, {}};
       std::vector<double> xi(xs.begin() + i * ni, xs.begin() + (i + 1) * ni);
       std::vector<double> li(lo.begin(), lo.begin() + ni), hi1(hi.begin(), hi.begin() + ni),
           si(step.begin(), step.begin() + ni);
@@ -178,7 +175,7 @@ Status FootholdPlanner::Decide(const models::Model& m, const Vec& s, ControllerS
       for (int c = 0; c < ni; ++c) ug[c] = g.best_x[c];
       const models::MapResult r = inner.Map(sg, ug);
       if (!r.status.ok()) break;
-      xg += r.extras[step_length_];
+      xg += r.step_length;
       sg = r.next;
     }
   };

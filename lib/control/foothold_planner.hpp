@@ -63,8 +63,7 @@ class FootholdPlanner : public Controller {
 
  private:
   FootholdOptions o_;
-  double l0_ = 1.0;
-  int td_time_ = -1, step_length_ = -1;  // extras indices
+  const models::FootPlacement* feet_ = nullptr;  // the probe's (models are immutable)
 };
 
 }  // namespace hopstab::control

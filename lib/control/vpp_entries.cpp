@@ -4,7 +4,6 @@
 
 #include "common/errors.hpp"
 #include "control/vpp_gains.hpp"
-#include "models/tslip.hpp"
 
 namespace hopstab::control {
 namespace {
@@ -29,13 +28,14 @@ ControllerEntry VppEntry(const std::string& name, int method, const std::string&
   ControllerEntry e;
   e.name = name;
   e.doc = doc;
-  e.applies = [](const std::string& model) { return model == "tslip"; };
+  e.needs = models::Capability::kVppPosture;
   e.params = [](const models::ModelEntry&) { return VppDesignKeys(); };
   e.make = [method](const ParamSet& p, const models::Model& probe, const std::string& file,
                     const Vec&) -> std::unique_ptr<Controller> {
-    if (!dynamic_cast<const models::TslipModel*>(&probe))
+    if (!probe.AsVppPosture())
       throw ConfigError(file, "analysis.controller",
-                        "the VPP controllers need model tslip, got " + probe.Name());
+                        "the VPP controllers need the vpp_posture capability, model " +
+                            probe.Name() + " has none");
     VppDesign d = VppDesign::FromParams(p);
     d.method = method;
     return std::make_unique<VppLoopController>(d, p.Get("y_design"));

@@ -7,13 +7,11 @@
 #include <limits>
 
 #include "common/errors.hpp"
-#include "models/tslip.hpp"
 #include "poincare/fixed_point.hpp"
 #include "poincare/return_map.hpp"
 
 namespace hopstab::control {
 namespace {
-constexpr double kHalfPi = 1.57079632679489661923;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Mat ControllabilityMatrix(const Mat& A, const Mat& B) {
@@ -156,10 +154,12 @@ VppDesign VppDesign::FromParams(const ParamSet& p) {
 VppLinearisation LineariseVpp(const models::Model& m, double y_ref,
                               const poincare::NewtonOptions& opt) {
   VppLinearisation L;
-  if (!dynamic_cast<const models::TslipModel*>(&m))
-    throw ConfigError("", "model.name", "VPP control needs the tslip model, got " + m.Name());
-  models::Vec s(4);
-  s << y_ref, kHalfPi, 0.0, 0.0;
+  const models::VppPosture* vpp = m.AsVppPosture();
+  if (!vpp)
+    throw ConfigError("", "model.name",
+                      "VPP control needs the vpp_posture capability, model " + m.Name() +
+                          " has none");
+  const models::Vec s = vpp->UprightApex(y_ref);
   const models::Vec u = models::Vec::Zero(1);  // gamma* = 0 (sec. II-D-2)
   poincare::FixedPointResult fp = poincare::FindFixedPoint(m, s, u, m.DefaultPinned(), opt);
   if (!fp.status.ok()) {
@@ -174,17 +174,25 @@ VppLinearisation LineariseVpp(const models::Model& m, double y_ref,
   }
   L.A4 = jr.A;
   L.B4 = jr.B;
-  L.A = jr.A.bottomRightCorner(3, 3);  // eq. 7
-  L.B = jr.B.bottomRows(3);
+  // Eq. 7: the posture block (all but the neutral height).
+  const std::vector<int> x = vpp->PostureComponents();
+  const auto n = Eigen::Index(x.size());
+  L.A.resize(n, n);
+  L.B.resize(n, jr.B.cols());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) L.A(i, j) = jr.A(x[size_t(i)], x[size_t(j)]);
+    L.B.row(i) = jr.B.row(x[size_t(i)]);
+  }
   L.status = Status::Ok();
   return L;
 }
 
 double FinalHeightEstimate(const models::Model& m, const models::Vec& s0) {
-  const auto* t = dynamic_cast<const models::TslipModel*>(&m);
-  if (!t) throw ConfigError("", "model.name", "eq. 13 needs the tslip model, got " + m.Name());
-  const models::TslipParams& p = t->params();
-  return s0[0] + (s0[2] * s0[2] + p.inertia * s0[3] * s0[3] / p.mass) / (2.0 * p.g);
+  const models::VppPosture* vpp = m.AsVppPosture();
+  if (!vpp)
+    throw ConfigError("", "model.name",
+                      "eq. 13 needs the vpp_posture capability, model " + m.Name() + " has none");
+  return vpp->FinalHeightEstimate(s0);
 }
 
 Status DesignGain(const VppDesign& d, const Mat& A, const Mat& B, Mat* K) {

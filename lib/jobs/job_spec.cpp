@@ -1,5 +1,7 @@
 #include "jobs/job_spec.hpp"
 
+#include "packages/registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -168,10 +170,10 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
                         "max_points, output, chunk, journal_sync_seconds, snapshot_seconds");
   const IniEntry* an = doc.Find("job", "analysis");
   if (!an) throw ConfigError(path, "job.analysis", "missing required key");
-  job.analysis = analyses::FindAnalysis(an->value);
+  job.analysis = packages::FindAnalysis(an->value);
   if (!job.analysis) {
     std::string names;
-    for (const auto& a : analyses::AnalysisRegistry())
+    for (const auto& a : packages::Analyses())
       names += (names.empty() ? "" : ", ") + a.name;
     throw ConfigError(an->file, "job.analysis",
                       "'" + an->value + "' is not an analysis; one of {" + names + "}");
@@ -197,13 +199,21 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   // [model]
   const IniEntry* mn = doc.Find("model", "name");
   if (!mn) throw ConfigError(path, "model.name", "missing required key (the model kind)");
-  job.model = models::FindModel(mn->value);
+  job.model = packages::FindModel(mn->value);
   if (!job.model) {
     std::string names;
-    for (const auto& m : models::ModelRegistry()) names += (names.empty() ? "" : ", ") + m.name;
+    for (const auto& m : packages::Models()) names += (names.empty() ? "" : ", ") + m.name;
     throw ConfigError(mn->file, "model.name",
                       "'" + mn->value + "' is not a model; one of {" + names + "}");
   }
+  // The pairing, from what the analysis declares it needs (capabilities, standard outputs,
+  // its owning package) against what the model declares.
+  const std::string why = packages::Incompatibility(*job.analysis, *job.model);
+  if (!why.empty())
+    throw ConfigError(an->file, "job.analysis",
+                      "analysis " + job.analysis->name + " does not work with model " +
+                          job.model->name + " (" + why + "); models that qualify: {" +
+                          packages::ModelsFor(*job.analysis) + "}");
 
   // [grid]
   const IniEntry* gm = doc.Find("grid", "mode");

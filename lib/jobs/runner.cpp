@@ -189,7 +189,8 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
         w.model = MakeModel(job, w.model_params);
         w.model_key = key;
       }
-      analyses::PointContext ctx{*w.model, w.analysis_params, index, job.seed};
+      analyses::PointContext ctx{*w.model,          w.analysis_params, index,
+                                   job.seed,          &w.model_params,   &job.integrator};
       return analysis->Run(ctx, w.payload.data()).code;
     } catch (const ConfigError&) {
       w.model.reset();

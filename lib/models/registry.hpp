@@ -1,5 +1,6 @@
-// The model registry: how the CLI, the job parser and `hopstab list` learn about models.
-// Adding a model = one file pair implementing Model + one line in registry.cpp.
+// What a model package registers: its declaration (ModelInfo), its parameter table (from its
+// declarative spec, models/spec.hpp) and how to build it. The list of packages is
+// lib/packages/registry.cpp (one line per package); lookups are packages::FindModel.
 #pragma once
 
 #include <functional>
@@ -14,19 +15,38 @@
 namespace hopstab::models {
 
 struct ModelEntry {
+  // Copied from the package's ModelInfo (declared once there), for the callers' convenience.
   std::string name;  // the job file's [model] name
   std::string doc;   // one line, with the paper it comes from
   ParamTable params;
   // Section state components (names of the initial-state keys in [analysis]).
   std::vector<Component> state;
+  const ModelInfo* info = nullptr;
   // Builds a model from resolved parameters. Throws ConfigError(file, "model.KEY", ...) when
   // the combination is invalid (e.g. both gamma and k given).
   std::function<std::unique_ptr<Model>(const ParamSet&, const hybrid::IntegratorOptions&,
                                        const std::string& file)>
       make;
-};
 
-const std::vector<ModelEntry>& ModelRegistry();
-const ModelEntry* FindModel(const std::string& name);
+  CapabilitySet capabilities() const { return info->capabilities; }
+
+  // The entry of a package's model class M: M::Describe() is its ModelInfo, P = M's
+  // parameter struct with Spec() (a ParamSpecBinder<P>).
+  template <class M, class P>
+  static ModelEntry For() {
+    ModelEntry e;
+    const ModelInfo& i = M::Describe();
+    e.name = i.name;
+    e.doc = i.doc;
+    e.state = i.state;
+    e.info = &i;
+    e.params = P::Spec().Table();
+    e.make = [](const ParamSet& p, const hybrid::IntegratorOptions& o,
+                const std::string& file) -> std::unique_ptr<Model> {
+      return std::make_unique<M>(P::Spec().Make(p, file), o);
+    };
+    return e;
+  }
+};
 
 }  // namespace hopstab::models

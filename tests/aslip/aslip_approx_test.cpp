@@ -1,13 +1,13 @@
 // The closed forms of models/aslip_approx against independent integrations and their limits,
 // and the approximate apex map against the numerical one.
-#include "models/aslip_approx.hpp"
+#include "packages/aslip/aslip_approx.hpp"
 
 #include <gtest/gtest.h>
 
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::models {
 namespace {

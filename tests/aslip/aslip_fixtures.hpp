@@ -2,7 +2,7 @@
 // write an apex state and an input.
 #pragma once
 
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::models::aslip_test {
 

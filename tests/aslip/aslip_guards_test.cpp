@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "aslip_fixtures.hpp"
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::models {
 namespace {

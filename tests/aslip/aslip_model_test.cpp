@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "aslip_fixtures.hpp"
-#include "models/aslip.hpp"
-#include "models/slip.hpp"
+#include "packages/aslip/aslip.hpp"
+#include "packages/slip/slip.hpp"
 
 namespace hopstab::models {
 namespace {

@@ -8,8 +8,8 @@
 #include <ctime>
 #include <vector>
 
-#include "models/aslip.hpp"
-#include "models/slip.hpp"
+#include "packages/aslip/aslip.hpp"
+#include "packages/slip/slip.hpp"
 
 namespace hopstab::models {
 namespace {

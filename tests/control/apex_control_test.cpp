@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::control {
 namespace {

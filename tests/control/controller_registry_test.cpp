@@ -1,5 +1,6 @@
 // The controller registry: which controllers each model offers through the `controller` key of
 // the four closed-loop analyses, and that every analysis table declares each key once.
+#include "packages/registry.hpp"
 #include "control/controller_registry.hpp"
 
 #include <gtest/gtest.h>
@@ -18,7 +19,7 @@ namespace {
 const char* kLoopAnalyses[] = {"response", "robustness", "convergence", "recovery"};
 
 std::vector<std::string> Choices(const std::string& analysis, const std::string& model) {
-  const ParamTable t = analyses::FindAnalysis(analysis)->params(*models::FindModel(model));
+  const ParamTable t = packages::FindAnalysis(analysis)->params(*packages::FindModel(model));
   const ParamSpec* c = FindParam(t, "controller");
   return c ? c->choices : std::vector<std::string>{};
 }
@@ -33,36 +34,39 @@ TEST(ControllerRegistry, EveryLoopAnalysisOffersTheModelsControllers) {
 }
 
 TEST(ControllerRegistry, TablesDeclareEachKeyOnce) {
-  for (const models::ModelEntry& m : models::ModelRegistry())
+  for (const models::ModelEntry& m : packages::Models())
     for (const char* a : kLoopAnalyses) {
       std::set<std::string> seen;
-      for (const ParamSpec& p : analyses::FindAnalysis(a)->params(m))
+      for (const ParamSpec& p : packages::FindAnalysis(a)->params(m))
         EXPECT_TRUE(seen.insert(p.key).second) << a << " on " << m.name << ": " << p.key;
       // The union holds the keys of every controller the model offers.
-      for (const ControllerEntry* c : ControllersFor(m.name))
+      for (const ControllerEntry* c : ControllersFor(*m.info))
         for (const ParamSpec& p : c->params(m)) EXPECT_TRUE(seen.count(p.key)) << p.key;
     }
 }
 
 TEST(ControllerRegistry, VppControllersAreTslipOnly) {
   ASSERT_NE(FindController("vpp_deadbeat"), nullptr);
-  EXPECT_TRUE(FindController("vpp_lqr")->applies("tslip"));
-  EXPECT_FALSE(FindController("vpp_lqr")->applies("aslip"));
-  EXPECT_TRUE(FindController("adaptive")->applies("aslip"));
-  EXPECT_TRUE(FindController("apex")->applies("tslip"));
+  // From the declared capabilities: the VPP gains need vpp_posture (tslip only), the apex
+  // controllers any model with an input (not moving_mass).
+  EXPECT_TRUE(FindController("vpp_lqr")->Applies(*packages::FindModel("tslip")));
+  EXPECT_FALSE(FindController("vpp_lqr")->Applies(*packages::FindModel("aslip")));
+  EXPECT_TRUE(FindController("adaptive")->Applies(*packages::FindModel("aslip")));
+  EXPECT_TRUE(FindController("apex")->Applies(*packages::FindModel("tslip")));
+  EXPECT_FALSE(FindController("apex")->Applies(*packages::FindModel("moving_mass")));
   // A VPP controller is not a valid word for the aslip's `controller` key.
-  const models::ModelEntry& e = *models::FindModel("aslip");
-  const ParamTable t = analyses::FindAnalysis("recovery")->params(e);
+  const models::ModelEntry& e = *packages::FindModel("aslip");
+  const ParamTable t = packages::FindAnalysis("recovery")->params(e);
   EXPECT_THROW(ParamSet::Resolve(t, {{"controller", 3}}, "test", "analysis"), ConfigError);
 }
 
 TEST(ControllerRegistry, MakeBuildsTheChosenEntry) {
-  const models::ModelEntry& e = *models::FindModel("tslip");
+  const models::ModelEntry& e = *packages::FindModel("tslip");
   hybrid::IntegratorOptions io;
   const auto m = e.make(
       ParamSet::Resolve(e.params, {{"k_tilde", 20}, {"mu", 0.5}, {"r_vpp", 0.01}}, "test", "model"),
       io, "test");
-  const ParamTable t = analyses::FindAnalysis("convergence")->params(e);
+  const ParamTable t = packages::FindAnalysis("convergence")->params(e);
   for (int k = 0; k < 5; ++k) {
     const LoopController lc = MakeController(ParamSet::Resolve(t,
                                                                {{"controller", k},

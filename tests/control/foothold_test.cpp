@@ -15,7 +15,7 @@
 #include "../support/run_point.hpp"
 #include "analyses/analysis.hpp"
 #include "control/foothold_planner.hpp"
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 #include "models/registry.hpp"
 
 namespace hopstab::control {

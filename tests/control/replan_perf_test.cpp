@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "control/apex_control.hpp"
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::control {
 namespace {

@@ -8,6 +8,7 @@
 #include <set>
 #include <thread>
 
+#include "packages/registry.hpp"
 #include "jobs/job_spec.hpp"
 
 namespace hopstab {
@@ -39,7 +40,7 @@ bool BitEqual(const models::MapResult& a, const models::MapResult& b) {
 TEST(ModelConformance, EveryRegisteredModelIsCoveredBySmokeJobs) {
   std::set<std::string> covered;
   for (const std::string& j : SmokeJobs()) covered.insert(jobs::LoadJob(j, {}).model->name);
-  for (const models::ModelEntry& e : models::ModelRegistry())
+  for (const models::ModelEntry& e : packages::Models())
     EXPECT_TRUE(covered.count(e.name)) << "no jobs/smoke job uses model " << e.name;
 }
 

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "models/slip.hpp"
+#include "packages/slip/slip.hpp"
 
 namespace hopstab::models {
 namespace {

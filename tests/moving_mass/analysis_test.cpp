@@ -4,8 +4,9 @@
 #include <cmath>
 #include <map>
 
-#include "analyses/trajopt.hpp"
-#include "models/moving_mass.hpp"
+#include "packages/registry.hpp"
+#include "packages/moving_mass/trajopt.hpp"
+#include "packages/moving_mass/moving_mass.hpp"
 
 namespace hopstab::analyses {
 namespace {
@@ -16,7 +17,7 @@ ParamSet Resolve(const AnalysisEntry& e, const models::ModelEntry& me,
 }
 
 std::unique_ptr<models::Model> MakeModel(int springs, double pd_kp = 0, double pd_kd = 0) {
-  const models::ModelEntry* me = models::FindModel("moving_mass");
+  const models::ModelEntry* me = packages::FindModel("moving_mass");
   std::map<std::string, double> g = {{"springs", springs}};
   if (pd_kp > 0) g["pd_kp"] = pd_kp;
   if (pd_kd > 0) g["pd_kd"] = pd_kd;
@@ -37,9 +38,9 @@ std::map<std::string, const double*> Fields(const Analysis& a, const std::vector
 }
 
 TEST(TrajoptAnalysis, WarmStartedClearancesAndEfficiencies) {
-  const AnalysisEntry* e = FindAnalysis("trajopt");
+  const AnalysisEntry* e = packages::FindAnalysis("trajopt");
   ASSERT_NE(e, nullptr);
-  const models::ModelEntry* me = models::FindModel("moving_mass");
+  const models::ModelEntry* me = packages::FindModel("moving_mass");
   const ParamSet p = Resolve(*e, *me,
                              {{"h_f_first", 0.2},
                               {"h_f_last", 0.3},
@@ -79,9 +80,9 @@ TEST(TrajoptAnalysis, WarmStartedClearancesAndEfficiencies) {
 }
 
 TEST(TrajoptStabilityAnalysis, OpenLoopVerdictsAtPoint3m) {
-  const AnalysisEntry* e = FindAnalysis("trajopt_stability");
+  const AnalysisEntry* e = packages::FindAnalysis("trajopt_stability");
   ASSERT_NE(e, nullptr);
-  const models::ModelEntry* me = models::FindModel("moving_mass");
+  const models::ModelEntry* me = packages::FindModel("moving_mass");
   const ParamSet p = Resolve(*e, *me, {{"h_f", 0.3}, {"n_hops", 5}, {"newton_tol", 1e-9}});
   std::map<int, double> lam, stable;
   struct Case {

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "models/moving_mass.hpp"
+#include "packages/moving_mass/moving_mass.hpp"
 
 namespace hopstab::models {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <random>
 
-#include "control/trajopt_hop.hpp"
+#include "packages/moving_mass/trajopt_hop.hpp"
 
 namespace hopstab::control {
 namespace {

@@ -4,7 +4,7 @@
 #include <Eigen/LU>
 #include <cmath>
 
-#include "models/slip.hpp"
+#include "packages/slip/slip.hpp"
 #include "poincare/eigen.hpp"
 #include "poincare/fixed_point.hpp"
 

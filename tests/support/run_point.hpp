@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "packages/registry.hpp"
 #include "analyses/analysis.hpp"
 #include "models/registry.hpp"
 
@@ -24,8 +25,8 @@ inline PointResult RunPoint(const std::string& analysis, const std::string& mode
                             const std::map<std::string, double>& model_values,
                             const std::map<std::string, double>& analysis_values,
                             double tol = 1e-10, std::uint64_t index = 0, std::uint64_t seed = 1) {
-  const models::ModelEntry* e = models::FindModel(model);
-  const analyses::AnalysisEntry* ae = analyses::FindAnalysis(analysis);
+  const models::ModelEntry* e = packages::FindModel(model);
+  const analyses::AnalysisEntry* ae = packages::FindAnalysis(analysis);
   ParamSet mp = ParamSet::Resolve(e->params, model_values, "test", "model");
   hybrid::IntegratorOptions io;
   io.rtol = io.atol = tol;
@@ -35,7 +36,7 @@ inline PointResult RunPoint(const std::string& analysis, const std::string& mode
   size_t n = 0;
   for (const auto& fs : an->Fields()) n += fs.size();
   std::vector<double> out(n, std::nan(""));
-  analyses::PointContext ctx{*m, ap, index, seed};
+  analyses::PointContext ctx{*m, ap, index, seed, &mp, &io};
   PointResult r;
   r.status = an->Run(ctx, out.data());
   size_t off = 0;

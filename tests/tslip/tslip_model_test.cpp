@@ -5,9 +5,10 @@
 #include <cmath>
 #include <vector>
 
+#include "packages/registry.hpp"
 #include "analyses/stability_analysis.hpp"
 #include "models/registry.hpp"
-#include "models/tslip.hpp"
+#include "packages/tslip/tslip.hpp"
 #include "poincare/eigen.hpp"
 #include "poincare/fixed_point.hpp"
 
@@ -207,7 +208,7 @@ TEST(TslipModel, JacobianBlockStructureOfEq7) {
 // Paper, sec. III-A: VPPC-FP with [k~, mu, r_VPP] = [10, 0.5, 0.08] m has lambda_max = 0.865.
 // Through the generic `stability` analysis and the registry, as a job runs it.
 TEST(TslipRegression, LambdaMaxOfTheFixedVppExample) {
-  const models::ModelEntry* e = models::FindModel("tslip");
+  const models::ModelEntry* e = packages::FindModel("tslip");
   ASSERT_NE(e, nullptr);
   ParamSet mp = ParamSet::Resolve(e->params, {{"k_tilde", 10}, {"mu", 0.5}, {"r_vpp", 0.08}},
                                   "test", "model");

@@ -6,7 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "models/tslip.hpp"
+#include "packages/tslip/tslip.hpp"
 
 namespace hopstab {
 namespace {

@@ -1,10 +1,10 @@
-#include "analyses/aslip_feasibility.hpp"
+#include "packages/aslip/aslip_feasibility.hpp"
 
 #include <cmath>
 #include <limits>
 
 #include "common/errors.hpp"
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::analyses {
 namespace {
@@ -52,7 +52,7 @@ AslipFeasibilityAnalysis::AslipFeasibilityAnalysis(const AslipFeasibilityOptions
   };
 }
 
-Status AslipFeasibilityAnalysis::Run(const PointContext& ctx, double* out) const {
+Status AslipFeasibilityAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
   const models::Vec s = InitialState(m, ctx.params);
   models::Vec u(3);
@@ -76,8 +76,8 @@ Status AslipFeasibilityAnalysis::Run(const PointContext& ctx, double* out) const
     prev_t = t;
     prev_f = f;
   }
-  out[0] = 0.0;
-  out[1] = 0.0;
+  out["feasible"].Set(0.0);
+  out["found"].Set(0.0);
   if (!std::isfinite(a)) return Status::Ok();  // no symmetric jump: infeasible (data)
   for (int it = 0; it < o_.max_iter && b - a > o_.theta_tol; ++it) {
     const double c = 0.5 * (a + b);
@@ -95,16 +95,17 @@ Status AslipFeasibilityAnalysis::Run(const PointContext& ctx, double* out) const
   models::MapResult r;
   const double th = 0.5 * (a + b);
   asym(th, &r);
-  out[1] = 1.0;
-  out[2] = th;
-  out[3] = r.extras[AslipModel::kMaxLnl];
-  out[4] = r.extras[AslipModel::kMaxVnl];
-  out[5] = r.extras[AslipModel::kMinLk];
+  const double l_nl = r.extras[AslipModel::kMaxLnl], v_nl = r.extras[AslipModel::kMaxVnl];
+  out["found"].Set(1.0);
+  out["theta_td_sym"].Set(th);
+  out["max_l_nl"].Set(l_nl);
+  out["max_v_nl"].Set(v_nl);
+  out["min_l_k"].Set(r.extras[AslipModel::kMinLk]);
   if (r.status.ok()) {
-    out[6] = r.next[0];
-    out[7] = r.next[1];
+    out["next_y"].Set(r.next[AslipModel::kY]);
+    out["next_xdot"].Set(r.next[AslipModel::kXdot]);
   }
-  out[0] = r.status.ok() && out[3] <= o_.l_nl_max && out[4] <= o_.v_nl_max ? 1.0 : 0.0;
+  out["feasible"].Set(r.status.ok() && l_nl <= o_.l_nl_max && v_nl <= o_.v_nl_max ? 1.0 : 0.0);
   return Status::Ok();
 }
 
@@ -116,9 +117,7 @@ AnalysisEntry AslipFeasibilityAnalysis::Entry() {
             for (const ParamSpec& p : AslipFeasibilityOptions::Table()) t.push_back(p);
             return t;
           },
-          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
-            if (!dynamic_cast<const AslipModel*>(&probe))
-              throw ConfigError(file, "model.name", "aslip_feasibility needs the aslip model");
+          [](const ParamSet& base, const models::Model&, const std::string&) {
             return std::unique_ptr<Analysis>(
                 new AslipFeasibilityAnalysis(AslipFeasibilityOptions::FromParams(base)));
           }};

@@ -65,6 +65,7 @@
 
 #include "hybrid/engine.hpp"
 #include "models/model.hpp"
+#include "models/spec.hpp"
 
 namespace hopstab::models {
 
@@ -84,10 +85,14 @@ struct MovingMassParams {
   bool flight_latch = true;
   bool mover_locked = false;
 
-  static const ParamTable& Table();
-  // springs = 1 takes k_p = 0 and c_p = c_p_single (k_p, c_p are ignored, so one config can
-  // serve both variants on a grid over springs).
-  static MovingMassParams FromParams(const ParamSet& p, const std::string& file);
+  // The declarative spec: the defaults above are the job table's defaults. springs = 1 takes
+  // k_p = 0 and c_p = c_p_single (k_p, c_p are ignored, so one config can serve both variants
+  // on a grid over springs).
+  static const ParamSpecBinder<MovingMassParams>& Spec();
+  static ParamTable Table() { return Spec().Table(); }
+  static MovingMassParams FromParams(const ParamSet& p, const std::string& file) {
+    return Spec().Make(p, file);
+  }
   double m_0() const { return m_b + m_m + m_f; }
 };
 
@@ -189,11 +194,10 @@ class MovingMassSystem {
 class MovingMassModel : public Model {
  public:
   enum StateIndex { kSZb = 0, kSY, kSYd, kSDelta, kSDeltad };
+  // Extras (apex -> touch-down, stance and apex -> apex times are MapResult's standard
+  // outputs; the model is 1-D, so it has no step length).
   enum Extra {
-    kTdTime = 0,     // apex -> touch-down [s]
-    kTdVel,          // body velocity at touch-down [m/s]
-    kStanceTime,     // touch-down -> lift-off [s]
-    kHopTime,        // apex -> apex [s]
+    kTdVel = 0,      // body velocity at touch-down [m/s]
     kActWork,        // int u y' [J]
     kEMech,          // int |u y'| [J] (eq. 9)
     kViscousLoss,    // [J]
@@ -206,10 +210,8 @@ class MovingMassModel : public Model {
   MovingMassModel(const MovingMassParams& p, const hybrid::IntegratorOptions& opt,
                   std::shared_ptr<const Playback> pb = nullptr);
 
-  const std::string& Name() const override;
-  const std::vector<Component>& State() const override;
-  const std::vector<Component>& Inputs() const override;
-  const std::vector<Component>& Extras() const override;
+  static const ModelInfo& Describe();
+  const ModelInfo& Info() const override { return Describe(); }
   Vec NominalInput() const override { return Vec(0); }
   // Trajectory rows: z_b, y, delta, zb', y', delta', u.
   MapResult Map(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const override;

@@ -20,7 +20,7 @@
 #pragma once
 
 #include "analyses/analysis.hpp"
-#include "control/trajopt_hop.hpp"
+#include "packages/moving_mass/trajopt_hop.hpp"
 #include "poincare/options.hpp"
 
 namespace hopstab::analyses {
@@ -30,7 +30,12 @@ class TrajoptAnalysis : public Analysis {
   static constexpr int kMaxPhases = 4;
   TrajoptAnalysis(const ParamSet& base, const control::TrajOptOptions& opt);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+  // One optimisation per clearance, each with its own opt_status: a failed clearance is data.
+  bool KeepsPartialResults() const override { return true; }
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
   static AnalysisEntry Entry();
 
  private:
@@ -44,7 +49,10 @@ class TrajoptStabilityAnalysis : public Analysis {
   TrajoptStabilityAnalysis(const ParamSet& base, const control::TrajOptOptions& opt,
                            const poincare::NewtonOptions& newton);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
   static AnalysisEntry Entry();
 
  private:

@@ -34,7 +34,10 @@ class AslipFeasibilityAnalysis : public Analysis {
  public:
   explicit AslipFeasibilityAnalysis(const AslipFeasibilityOptions& o);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
   static AnalysisEntry Entry();
 
  private:

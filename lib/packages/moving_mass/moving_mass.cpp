@@ -1,4 +1,4 @@
-#include "models/moving_mass.hpp"
+#include "packages/moving_mass/moving_mass.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -14,96 +14,51 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 using MM = MovingMass;
 }  // namespace
 
-const ParamTable& MovingMassParams::Table() {
-  static const MovingMassParams d;
-  static const ParamTable t = {
-      {"m_b", "kg", d.m_b, 0, kInf, false, false, "body mass M_b"},
-      {"m_m", "kg", d.m_m, 0, kInf, false, false, "mover mass M_m"},
-      {"m_f", "kg", d.m_f, 0, kInf, false, false, "foot mass M_f"},
-      {"k_p", "N/m", d.k_p, 0, kInf, true, false,
-       "parallel (upper) spring stiffness (springs = 2)"},
-      {"k_s", "N/m", d.k_s, 0, kInf, false, false, "series (lower) spring stiffness"},
-      {"c_b", "N s/m", d.c_b, 0, kInf, true, false, "body damping (rails)"},
-      {"c_p", "N s/m", d.c_p, 0, kInf, true, false, "parallel spring damping (springs = 2)"},
-      {"c_p_single", "N s/m", 5.0, 0, kInf, true, false,
-       "mover-body damping of the single-spring robot (springs = 1)"},
-      {"c_s", "N s/m", d.c_s, 0, kInf, true, false, "series spring damping"},
-      {"g", "m/s^2", d.g, 0, kInf, false, false, "gravitational acceleration"},
-      {"l_b", "m", d.l_b, 0, kInf, false, false,
-       "body height above the foot at rest spring lengths (origin of z_b only)"},
-      {"y_max", "m", d.y_max, 0, kInf, false, false, "mover stroke: 0 <= y <= y_max"},
-      {"delta_solid", "m", d.delta_solid, 0, kInf, false, false,
-       "lower spring deflection at solid length"},
-      {"u_max", "N", d.u_max, 0, kInf, false, false, "peak actuator force |u| <= u_max"},
-      {"u_cont", "N", d.u_cont, 0, kInf, false, false, "continuous force rating (reported)"},
-      {"k_m", "N/sqrt(W)", d.k_m, 0, kInf, false, false,
-       "motor constant: electrical power u y' + u^2 / k_m^2"},
-      {"springs",
-       "1",
-       double(d.springs),
-       1,
-       2,
-       true,
-       true,
-       "1 = single spring (series only; k_p ignored (0), c_p_single replaces c_p), 2 = double",
-       {},
-       true},
-      {"pd_kp", "N/m", 0.0, 0, kInf, true, false, "PD on y about the playback reference: P gain"},
-      {"pd_kd", "N s/m", 0.0, 0, kInf, true, false, "PD on y: D gain"},
-      {"flight_latch",
-       "1",
-       1.0,
-       0,
-       1,
-       true,
-       true,
-       "1: the stop holds the mover both ways in flight (paper's D1); 0: D1 -> D2 at zero stop "
-       "force",
-       {},
-       true},
-      {"mover_locked",
-       "1",
-       0.0,
-       0,
-       1,
-       true,
-       true,
-       "1: mover held to the body all hop (D1 <-> D4; passive single-spring robot)",
-       {},
-       true},
-  };
-  return t;
-}
-
-MovingMassParams MovingMassParams::FromParams(const ParamSet& p, const std::string& file) {
-  (void)file;  // every check is a table check
-  MovingMassParams m;
-  m.m_b = p.Get("m_b");
-  m.m_m = p.Get("m_m");
-  m.m_f = p.Get("m_f");
-  m.k_s = p.Get("k_s");
-  m.c_b = p.Get("c_b");
-  m.c_s = p.Get("c_s");
-  m.g = p.Get("g");
-  m.l_b = p.Get("l_b");
-  m.y_max = p.Get("y_max");
-  m.delta_solid = p.Get("delta_solid");
-  m.u_max = p.Get("u_max");
-  m.u_cont = p.Get("u_cont");
-  m.k_m = p.Get("k_m");
-  m.springs = int(p.Get("springs"));
-  m.pd_kp = p.Get("pd_kp");
-  m.pd_kd = p.Get("pd_kd");
-  m.flight_latch = p.Get("flight_latch") != 0.0;
-  m.mover_locked = p.Get("mover_locked") != 0.0;
-  if (m.springs == 1) {
-    m.k_p = 0.0;
-    m.c_p = p.Get("c_p_single");
-  } else {
-    m.k_p = p.Get("k_p");
-    m.c_p = p.Get("c_p");
-  }
-  return m;
+const ParamSpecBinder<MovingMassParams>& MovingMassParams::Spec() {
+  using P = MovingMassParams;
+  static const ParamSpecBinder<P> b = [] {
+    ParamSpecBinder<P> s;
+    s.Real(&P::m_b, "m_b", "kg", "body mass M_b").Above(0);
+    s.Real(&P::m_m, "m_m", "kg", "mover mass M_m").Above(0);
+    s.Real(&P::m_f, "m_f", "kg", "foot mass M_f").Above(0);
+    s.Real(&P::k_p, "k_p", "N/m", "parallel (upper) spring stiffness (springs = 2)").AtLeast(0);
+    s.Real(&P::k_s, "k_s", "N/m", "series (lower) spring stiffness").Above(0);
+    s.Real(&P::c_b, "c_b", "N s/m", "body damping (rails)").AtLeast(0);
+    s.Real(&P::c_p, "c_p", "N s/m", "parallel spring damping (springs = 2)").AtLeast(0);
+    s.Derived("c_p_single", "N s/m", "mover-body damping of the single-spring robot (springs = 1)")
+        .Default(5.0)
+        .AtLeast(0);
+    s.Real(&P::c_s, "c_s", "N s/m", "series spring damping").AtLeast(0);
+    s.Real(&P::g, "g", "m/s^2", "gravitational acceleration").Above(0);
+    s.Real(&P::l_b, "l_b", "m",
+           "body height above the foot at rest spring lengths (origin of z_b only)")
+        .Above(0);
+    s.Real(&P::y_max, "y_max", "m", "mover stroke: 0 <= y <= y_max").Above(0);
+    s.Real(&P::delta_solid, "delta_solid", "m", "lower spring deflection at solid length").Above(0);
+    s.Real(&P::u_max, "u_max", "N", "peak actuator force |u| <= u_max").Above(0);
+    s.Real(&P::u_cont, "u_cont", "N", "continuous force rating (reported)").Above(0);
+    s.Real(&P::k_m, "k_m", "N/sqrt(W)", "motor constant: electrical power u y' + u^2 / k_m^2")
+        .Above(0);
+    s.Count(&P::springs, "springs",
+            "1 = single spring (series only; k_p ignored (0), c_p_single replaces c_p), 2 = double")
+        .AtLeast(1)
+        .AtMost(2);
+    s.Real(&P::pd_kp, "pd_kp", "N/m", "PD on y about the playback reference: P gain").AtLeast(0);
+    s.Real(&P::pd_kd, "pd_kd", "N s/m", "PD on y: D gain").AtLeast(0);
+    s.Flag(&P::flight_latch, "flight_latch",
+           "1: the stop holds the mover both ways in flight (paper's D1); 0: D1 -> D2 at zero stop "
+           "force");
+    s.Flag(&P::mover_locked, "mover_locked",
+           "1: mover held to the body all hop (D1 <-> D4; passive single-spring robot)");
+    s.Derive([](P& p, const ParamSet& v, const std::string&) {
+      if (p.springs == 1) {
+        p.k_p = 0.0;
+        p.c_p = v.Get("c_p_single");
+      }
+    });
+    return s;
+  }();
+  return b;
 }
 
 MovingMass::MovingMass(const MovingMassParams& p) : p_(p) {
@@ -333,37 +288,30 @@ MovingMassModel::MovingMassModel(const MovingMassParams& p, const hybrid::Integr
                                  std::shared_ptr<const Playback> pb)
     : p_(p), opt_(opt), mm_(p), pb_(std::move(pb)) {}
 
-const std::string& MovingMassModel::Name() const {
-  static const std::string n = "moving_mass";
-  return n;
-}
-const std::vector<Component>& MovingMassModel::State() const {
-  static const std::vector<Component> c = {
-      {"z_b", "m", "body height at apex"},
-      {"y", "m", "parallel-spring deflection at apex (0 = mover on its stop)"},
-      {"ydot", "m/s", "y' at apex"},
-      {"delta", "m", "series-spring deflection at apex"},
-      {"deltadot", "m/s", "delta' at apex"}};
-  return c;
-}
-const std::vector<Component>& MovingMassModel::Inputs() const {
-  static const std::vector<Component> c = {};
-  return c;
-}
-const std::vector<Component>& MovingMassModel::Extras() const {
-  static const std::vector<Component> c = {
-      {"td_time", "s", "apex to touch-down"},
-      {"td_zbdot", "m/s", "body velocity at touch-down"},
-      {"stance_time", "s", "touch-down to lift-off"},
-      {"hop_time", "s", "apex to apex"},
-      {"act_work", "J", "actuator work int u y'"},
-      {"e_mech", "J", "int |u y'| (eq. 9)"},
-      {"viscous_loss", "J", "viscous damping loss"},
-      {"impact_loss", "J", "loss in the plastic impacts"},
-      {"f_max", "N", "max |u|"},
-      {"apex_clearance", "m", "foot height at the next apex"},
+const ModelInfo& MovingMassModel::Describe() {
+  static const ModelInfo i = {
+      "moving_mass",
+      "1-D moving-mass hopper, single or double spring (Ambrose & Ames, sec. II)",
+      {{"z_b", "m", "body height at apex"},
+       {"y", "m", "parallel-spring deflection at apex (0 = mover on its stop)"},
+       {"ydot", "m/s", "y' at apex"},
+       {"delta", "m", "series-spring deflection at apex"},
+       {"deltadot", "m/s", "delta' at apex"}},
+      {},
+      {
+          {"td_zbdot", "m/s", "body velocity at touch-down"},
+          {"act_work", "J", "actuator work int u y'"},
+          {"e_mech", "J", "int |u y'| (eq. 9)"},
+          {"viscous_loss", "J", "viscous damping loss"},
+          {"impact_loss", "J", "loss in the plastic impacts"},
+          {"f_max", "N", "max |u|"},
+          {"apex_clearance", "m", "foot height at the next apex"},
+      },
+      unsigned(StandardOutput::kStepTime) | unsigned(StandardOutput::kTdTime) |
+          unsigned(StandardOutput::kStanceTime),
+      {},
   };
-  return c;
+  return i;
 }
 
 std::unique_ptr<MovingMassModel> MovingMassModel::With(std::shared_ptr<const Playback> pb) const {
@@ -464,10 +412,10 @@ MapResult MovingMassModel::Map(const Vec& s, const Vec&, Trajectory* traj) const
   }
   const MovingMass::Vec6 q0 = MovingMassSystem::Q(x0), q1 = MovingMassSystem::Q(sim.x);
   r.next = Section(sim.x);
-  r.extras[kTdTime] = obs.t_td;
+  r.td_time = obs.t_td;
   r.extras[kTdVel] = obs.v_td;
-  r.extras[kStanceTime] = obs.t_lo - obs.t_td;
-  r.extras[kHopTime] = sim.t;
+  r.stance_time = obs.t_lo - obs.t_td;
+  r.step_time = sim.t;
   r.extras[kActWork] = sim.x[MM::kWu];
   r.extras[kEMech] = sim.x[MM::kEabs];
   r.extras[kViscousLoss] = sim.x[MM::kWd];

@@ -1,4 +1,4 @@
-#include "analyses/aslip_error.hpp"
+#include "packages/aslip/aslip_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,8 @@
 #include <limits>
 
 #include "common/errors.hpp"
-#include "models/aslip.hpp"
+#include "analyses/loop_history.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::analyses {
 namespace {
@@ -84,14 +85,22 @@ AslipErrorAnalysis::AslipErrorAnalysis(const AslipErrorOptions& o) : o_(o) {
   for (const char* c : {"x", "y", "xdot"})
     f(std::string("mean_pe_") + c + "_unsat", "%",
       std::string("mean of PE_") + c + " over unsaturated samples");
-  f("time_approx", "s", "mean thread CPU time per approximate map");
-  f("time_numerical", "s", "mean thread CPU time per numerical map");
-  f("speed_ratio", "1", "time_numerical / time_approx");
+  // CPU times vary between runs: stored under /timings, outside the result's identity.
+  auto timing = [this](const std::string& n, const std::string& u, const std::string& d) {
+    fields_.push_back({n, u, d, {}, {}, {}, true});
+  };
+  timing("time_approx", "s", "mean thread CPU time per approximate map");
+  timing("time_numerical", "s", "mean thread CPU time per numerical map");
+  timing("speed_ratio", "1", "time_numerical / time_approx");
 }
 
-Status AslipErrorAnalysis::Run(const PointContext& ctx, double* out) const {
-  const auto* m = dynamic_cast<const models::AslipModel*>(&ctx.model);
-  if (!m) return Status::Fail(Outcome::kInvalidPoint, "aslip_error needs the aslip model");
+Status AslipErrorAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
+  // The package's own analysis: the maps through the capability, l0 from the point's
+  // parameters (the package registry pairs this analysis with the aslip model only).
+  const models::ApproximateStanceMap* m = ctx.model.AsApproximateStanceMap();
+  if (!m || !ctx.model_params)
+    return Status::Fail(Outcome::kInvalidPoint, "aslip_error needs the aslip model");
+  const double l0 = models::AslipParams::FromParams(*ctx.model_params, "").l0;
   const int n = o_.samples;
   std::vector<models::Vec> s(n, models::Vec(2)), u(n, models::Vec(3));
   for (int i = 0; i < n; ++i) {
@@ -110,7 +119,6 @@ Status AslipErrorAnalysis::Run(const PointContext& ctx, double* out) const {
   for (int i = 0; i < n; ++i) rn[i] = m->MapNumerical(s[i], u[i]);
   const double t_num = (CpuSeconds() - t0) / n;
 
-  const double l0 = m->params().l0;
   std::vector<double> pe[3], pe_unsat[3];
   int n_fail_num = 0, n_fail_app = 0, n_sat = 0;
   for (int i = 0; i < n; ++i) {
@@ -123,8 +131,7 @@ Status AslipErrorAnalysis::Run(const PointContext& ctx, double* out) const {
       continue;
     }
     const double e[3] = {100.0 *
-                             std::fabs(rn[i].extras[models::AslipModel::kStepLength] -
-                                       ra[i].extras[models::AslipModel::kStepLength]) /
+                             std::fabs(rn[i].step_length - ra[i].step_length) /
                              l0,
                          100.0 * std::fabs(rn[i].next[0] - ra[i].next[0]) / l0,
                          100.0 * std::fabs(rn[i].next[1] - ra[i].next[1]) * o_.tau / l0};
@@ -135,12 +142,13 @@ Status AslipErrorAnalysis::Run(const PointContext& ctx, double* out) const {
       if (!sat) pe_unsat[k].push_back(e[k]);
     }
   }
-  double* o = out;
-  *o++ = n;
-  *o++ = static_cast<double>(pe[0].size());
-  *o++ = n_fail_num;
-  *o++ = n_fail_app;
-  *o++ = n_sat;
+  if (pe[0].empty()) return Status::Fail(Outcome::kNoApex, "no sample succeeded");
+  FieldWriter w(fields_, out);
+  w.Scalar(n);
+  w.Scalar(static_cast<double>(pe[0].size()));
+  w.Scalar(n_fail_num);
+  w.Scalar(n_fail_app);
+  w.Scalar(n_sat);
   auto mean = [](const std::vector<double>& v) {
     double a = 0;
     for (double x : v) a += x;
@@ -152,15 +160,15 @@ Status AslipErrorAnalysis::Run(const PointContext& ctx, double* out) const {
     for (double x : v) a += (x - mu) * (x - mu);
     return v.size() < 2 ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(a / (v.size() - 1));
   };
-  for (int k = 0; k < 3; ++k) *o++ = mean(pe[k]);
-  for (int k = 0; k < 3; ++k) *o++ = sd(pe[k]);
-  for (int k = 0; k < 3; ++k) *o++ = Median(pe[k]);
-  *o++ = static_cast<double>(pe_unsat[0].size());
-  for (int k = 0; k < 3; ++k) *o++ = mean(pe_unsat[k]);
-  *o++ = t_app;
-  *o++ = t_num;
-  *o++ = t_num / t_app;
-  if (pe[0].empty()) return Status::Fail(Outcome::kNoApex, "no sample succeeded");
+  for (int k = 0; k < 3; ++k) w.Scalar(mean(pe[k]));
+  for (int k = 0; k < 3; ++k) w.Scalar(sd(pe[k]));
+  for (int k = 0; k < 3; ++k) w.Scalar(Median(pe[k]));
+  w.Scalar(static_cast<double>(pe_unsat[0].size()));
+  for (int k = 0; k < 3; ++k) w.Scalar(mean(pe_unsat[k]));
+  w.Scalar(t_app);
+  w.Scalar(t_num);
+  w.Scalar(t_num / t_app);
+  w.Done();
   return Status::Ok();
 }
 
@@ -169,9 +177,7 @@ AnalysisEntry AslipErrorAnalysis::Entry() {
           "active SLIP: approximate vs numerical stance map over random samples (eq. 13), "
           "and the time per map of both",
           [](const models::ModelEntry&) { return AslipErrorOptions::Table(); },
-          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
-            if (!dynamic_cast<const models::AslipModel*>(&probe))
-              throw ConfigError(file, "model.name", "aslip_error needs the aslip model");
+          [](const ParamSet& base, const models::Model&, const std::string&) {
             return std::unique_ptr<Analysis>(
                 new AslipErrorAnalysis(AslipErrorOptions::FromParams(base)));
           }};

@@ -1,4 +1,4 @@
-#include "models/aslip_approx.hpp"
+#include "packages/aslip/aslip_approx.hpp"
 
 #include <cmath>
 

@@ -18,19 +18,24 @@
 
 #include "hybrid/engine.hpp"
 #include "models/model.hpp"
+#include "models/spec.hpp"
 
 namespace hopstab::models {
 
+// The defaults here are the job table's defaults (models/spec.hpp reads them).
 struct SlipParams {
-  double mass = 80.0;      // M [kg]
-  double l0 = 1.0;         // rest length [m]
-  double g = 9.81;         // gravity [m/s^2]
-  double k = 0.0;          // stiffness [N/m] (from k or gamma = k l0 / (M g))
-  double theta_td = 0.0;   // nominal touch-down angle [rad]
-  double l_min = 0.0;      // leg length at which the leg bottoms out [m]
+  double mass = 80.0;                            // M [kg]
+  double l0 = 1.0;                               // rest length [m]
+  double g = 9.81;                               // gravity [m/s^2]
+  double k = 0.0;                                // stiffness [N/m] (k, or gamma = k l0 / (M g))
+  double theta_td = 110.0 * 3.14159265358979323846 / 180.0;  // nominal touch-down angle [rad]
+  double l_min = 0.1;                            // leg length at which it bottoms out [m]
 
-  static const ParamTable& Table();
-  static SlipParams FromParams(const ParamSet& p, const std::string& file);
+  static const ParamSpecBinder<SlipParams>& Spec();
+  static ParamTable Table() { return Spec().Table(); }
+  static SlipParams FromParams(const ParamSet& p, const std::string& file) {
+    return Spec().Make(p, file);
+  }
 };
 
 // The stance phase as an engine System (see hybrid/engine.hpp).
@@ -76,36 +81,38 @@ class SlipStance {
   double k_over_m_;
 };
 
-class SlipModel : public Model {
+class SlipModel : public Model, public FootPlacement {
  public:
   enum StateIndex { kY = 0, kXdot = 1 };
-  // Extras reported by Map(), in this order.
+  // Extras reported by Map(), in this order (the step and phase times and the step length
+  // are MapResult's standard outputs).
   enum Extra {
-    kTdTime = 0,  // apex -> touch-down [s]
-    kTdX,         // mass x relative to the foot at touch-down [m]
+    kTdX = 0,  // mass x relative to the foot at touch-down [m]
     kTdY,
     kTdYdot,
-    kStanceTime,  // touch-down -> take-off [s]
-    kToX,         // mass x relative to the foot at take-off [m]
+    kToX,      // mass x relative to the foot at take-off [m]
     kToY,
     kToXdot,
     kToYdot,
-    kThetaTo,     // take-off leg angle [rad]
-    kStepTime,    // apex -> apex [s]
-    kStepLength,  // apex -> apex horizontal distance [m]
+    kThetaTo,  // take-off leg angle [rad]
     kNumExtras
   };
 
   SlipModel(const SlipParams& p, const hybrid::IntegratorOptions& opt);
 
-  const std::string& Name() const override;
-  const std::vector<Component>& State() const override;
-  const std::vector<Component>& Inputs() const override;
-  const std::vector<Component>& Extras() const override;
+  // The package's declaration: name, state, inputs, extras, outputs, capabilities.
+  static const ModelInfo& Describe();
+  const ModelInfo& Info() const override { return Describe(); }
+  int HeightIndex() const override { return kY; }
   Vec NominalInput() const override;
   MapResult Map(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const override;
   std::vector<Vec> NeutralLeftVectors(const Vec& s, const Vec& u) const override;
   std::vector<int> DefaultPinned() const override { return {kY}; }
+  const FootPlacement* AsFootPlacement() const override { return this; }
+  // The foot lands l0 cos(theta_td) behind the mass at touch-down (Fig. 1).
+  double FootX(double x_apex, const Vec& s, const Vec& u, double td_time) const override {
+    return x_apex + s[kXdot] * td_time - p_.l0 * std::cos(u[0]);
+  }
 
   const SlipParams& params() const { return p_; }
   // Total mechanical energy of a stance state [J] (for tests and bookkeeping).

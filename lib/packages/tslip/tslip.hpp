@@ -47,6 +47,7 @@
 
 #include "hybrid/engine.hpp"
 #include "models/model.hpp"
+#include "models/spec.hpp"
 
 namespace hopstab::models {
 
@@ -56,7 +57,7 @@ struct TslipParams {
   double r_com = 0.1;     // hip-CoM distance [m] (Table I)
   double l0 = 1.0;        // leg rest length [m] (Table I)
   double g = 9.81;        // [m/s^2]
-  double k = 0.0;         // leg stiffness [N/m] (from k or k_tilde = k l0 / (m g))
+  double k = 0.0;         // leg stiffness [N/m] (k, or k_tilde = k l0 / (m g); required)
   double mu = 0.5;        // VBLA weight (eq. 1)
   double r_vpp = 0.0;     // CoM-VPP distance [m]
   double gamma = 0.0;     // nominal VPP angle [rad]
@@ -70,8 +71,12 @@ struct TslipParams {
   // Sampling step of flight phases in recorded trajectories [s].
   double traj_flight_dt = 0.005;
 
-  static const ParamTable& Table();
-  static TslipParams FromParams(const ParamSet& p, const std::string& file);
+  // The declarative spec: the defaults above are the job table's defaults.
+  static const ParamSpecBinder<TslipParams>& Spec();
+  static ParamTable Table() { return Spec().Table(); }
+  static TslipParams FromParams(const ParamSet& p, const std::string& file) {
+    return Spec().Make(p, file);
+  }
 };
 
 // The stance phase as an engine System (hybrid/engine.hpp).
@@ -153,32 +158,35 @@ class TslipStance {
   double cg_, sg_;
 };
 
-class TslipModel : public Model {
+class TslipModel : public Model, public VppPosture {
  public:
   enum StateIndex { kY = 0, kPhi = 1, kXdot = 2, kPhidot = 3 };
+  // Extras (the step and phase times and the step length are MapResult's standard outputs).
   enum Extra {
-    kTdTime = 0,  // apex -> touch-down [s]
-    kTdLegAngle,  // leg angle (foot -> hip) from +x at touch-down [rad]
-    kStanceTime,  // touch-down -> take-off [s]
-    kToLegAngle,  // leg angle at take-off [rad]
-    kToYdot,      // vertical CoM velocity at take-off [m/s]
-    kMaxTorque,   // largest |tau| over the stance steps [N m]
-    kMinLeg,      // shortest leg length over the stance steps [m]
-    kStepTime,    // apex -> apex [s]
-    kStepLength,  // apex -> apex CoM displacement [m]
+    kTdLegAngle = 0,  // leg angle (foot -> hip) from +x at touch-down [rad]
+    kToLegAngle,      // leg angle at take-off [rad]
+    kToYdot,          // vertical CoM velocity at take-off [m/s]
+    kMaxTorque,       // largest |tau| over the stance steps [N m]
+    kMinLeg,          // shortest leg length over the stance steps [m]
     kNumExtras
   };
 
   TslipModel(const TslipParams& p, const hybrid::IntegratorOptions& opt);
 
-  const std::string& Name() const override;
-  const std::vector<Component>& State() const override;
-  const std::vector<Component>& Inputs() const override;
-  const std::vector<Component>& Extras() const override;
+  static const ModelInfo& Describe();
+  const ModelInfo& Info() const override { return Describe(); }
+  int HeightIndex() const override { return kY; }
   Vec NominalInput() const override;
   MapResult Map(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const override;
   std::vector<Vec> NeutralLeftVectors(const Vec& s, const Vec& u) const override;
   std::vector<int> DefaultPinned() const override { return {kY}; }
+
+  // VppPosture (sec. II-D): the symmetric reference S* = [y, pi/2, 0, 0] (gamma* = 0), the
+  // reduced state [phi, xdot, phidot] of eq. 7 and eq. 13's final height.
+  const VppPosture* AsVppPosture() const override { return this; }
+  Vec UprightApex(double y) const override;
+  std::vector<int> PostureComponents() const override { return {kPhi, kXdot, kPhidot}; }
+  double FinalHeightEstimate(const Vec& s0) const override;
 
   const TslipParams& params() const { return p_; }
   const hybrid::IntegratorOptions& integrator() const { return opt_; }

@@ -27,7 +27,7 @@
 
 #include "common/params.hpp"
 #include "common/status.hpp"
-#include "models/moving_mass.hpp"
+#include "packages/moving_mass/moving_mass.hpp"
 
 namespace hopstab::control {
 

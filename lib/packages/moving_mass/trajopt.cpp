@@ -1,11 +1,11 @@
-#include "analyses/trajopt.hpp"
+#include "packages/moving_mass/trajopt.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 
 #include "common/errors.hpp"
-#include "models/moving_mass.hpp"
+#include "packages/moving_mass/moving_mass.hpp"
 #include "poincare/eigen.hpp"
 #include "poincare/fixed_point.hpp"
 
@@ -15,27 +15,23 @@ using models::MovingMass;
 using models::MovingMassModel;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-const MovingMassModel& Need(const models::Model& m, const std::string& file) {
-  const auto* mm = dynamic_cast<const MovingMassModel*>(&m);
-  if (!mm) throw ConfigError(file, "model.name", "this analysis needs the moving_mass model");
-  return *mm;
+// The package's own analyses rebuild their concrete model from the point's parameters and
+// integrator options (the values the runner built ctx.model from), so nothing casts; the
+// package registry pairs them with moving_mass only.
+std::unique_ptr<MovingMassModel> Rebuild(const PointContext& ctx) {
+  if (!ctx.model_params || !ctx.integrator) return nullptr;
+  return std::make_unique<MovingMassModel>(
+      models::MovingMassParams::FromParams(*ctx.model_params, ""), *ctx.integrator);
 }
 
-// Field offsets by name.
+// Checked field access by name: w("f")[i] throws past the field's end.
 class Writer {
  public:
-  Writer(const std::vector<FieldSpec>& f, double* out) : out_(out) {
-    size_t o = 0;
-    for (const FieldSpec& s : f) {
-      off_[s.name] = o;
-      o += s.size();
-    }
-  }
-  double* operator()(const std::string& name) const { return out_ + off_.at(name); }
+  explicit Writer(const PointOutput& out) : out_(out) {}
+  FieldSpan operator()(const std::string& name) const { return out_[name]; }
 
  private:
-  double* out_;
-  std::map<std::string, size_t> off_;
+  const PointOutput& out_;
 };
 
 MovingMass::Vec6 Full(const models::Vec& s) {
@@ -101,9 +97,11 @@ TrajoptAnalysis::TrajoptAnalysis(const ParamSet& base, const control::TrajOptOpt
   };
 }
 
-Status TrajoptAnalysis::Run(const PointContext& ctx, double* out) const {
-  const MovingMassModel& m = Need(ctx.model, "");
-  const Writer w(fields_, out);
+Status TrajoptAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
+  const std::unique_ptr<MovingMassModel> model = Rebuild(ctx);
+  if (!model) return Status::Fail(Outcome::kInvalidPoint, "needs the point's model parameters");
+  const MovingMassModel& m = *model;
+  const Writer w(out);
   const double h0 = ctx.params.Get("h_f_first"), h1 = ctx.params.Get("h_f_last");
   Status first_fail = Status::Ok();
   control::OptimalHop prev;
@@ -191,8 +189,7 @@ AnalysisEntry TrajoptAnalysis::Entry() {
             };
             return WithTrajOpt(t);
           },
-          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
-            Need(probe, file);
+          [](const ParamSet& base, const models::Model&, const std::string&) {
             return std::unique_ptr<Analysis>(
                 new TrajoptAnalysis(base, control::TrajOptOptions::FromParams(base)));
           }};
@@ -237,9 +234,11 @@ TrajoptStabilityAnalysis::TrajoptStabilityAnalysis(const ParamSet& base,
   };
 }
 
-Status TrajoptStabilityAnalysis::Run(const PointContext& ctx, double* out) const {
-  const MovingMassModel& m = Need(ctx.model, "");
-  const Writer w(fields_, out);
+Status TrajoptStabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
+  const std::unique_ptr<MovingMassModel> model = Rebuild(ctx);
+  if (!model) return Status::Fail(Outcome::kInvalidPoint, "needs the point's model parameters");
+  const MovingMassModel& m = *model;
+  const Writer w(out);
   const double h = ctx.params.Get("h_f");
   *w("h_f") = h;
   const control::OptimalHop hop = control::SolveOptimalHop(m, h, opt_);
@@ -338,8 +337,7 @@ AnalysisEntry TrajoptStabilityAnalysis::Entry() {
         for (const ParamSpec& p : poincare::NewtonOptions::Table()) t.push_back(p);
         return t;
       },
-      [](const ParamSet& base, const models::Model& probe, const std::string& file) {
-        Need(probe, file);
+      [](const ParamSet& base, const models::Model&, const std::string&) {
         return std::unique_ptr<Analysis>(
             new TrajoptStabilityAnalysis(base, control::TrajOptOptions::FromParams(base),
                                          poincare::NewtonOptions::FromParams(base)));

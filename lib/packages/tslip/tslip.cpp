@@ -1,4 +1,4 @@
-#include "models/tslip.hpp"
+#include "packages/tslip/tslip.hpp"
 
 #include <algorithm>
 #include <boost/math/tools/toms748_solve.hpp>
@@ -15,107 +15,87 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
-const ParamTable& TslipParams::Table() {
-  static const TslipParams d;
-  static const ParamTable t = {
-      {"mass", "kg", d.mass, 0, kInf, false, false, "trunk mass m (Table I)"},
-      {"inertia", "kg m^2", d.inertia, 0, kInf, false, false,
-       "trunk moment of inertia J about the CoM (Table I)"},
-      {"r_com", "m", d.r_com, 0, kInf, true, false, "hip-CoM distance along the trunk axis"},
-      {"l0", "m", d.l0, 0, kInf, false, false, "leg rest length"},
-      {"g", "m/s^2", d.g, 0, kInf, false, false, "gravitational acceleration"},
-      {"k_tilde",
-       "1",
-       kNaN,
-       0,
-       kInf,
-       false,
-       false,
-       "dimensionless stiffness k l0 / (m g)",
-       {},
-       false,
-       "k"},
-      {"k", "N/m", kNaN, 0, kInf, false, false, "leg stiffness", {}, false, "k_tilde"},
-      {"mu", "1", d.mu, 0, 1, true, true,
-       "VBLA weight of gravity vs velocity in the leg direction (eq. 1)"},
-      {"r_vpp", "m", d.r_vpp, 0, kInf, true, false, "CoM-VPP distance"},
-      {"gamma", "rad", d.gamma, -kPi, kPi, true, true,
-       "nominal VPP angle, clockwise from the trunk axis"},
-      {"l_min_frac", "1", 0.1, 0, 1, true, false, "leg bottoms out below this fraction of l0"},
-      {"vbla_timing",
-       "1",
-       0.0,
-       0,
-       1,
-       true,
-       true,
-       "when the VBLA direction is taken: continuously during the descent, or frozen at apex",
-       {"continuous", "apex"}},
-      {"flight_scan_step", "s", d.flight_scan_step, 0, kInf, false, false,
-       "scan step of the touch-down sign search in flight"},
-      {"flight_root_tol", "s", d.flight_root_tol, 0, kInf, false, false,
-       "bracket width of the touch-down time"},
-      {"flight_max_time", "s", d.flight_max_time, 0, kInf, false, false,
-       "longest apex -> touch-down time searched"},
-      {"traj_flight_dt", "s", d.traj_flight_dt, 0, kInf, false, false,
-       "sampling step of flight phases in recorded trajectories"},
-  };
-  return t;
-}
-
-TslipParams TslipParams::FromParams(const ParamSet& p, const std::string& file) {
-  (void)file;  // all checks are table checks (the k / k_tilde pair included)
-  TslipParams s;
-  s.mass = p.Get("mass");
-  s.inertia = p.Get("inertia");
-  s.r_com = p.Get("r_com");
-  s.l0 = p.Get("l0");
-  s.g = p.Get("g");
-  s.k = p.IsExplicit("k") ? p.Get("k") : p.Get("k_tilde") * s.mass * s.g / s.l0;
-  s.mu = p.Get("mu");
-  s.r_vpp = p.Get("r_vpp");
-  s.gamma = p.Get("gamma");
-  s.l_min = p.Get("l_min_frac") * s.l0;
-  s.vbla_timing = int(p.Get("vbla_timing"));
-  s.flight_scan_step = p.Get("flight_scan_step");
-  s.flight_root_tol = p.Get("flight_root_tol");
-  s.flight_max_time = p.Get("flight_max_time");
-  s.traj_flight_dt = p.Get("traj_flight_dt");
-  return s;
+const ParamSpecBinder<TslipParams>& TslipParams::Spec() {
+  using P = TslipParams;
+  static const ParamSpecBinder<P> b = [] {
+    ParamSpecBinder<P> s;
+    s.Real(&P::mass, "mass", "kg", "trunk mass m (Table I)").Above(0);
+    s.Real(&P::inertia, "inertia", "kg m^2", "trunk moment of inertia J about the CoM (Table I)")
+        .Above(0);
+    s.Real(&P::r_com, "r_com", "m", "hip-CoM distance along the trunk axis").AtLeast(0);
+    s.Real(&P::l0, "l0", "m", "leg rest length").Above(0);
+    s.Real(&P::g, "g", "m/s^2", "gravitational acceleration").Above(0);
+    s.Derived("k_tilde", "1", "dimensionless stiffness k l0 / (m g)").Above(0).OrElse("k");
+    s.Real(&P::k, "k", "N/m", "leg stiffness").Above(0).OrElse("k_tilde");
+    s.Real(&P::mu, "mu", "1", "VBLA weight of gravity vs velocity in the leg direction (eq. 1)")
+        .AtLeast(0)
+        .AtMost(1);
+    s.Real(&P::r_vpp, "r_vpp", "m", "CoM-VPP distance").AtLeast(0);
+    s.Real(&P::gamma, "gamma", "rad", "nominal VPP angle, clockwise from the trunk axis")
+        .AtLeast(-kPi)
+        .AtMost(kPi);
+    s.Derived("l_min_frac", "1", "leg bottoms out below this fraction of l0")
+        .Default(0.1)
+        .AtLeast(0)
+        .Below(1);
+    s.Choice(&P::vbla_timing, "vbla_timing", {"continuous", "apex"},
+             "when the VBLA direction is taken: continuously during the descent, or frozen at "
+             "apex");
+    s.Real(&P::flight_scan_step, "flight_scan_step", "s",
+           "scan step of the touch-down sign search in flight")
+        .Above(0);
+    s.Real(&P::flight_root_tol, "flight_root_tol", "s", "bracket width of the touch-down time")
+        .Above(0);
+    s.Real(&P::flight_max_time, "flight_max_time", "s", "longest apex -> touch-down time searched")
+        .Above(0);
+    s.Real(&P::traj_flight_dt, "traj_flight_dt", "s",
+           "sampling step of flight phases in recorded trajectories")
+        .Above(0);
+    s.Derive([](P& p, const ParamSet& v, const std::string&) {
+      if (!v.IsExplicit("k")) p.k = v.Get("k_tilde") * p.mass * p.g / p.l0;
+      p.l_min = v.Get("l_min_frac") * p.l0;
+    });
+    return s;
+  }();
+  return b;
 }
 
 TslipModel::TslipModel(const TslipParams& p, const hybrid::IntegratorOptions& opt)
     : p_(p), opt_(opt) {}
 
-const std::string& TslipModel::Name() const {
-  static const std::string n = "tslip";
-  return n;
-}
-const std::vector<Component>& TslipModel::State() const {
-  static const std::vector<Component> c = {{"y", "m", "CoM height at apex"},
-                                           {"phi", "rad", "trunk angle from +x (pi/2 upright)"},
-                                           {"xdot", "m/s", "CoM forward speed at apex"},
-                                           {"phidot", "rad/s", "trunk angular velocity at apex"}};
-  return c;
-}
-const std::vector<Component>& TslipModel::Inputs() const {
-  static const std::vector<Component> c = {
-      {"gamma", "rad", "VPP angle for the next stance (clockwise from the trunk axis)"}};
-  return c;
-}
-const std::vector<Component>& TslipModel::Extras() const {
-  static const std::vector<Component> c = {
-      {"td_time", "s", "apex to touch-down"},
-      {"td_leg_angle", "rad", "leg angle (foot to hip) from +x at touch-down"},
-      {"stance_time", "s", "touch-down to take-off"},
-      {"to_leg_angle", "rad", "leg angle at take-off"},
-      {"to_ydot", "m/s", "vertical CoM velocity at take-off"},
-      {"max_torque", "N m", "largest |hip torque| over the stance steps"},
-      {"min_leg", "m", "shortest leg over the stance steps"},
-      {"step_time", "s", "apex to apex"},
-      {"step_length", "m", "apex to apex CoM displacement"},
+const ModelInfo& TslipModel::Describe() {
+  static const ModelInfo i = {
+      "tslip",
+      "trunk-SLIP with VBLA and VPP posture control (Sharbafi et al., sec. II)",
+      {{"y", "m", "CoM height at apex"},
+       {"phi", "rad", "trunk angle from +x (pi/2 upright)"},
+       {"xdot", "m/s", "CoM forward speed at apex"},
+       {"phidot", "rad/s", "trunk angular velocity at apex"}},
+      {{"gamma", "rad", "VPP angle for the next stance (clockwise from the trunk axis)"}},
+      {
+          {"td_leg_angle", "rad", "leg angle (foot to hip) from +x at touch-down"},
+          {"to_leg_angle", "rad", "leg angle at take-off"},
+          {"to_ydot", "m/s", "vertical CoM velocity at take-off"},
+          {"max_torque", "N m", "largest |hip torque| over the stance steps"},
+          {"min_leg", "m", "shortest leg over the stance steps"},
+      },
+      unsigned(StandardOutput::kStepTime) | unsigned(StandardOutput::kTdTime) |
+          unsigned(StandardOutput::kStanceTime) | unsigned(StandardOutput::kStepLength),
+      Capability::kVppPosture,
   };
-  return c;
+  return i;
+}
+
+Vec TslipModel::UprightApex(double y) const {
+  Vec s(4);
+  s << y, kPi / 2.0, 0.0, 0.0;
+  return s;
+}
+
+double TslipModel::FinalHeightEstimate(const Vec& s0) const {
+  // Eq. 13: the forward and trunk kinetic energy at the first apex goes into height.
+  return s0[kY] + (s0[kXdot] * s0[kXdot] + p_.inertia * s0[kPhidot] * s0[kPhidot] / p_.mass) /
+                      (2.0 * p_.g);
 }
 Vec TslipModel::NominalInput() const { return Vec::Constant(1, p_.gamma); }
 
@@ -221,7 +201,7 @@ MapResult TslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
                            w};
   const double x_com_td = vx * t_td;       // CoM x from its apex position
   const double foot_x = x_com_td - x0[0];  // foot x in the same frame
-  r.extras[kTdTime] = t_td;
+  r.td_time = t_td;
   r.extras[kTdLegAngle] = std::atan2(-oy, -ox);
   if (traj) {
     traj->names = {"x", "y", "phi", "xdot", "ydot", "phidot"};
@@ -249,7 +229,7 @@ MapResult TslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
     return r;
   }
   const TslipStance::State& xt = sim.x;
-  r.extras[kStanceTime] = sim.t;
+  r.stance_time = sim.t;
   {
     const double hx = xt[0] - p_.r_com * std::cos(xt[2]);
     const double hy = xt[1] - p_.r_com * std::sin(xt[2]);
@@ -267,9 +247,9 @@ MapResult TslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
   r.next[kPhi] = xt[2] + xt[5] * t_rise;
   r.next[kXdot] = xt[3];
   r.next[kPhidot] = xt[5];
-  r.extras[kStepTime] = t_to + t_rise;
+  r.step_time = t_to + t_rise;
   const double x_apex = foot_x + xt[0] + xt[3] * t_rise;
-  r.extras[kStepLength] = x_apex;
+  r.step_length = x_apex;
   if (traj) {
     for (double t = p_.traj_flight_dt; t < t_rise; t += p_.traj_flight_dt) {
       traj->t.push_back(t_to + t);

@@ -1,4 +1,4 @@
-#include "models/aslip.hpp"
+#include "packages/aslip/aslip.hpp"
 
 #include <algorithm>
 #include <boost/math/tools/toms748_solve.hpp>
@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "common/errors.hpp"
-#include "models/aslip_approx.hpp"
+#include "packages/aslip/aslip_approx.hpp"
 
 namespace hopstab::models {
 namespace {
@@ -16,105 +16,63 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
-const ParamTable& AslipParams::Table() {
-  static const ParamTable t = {
-      {"mass", "kg", 80.0, 0, kInf, false, false, "point mass M (Table I)"},
-      {"l0", "m", 1.0, 0, kInf, false, false, "leg rest length l0 = l_act0 + l_k0"},
-      {"l_k0", "m", 0.5, 0, kInf, false, false, "spring rest length l_k,0 (Table I)"},
-      {"l_k_min", "m", 0.05, 0, kInf, true, false,
-       "spring stop: the spring may not get shorter (Table I; reaching it fails the jump)"},
-      {"g", "m/s^2", 9.81, 0, kInf, false, false, "gravitational acceleration"},
-      {"gamma",
-       "1",
-       kNaN,
-       0,
-       kInf,
-       false,
-       false,
-       "relative stiffness k l0 / (M g), eq. (12)",
-       {},
-       false,
-       "k"},
-      {"k", "N/m", kNaN, 0, kInf, false, false, "spring stiffness", {}, false, "gamma"},
-      {"theta_td", "rad", 103.0 * kPi / 180.0, 0, kPi, false, false,
-       "nominal touch-down angle from the +x axis (> 90 deg: foot ahead), Fig. 5: 103 deg"},
-      {"l_c1", "m", 0.0, -kInf, kInf, true, true,
-       "nominal actuator target while the leg shortens (> 0 compresses the spring)"},
-      {"l_c2", "m", 0.0, -kInf, kInf, true, true,
-       "nominal actuator target while the leg lengthens"},
-      {"v_c", "m/s", 0.5, 0, kInf, false, false, "speed of the l_c element (Table I)"},
-      {"l_act_max", "m", 0.1, 0, kInf, false, true,
-       "actuator displacement limit |l_act| (Table I); inf = unlimited"},
-      {"v_act_max", "m/s", 1.0, 0, kInf, false, true,
-       "actuator speed limit |v_act| (Table I); inf = unlimited"},
-      {"l_c_max", "m", 0.05, 0, kInf, true, true, "bound on |l_c1|, |l_c2| (Table I)"},
-      {"stance",
-       "",
-       0,
-       -kInf,
-       kInf,
-       true,
-       true,
-       "stance map: numerical integration or the closed-form approximation of sec. III-A",
-       {"numerical", "approximate"}},
-      {"feedback",
-       "",
-       0,
-       -kInf,
-       kInf,
-       true,
-       true,
-       "pfl: l_act = l_nl + l_c (eq. (4)); none: l_act = l_c (passive SLIP when l_c = 0)",
-       {"pfl", "none"}},
-      {"td_tension",
-       "",
-       0,
-       -kInf,
-       kInf,
-       true,
-       true,
-       "fail: a spring that would pull at touch-down (l_nl,TD < 0) fails the jump; allow: "
-       "integrate eq. (3) as it stands",
-       {"fail", "allow"}},
-      {"approx_time_tol", "s", 1e-12, 0, kInf, false, false,
-       "approximate map: take-off time bracket width at which the root search stops"},
-      {"approx_max_iter",
-       "1",
-       60,
-       1,
-       1e6,
-       true,
-       true,
-       "approximate map: iteration cap of the take-off root search",
-       {},
-       true},
-  };
-  return t;
-}
-
-AslipParams AslipParams::FromParams(const ParamSet& p, const std::string& file) {
-  AslipParams a;
-  a.mass = p.Get("mass");
-  a.l0 = p.Get("l0");
-  a.l_k0 = p.Get("l_k0");
-  a.l_k_min = p.Get("l_k_min");
-  a.g = p.Get("g");
-  a.k = p.IsExplicit("k") ? p.Get("k") : p.Get("gamma") * a.mass * a.g / a.l0;
-  a.theta_td = p.Get("theta_td");
-  a.l_c1 = p.Get("l_c1");
-  a.l_c2 = p.Get("l_c2");
-  a.v_c = p.Get("v_c");
-  a.l_act_max = p.Get("l_act_max");
-  a.v_act_max = p.Get("v_act_max");
-  a.l_c_max = p.Get("l_c_max");
-  a.approximate = p.Get("stance") == 1.0;
-  a.pfl = p.Get("feedback") == 0.0;
-  a.td_tension = p.Get("td_tension") == 1.0;
-  a.approx_time_tol = p.Get("approx_time_tol");
-  a.approx_max_iter = static_cast<int>(p.Get("approx_max_iter"));
-  if (a.l_k0 >= a.l0) throw ConfigError(file, "model.l_k0", "must be < l0");
-  if (a.l_k_min >= a.l_k0) throw ConfigError(file, "model.l_k_min", "must be < l_k0");
-  return a;
+const ParamSpecBinder<AslipParams>& AslipParams::Spec() {
+  using P = AslipParams;
+  static const ParamSpecBinder<P> b = [] {
+    ParamSpecBinder<P> s;
+    s.Real(&P::mass, "mass", "kg", "point mass M (Table I)").Above(0);
+    s.Real(&P::l0, "l0", "m", "leg rest length l0 = l_act0 + l_k0").Above(0);
+    s.Real(&P::l_k0, "l_k0", "m", "spring rest length l_k,0 (Table I)").Above(0);
+    s.Real(&P::l_k_min, "l_k_min", "m",
+           "spring stop: the spring may not get shorter (Table I; reaching it fails the jump)")
+        .AtLeast(0);
+    s.Real(&P::g, "g", "m/s^2", "gravitational acceleration").Above(0);
+    s.Derived("gamma", "1", "relative stiffness k l0 / (M g), eq. (12)").Above(0).OrElse("k");
+    s.Real(&P::k, "k", "N/m", "spring stiffness").Above(0).OrElse("gamma");
+    s.Real(&P::theta_td, "theta_td", "rad",
+           "nominal touch-down angle from the +x axis (> 90 deg: foot ahead), Fig. 5: 103 deg")
+        .Above(0)
+        .Below(kPi);
+    s.Real(&P::l_c1, "l_c1", "m",
+           "nominal actuator target while the leg shortens (> 0 compresses the spring)");
+    s.Real(&P::l_c2, "l_c2", "m", "nominal actuator target while the leg lengthens");
+    s.Real(&P::v_c, "v_c", "m/s", "speed of the l_c element (Table I)").Above(0);
+    s.Real(&P::l_act_max, "l_act_max", "m",
+           "actuator displacement limit |l_act| (Table I); inf = unlimited")
+        .Above(0)
+        .AtMost(kInf);
+    s.Real(&P::v_act_max, "v_act_max", "m/s",
+           "actuator speed limit |v_act| (Table I); inf = unlimited")
+        .Above(0)
+        .AtMost(kInf);
+    s.Real(&P::l_c_max, "l_c_max", "m", "bound on |l_c1|, |l_c2| (Table I)")
+        .AtLeast(0)
+        .AtMost(kInf);
+    s.Choice(&P::approximate, "stance", {"numerical", "approximate"},
+             "stance map: numerical integration or the closed-form approximation of sec. III-A");
+    s.Derived("feedback", "",
+              "pfl: l_act = l_nl + l_c (eq. (4)); none: l_act = l_c (passive SLIP when l_c = 0)")
+        .Default(0)
+        .Choices({"pfl", "none"});
+    s.Choice(&P::td_tension, "td_tension", {"fail", "allow"},
+             "fail: a spring that would pull at touch-down (l_nl,TD < 0) fails the jump; allow: "
+             "integrate eq. (3) as it stands");
+    s.Real(&P::approx_time_tol, "approx_time_tol", "s",
+           "approximate map: take-off time bracket width at which the root search stops")
+        .Above(0);
+    s.Count(&P::approx_max_iter, "approx_max_iter",
+            "approximate map: iteration cap of the take-off root search")
+        .AtLeast(1)
+        .AtMost(1e6);
+    s.Derive([](P& p, const ParamSet& v, const std::string& file) {
+      if (!v.IsExplicit("k")) p.k = v.Get("gamma") * p.mass * p.g / p.l0;
+      p.pfl = v.Get("feedback") == 0.0;
+      if (p.l_k0 >= p.l0) throw ConfigError(file, "model.l_k0", "must be < l0");
+      if (p.l_k_min >= p.l_k0) throw ConfigError(file, "model.l_k_min", "must be < l_k0");
+    });
+    return s;
+  }();
+  return b;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -270,50 +228,49 @@ struct AslipModel::TouchDown {
 AslipModel::AslipModel(const AslipParams& p, const hybrid::IntegratorOptions& opt)
     : p_(p), opt_(opt) {}
 
-const std::string& AslipModel::Name() const {
-  static const std::string n = "aslip";
-  return n;
-}
-const std::vector<Component>& AslipModel::State() const {
-  static const std::vector<Component> c = {{"y", "m", "apex height"},
-                                           {"xdot", "m/s", "forward speed at apex"}};
-  return c;
-}
-const std::vector<Component>& AslipModel::Inputs() const {
-  static const std::vector<Component> c = {
-      {"theta_td", "rad", "touch-down leg angle"},
-      {"l_c1", "m", "actuator target while the leg shortens"},
-      {"l_c2", "m", "actuator target while the leg lengthens"}};
-  return c;
-}
-const std::vector<Component>& AslipModel::Extras() const {
-  static const std::vector<Component> c = {
-      {"td_time", "s", "apex to touch-down"},
-      {"td_ydot", "m/s", "vertical velocity at touch-down"},
-      {"l_nl_td", "m", "l_nl at touch-down (spring pre-compression)"},
-      {"bottom_time", "s", "touch-down to the bottom of stance (l' = 0)"},
-      {"bottom_l", "m", "leg length at the bottom of stance"},
-      {"stance_time", "s", "touch-down to take-off"},
-      {"to_x", "m", "mass x from the foot at take-off"},
-      {"to_y", "m", "height at take-off"},
-      {"to_xdot", "m/s", "forward velocity at take-off"},
-      {"to_ydot", "m/s", "vertical velocity at take-off"},
-      {"theta_to", "rad", "take-off leg angle"},
-      {"l_act_to", "m", "actuator length at take-off"},
-      {"step_time", "s", "apex to apex"},
-      {"step_length", "m", "apex to apex horizontal distance (next apex x - apex x)"},
-      {"delta_energy", "J", "apex energy change E_a,next - E_a (eq. (11))"},
-      {"actuator_work", "J", "actuator work incl. the touch-down pre-compression"},
-      {"max_l_act", "m", "max |l_act| over stance"},
-      {"max_v_act", "m/s", "max |v_act| over stance"},
-      {"max_l_nl", "m", "max |l_nl| over stance"},
-      {"max_v_nl", "m/s", "max |v_nl| over stance"},
-      {"min_l_k", "m", "minimum spring length over stance"},
-      {"saturated", "1", "1 if an actuator limit was hit"},
-      {"sat_events", "1", "number of entries into a saturation"},
+const ModelInfo& AslipModel::Describe() {
+  static const ModelInfo i = {
+      "aslip",
+      "active SLIP, two-element actuation l_act = l_nl + l_c (Piovan & Byl, sec. II-B, III)",
+      {{"y", "m", "apex height"}, {"xdot", "m/s", "forward speed at apex"}},
+      {{"theta_td", "rad", "touch-down leg angle"},
+       {"l_c1", "m", "actuator target while the leg shortens"},
+       {"l_c2", "m", "actuator target while the leg lengthens"}},
+      {
+          {"td_ydot", "m/s", "vertical velocity at touch-down"},
+          {"l_nl_td", "m", "l_nl at touch-down (spring pre-compression)"},
+          {"bottom_time", "s", "touch-down to the bottom of stance (l' = 0)"},
+          {"bottom_l", "m", "leg length at the bottom of stance"},
+          {"to_x", "m", "mass x from the foot at take-off"},
+          {"to_y", "m", "height at take-off"},
+          {"to_xdot", "m/s", "forward velocity at take-off"},
+          {"to_ydot", "m/s", "vertical velocity at take-off"},
+          {"theta_to", "rad", "take-off leg angle"},
+          {"l_act_to", "m", "actuator length at take-off"},
+          {"delta_energy", "J", "apex energy change E_a,next - E_a (eq. (11))"},
+          {"actuator_work", "J", "actuator work incl. the touch-down pre-compression"},
+          {"max_l_act", "m", "max |l_act| over stance"},
+          {"max_v_act", "m/s", "max |v_act| over stance"},
+          {"max_l_nl", "m", "max |l_nl| over stance"},
+          {"max_v_nl", "m/s", "max |v_nl| over stance"},
+          {"min_l_k", "m", "minimum spring length over stance"},
+          {"saturated", "1", "1 if an actuator limit was hit"},
+          {"sat_events", "1", "number of entries into a saturation"},
+      },
+      unsigned(StandardOutput::kStepTime) | unsigned(StandardOutput::kTdTime) |
+          unsigned(StandardOutput::kStanceTime) | unsigned(StandardOutput::kStepLength),
+      Capability::kApproximateStanceMap | Capability::kFootPlacement,
   };
-  return c;
+  return i;
 }
+
+void AslipModel::DefaultInputBounds(Vec* lower, Vec* upper) const {
+  lower->resize(3);
+  upper->resize(3);
+  *lower << 85.0 * kPi / 180.0, -p_.l_c_max, -p_.l_c_max;
+  *upper << 170.0 * kPi / 180.0, p_.l_c_max, p_.l_c_max;
+}
+
 Vec AslipModel::NominalInput() const {
   Vec u(3);
   u << p_.theta_td, p_.l_c1, p_.l_c2;
@@ -360,7 +317,7 @@ bool AslipModel::Prepare(const Vec& s, const Vec& u, MapResult& r, TouchDown& td
   }
   td.t_fall = std::sqrt(2.0 * (td.y - y_td) / g);
   td.x = {p_.l0 * std::cos(td.theta), y_td, td.xd, -g * td.t_fall};
-  r.extras[kTdTime] = td.t_fall;
+  r.td_time = td.t_fall;
   r.extras[kTdYdot] = td.x[3];
   if (td.x[0] * td.x[2] + td.x[1] * td.x[3] >= 0.0) {
     r.status = Status::Fail(Outcome::kNoApex, "leg lengthens at touch-down");
@@ -372,7 +329,7 @@ bool AslipModel::Prepare(const Vec& s, const Vec& u, MapResult& r, TouchDown& td
 void AslipModel::Finish(const TouchDown& td, double t_stance, const std::array<double, 4>& xt,
                         double work, MapResult& r) const {
   const double g = p_.g;
-  r.extras[kStanceTime] = t_stance;
+  r.stance_time = t_stance;
   r.extras[kToX] = xt[0];
   r.extras[kToY] = xt[1];
   r.extras[kToXdot] = xt[2];
@@ -390,8 +347,8 @@ void AslipModel::Finish(const TouchDown& td, double t_stance, const std::array<d
   r.next = Vec(2);
   r.next[kY] = xt[1] + 0.5 * xt[3] * xt[3] / g;
   r.next[kXdot] = xt[2];
-  r.extras[kStepTime] = td.t_fall + t_stance + t_rise;
-  r.extras[kStepLength] = (xt[0] + xt[2] * t_rise) - (td.x[0] - td.xd * td.t_fall);
+  r.step_time = td.t_fall + t_stance + t_rise;
+  r.step_length = (xt[0] + xt[2] * t_rise) - (td.x[0] - td.xd * td.t_fall);
   r.extras[kDeltaEnergy] = ApexEnergy(r.next[kY], r.next[kXdot]) - ApexEnergy(td.y, td.xd);
   r.extras[kActuatorWork] = work;
   if (r.next[kY] < p_.l0) {
@@ -488,7 +445,7 @@ MapResult AslipModel::MapNumerical(const Vec& s, const Vec& u, Trajectory* traj)
          sim.x[AslipStance::kWork] * mgl0 + w_pre, r);
   if (traj && r.status.ok()) {
     const double t_rise = sim.x[3] / p_.g;
-    traj->t.push_back(r.extras[kStepTime]);
+    traj->t.push_back(r.step_time);
     traj->x.push_back({sim.x[0] + sim.x[2] * t_rise, r.next[kY], sim.x[2], 0.0,
                        sim.x[AslipStance::kLact], sim.x[AslipStance::kLc],
                        sim.x[AslipStance::kWork] * mgl0});

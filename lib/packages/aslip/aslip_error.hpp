@@ -36,7 +36,10 @@ class AslipErrorAnalysis : public Analysis {
  public:
   explicit AslipErrorAnalysis(const AslipErrorOptions& o);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
-  Status Run(const PointContext& ctx, double* out) const override;
+ protected:
+  Status Compute(const PointContext& ctx, const PointOutput& out) const override;
+
+ public:
   static AnalysisEntry Entry();
 
  private:

@@ -1,4 +1,4 @@
-#include "models/slip.hpp"
+#include "packages/slip/slip.hpp"
 
 #include <cmath>
 #include <limits>
@@ -12,66 +12,56 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
-const ParamTable& SlipParams::Table() {
-  static const ParamTable t = {
-      {"mass", "kg", 80.0, 0, kInf, false, false, "point mass M"},
-      {"l0", "m", 1.0, 0, kInf, false, false, "leg rest length"},
-      {"g", "m/s^2", 9.81, 0, kInf, false, false, "gravitational acceleration"},
-      {"gamma", "1", kNaN, 0, kInf, false, false, "relative stiffness k l0 / (M g)", {}, false,
-       "k"},
-      {"k", "N/m", kNaN, 0, kInf, false, false, "leg stiffness", {}, false, "gamma"},
-      {"theta_td", "rad", 110.0 * kPi / 180.0, 0, kPi, false, false,
-       "touch-down leg angle from the +x axis (110 deg = foot ahead of the mass)"},
-      {"l_min_frac", "1", 0.1, 0, 1, true, false,
-       "leg bottoms out below this fraction of l0"},
-  };
-  return t;
-}
-
-SlipParams SlipParams::FromParams(const ParamSet& p, const std::string& file) {
-  (void)file;  // all checks are table checks (the gamma/k pair included)
-  SlipParams s;
-  s.mass = p.Get("mass");
-  s.l0 = p.Get("l0");
-  s.g = p.Get("g");
-  s.k = p.IsExplicit("k") ? p.Get("k") : p.Get("gamma") * s.mass * s.g / s.l0;
-  s.theta_td = p.Get("theta_td");
-  s.l_min = p.Get("l_min_frac") * s.l0;
-  return s;
+const ParamSpecBinder<SlipParams>& SlipParams::Spec() {
+  static const ParamSpecBinder<SlipParams> b = [] {
+    ParamSpecBinder<SlipParams> s;
+    s.Real(&SlipParams::mass, "mass", "kg", "point mass M").Above(0);
+    s.Real(&SlipParams::l0, "l0", "m", "leg rest length").Above(0);
+    s.Real(&SlipParams::g, "g", "m/s^2", "gravitational acceleration").Above(0);
+    s.Derived("gamma", "1", "relative stiffness k l0 / (M g)").Above(0).OrElse("k");
+    s.Real(&SlipParams::k, "k", "N/m", "leg stiffness").Above(0).OrElse("gamma");
+    s.Real(&SlipParams::theta_td, "theta_td", "rad",
+           "touch-down leg angle from the +x axis (110 deg = foot ahead of the mass)")
+        .Above(0)
+        .Below(kPi);
+    s.Derived("l_min_frac", "1", "leg bottoms out below this fraction of l0")
+        .Default(0.1)
+        .AtLeast(0)
+        .Below(1);
+    // k from gamma when gamma is given; the leg's stop as a length (the table checks the pair).
+    s.Derive([](SlipParams& p, const ParamSet& v, const std::string&) {
+      if (!v.IsExplicit("k")) p.k = v.Get("gamma") * p.mass * p.g / p.l0;
+      p.l_min = v.Get("l_min_frac") * p.l0;
+    });
+    return s;
+  }();
+  return b;
 }
 
 SlipModel::SlipModel(const SlipParams& p, const hybrid::IntegratorOptions& opt)
     : p_(p), opt_(opt), stance_(p) {}
 
-const std::string& SlipModel::Name() const {
-  static const std::string n = "slip";
-  return n;
-}
-const std::vector<Component>& SlipModel::State() const {
-  static const std::vector<Component> c = {{"y", "m", "apex height"},
-                                           {"xdot", "m/s", "forward speed at apex"}};
-  return c;
-}
-const std::vector<Component>& SlipModel::Inputs() const {
-  static const std::vector<Component> c = {{"theta_td", "rad", "touch-down leg angle"}};
-  return c;
-}
-const std::vector<Component>& SlipModel::Extras() const {
-  static const std::vector<Component> c = {
-      {"td_time", "s", "apex to touch-down"},
-      {"td_x", "m", "mass x from the foot at touch-down"},
-      {"td_y", "m", "height at touch-down"},
-      {"td_ydot", "m/s", "vertical velocity at touch-down"},
-      {"stance_time", "s", "touch-down to take-off"},
-      {"to_x", "m", "mass x from the foot at take-off"},
-      {"to_y", "m", "height at take-off"},
-      {"to_xdot", "m/s", "forward velocity at take-off"},
-      {"to_ydot", "m/s", "vertical velocity at take-off"},
-      {"theta_to", "rad", "take-off leg angle"},
-      {"step_time", "s", "apex to apex"},
-      {"step_length", "m", "apex to apex horizontal distance"},
+const ModelInfo& SlipModel::Describe() {
+  static const ModelInfo i = {
+      "slip",
+      "passive SLIP (Piovan & Byl, sec. II-A)",
+      {{"y", "m", "apex height"}, {"xdot", "m/s", "forward speed at apex"}},
+      {{"theta_td", "rad", "touch-down leg angle"}},
+      {
+          {"td_x", "m", "mass x from the foot at touch-down"},
+          {"td_y", "m", "height at touch-down"},
+          {"td_ydot", "m/s", "vertical velocity at touch-down"},
+          {"to_x", "m", "mass x from the foot at take-off"},
+          {"to_y", "m", "height at take-off"},
+          {"to_xdot", "m/s", "forward velocity at take-off"},
+          {"to_ydot", "m/s", "vertical velocity at take-off"},
+          {"theta_to", "rad", "take-off leg angle"},
+      },
+      unsigned(StandardOutput::kStepTime) | unsigned(StandardOutput::kTdTime) |
+          unsigned(StandardOutput::kStanceTime) | unsigned(StandardOutput::kStepLength),
+      Capability::kFootPlacement,
   };
-  return c;
+  return i;
 }
 Vec SlipModel::NominalInput() const { return Vec::Constant(1, p_.theta_td); }
 
@@ -122,7 +112,7 @@ MapResult SlipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
   }
   const double t_fall = std::sqrt(2.0 * (y - y_td) / g);
   SlipStance::State x0 = {p_.l0 * std::cos(th), y_td, xd, -g * t_fall};
-  r.extras[kTdTime] = t_fall;
+  r.td_time = t_fall;
   r.extras[kTdX] = x0[0];
   r.extras[kTdY] = y_td;
   r.extras[kTdYdot] = x0[3];
@@ -149,7 +139,7 @@ MapResult SlipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
     return r;
   }
   const SlipStance::State& xt = sim.x;
-  r.extras[kStanceTime] = sim.t;
+  r.stance_time = sim.t;
   r.extras[kToX] = xt[0];
   r.extras[kToY] = xt[1];
   r.extras[kToXdot] = xt[2];
@@ -164,10 +154,10 @@ MapResult SlipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
   r.next = Vec(2);
   r.next[kY] = xt[1] + 0.5 * xt[3] * xt[3] / g;
   r.next[kXdot] = xt[2];
-  r.extras[kStepTime] = t_fall + sim.t + t_rise;
-  r.extras[kStepLength] = (xt[0] + xt[2] * t_rise) - (x0[0] - xd * t_fall);
+  r.step_time = t_fall + sim.t + t_rise;
+  r.step_length = (xt[0] + xt[2] * t_rise) - (x0[0] - xd * t_fall);
   if (traj) {
-    traj->t.push_back(r.extras[kStepTime]);
+    traj->t.push_back(r.step_time);
     traj->x.push_back({xt[0] + xt[2] * t_rise, r.next[kY], xt[2], 0.0});
     traj->domain.push_back(2);
   }

@@ -59,6 +59,7 @@
 
 #include "hybrid/engine.hpp"
 #include "models/model.hpp"
+#include "models/spec.hpp"
 
 namespace hopstab::models {
 
@@ -68,8 +69,8 @@ struct AslipParams {
   double l_k0 = 0.5;              // spring rest length [m]
   double l_k_min = 0.05;          // spring stop [m]
   double g = 9.81;                // [m/s^2]
-  double k = 0.0;                 // [N/m] (from k or gamma = k l0 / (M g))
-  double theta_td = 0.0;          // nominal touch-down angle [rad]
+  double k = 0.0;                 // [N/m] (k, or gamma = k l0 / (M g); required)
+  double theta_td = 103.0 * 3.14159265358979323846 / 180.0;  // nominal touch-down angle (Fig. 5)
   double l_c1 = 0.0, l_c2 = 0.0;  // nominal actuator targets [m]
   double v_c = 0.5;               // actuator speed of the l_c element [m/s]
   double l_act_max = 0.1;         // |l_act| limit [m]
@@ -82,8 +83,12 @@ struct AslipParams {
   double approx_time_tol = 1e-12;
   int approx_max_iter = 60;
 
-  static const ParamTable& Table();
-  static AslipParams FromParams(const ParamSet& p, const std::string& file);
+  // The declarative spec: the defaults above are the job table's defaults.
+  static const ParamSpecBinder<AslipParams>& Spec();
+  static ParamTable Table() { return Spec().Table(); }
+  static AslipParams FromParams(const ParamSet& p, const std::string& file) {
+    return Spec().Make(p, file);
+  }
 };
 
 // The stance phase as an engine System. Domain = phase * 15 + motion * 5 + mode: phase 0
@@ -344,25 +349,22 @@ inline void AslipStance::Flow(int d, double, const State& x, State& dx) const {
   dx[kWork] = p_.k * (p_.l0 + l_act - l) * v_act * inv_mgl0_;
 }
 
-class AslipModel : public Model {
+class AslipModel : public Model, public ApproximateStanceMap, public FootPlacement {
  public:
   enum StateIndex { kY = 0, kXdot = 1 };
   enum InputIndex { kThetaTd = 0, kLc1 = 1, kLc2 = 2 };
+  // Extras (the step and phase times and the step length are MapResult's standard outputs).
   enum Extra {
-    kTdTime = 0,  // apex -> touch-down [s]
-    kTdYdot,      // vertical velocity at touch-down [m/s]
-    kLnlTd,       // l_nl at touch-down (spring pre-compression) [m]
-    kBottomTime,  // touch-down -> bottom (l' = 0) [s]
-    kBottomL,     // leg length at the bottom [m]
-    kStanceTime,  // touch-down -> take-off [s]
-    kToX,         // mass x from the foot at take-off [m]
+    kTdYdot = 0,    // vertical velocity at touch-down [m/s]
+    kLnlTd,         // l_nl at touch-down (spring pre-compression) [m]
+    kBottomTime,    // touch-down -> bottom (l' = 0) [s]
+    kBottomL,       // leg length at the bottom [m]
+    kToX,           // mass x from the foot at take-off [m]
     kToY,
     kToXdot,
     kToYdot,
     kThetaTo,       // take-off leg angle [rad]
     kLactTo,        // actuator length at take-off [m]
-    kStepTime,      // apex -> apex [s]
-    kStepLength,    // apex -> apex horizontal distance [m] (next apex x - this apex x)
     kDeltaEnergy,   // E_a,next - E_a, eq. (11) [J]
     kActuatorWork,  // work done by the actuator, pre-compression included [J]
     kMaxLact,       // max |l_act| over stance [m]
@@ -377,20 +379,28 @@ class AslipModel : public Model {
 
   AslipModel(const AslipParams& p, const hybrid::IntegratorOptions& opt);
 
-  const std::string& Name() const override;
-  const std::vector<Component>& State() const override;
-  const std::vector<Component>& Inputs() const override;
-  const std::vector<Component>& Extras() const override;
+  static const ModelInfo& Describe();
+  const ModelInfo& Info() const override { return Describe(); }
+  int HeightIndex() const override { return kY; }
   Vec NominalInput() const override;
+  // The apex controller's default box: theta_td in [85, 170] deg (Fig. 10), |l_c| <= l_c_max.
+  void DefaultInputBounds(Vec* lower, Vec* upper) const override;
   MapResult Map(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const override;
   std::vector<Vec> NeutralLeftVectors(const Vec& s, const Vec& u) const override;
 
   // Both stance maps, whatever the `stance` parameter says (for comparisons and tests).
-  MapResult MapNumerical(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const;
+  const ApproximateStanceMap* AsApproximateStanceMap() const override { return this; }
+  MapResult MapNumerical(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const override;
   // Extras kMaxLact .. kMinLk, the saturation flag and the forward-velocity and spring-stop
   // checks are evaluated at touch-down, the segment boundaries and take-off only (the closed
   // forms are not sampled in between); actuator_work is NaN (not part of the approximation).
-  MapResult MapApproximate(const Vec& s, const Vec& u) const;
+  MapResult MapApproximate(const Vec& s, const Vec& u) const override;
+
+  // The foot lands l0 cos(theta_td) behind the mass at touch-down (sec. V).
+  const FootPlacement* AsFootPlacement() const override { return this; }
+  double FootX(double x_apex, const Vec& s, const Vec& u, double td_time) const override {
+    return x_apex + s[kXdot] * td_time - p_.l0 * std::cos(u[kThetaTd]);
+  }
 
   const AslipParams& params() const { return p_; }
   double ApexEnergy(double y, double xdot) const {

@@ -1,4 +1,4 @@
-#include "control/trajopt_hop.hpp"
+#include "packages/moving_mass/trajopt_hop.hpp"
 
 #include <algorithm>
 #include <cmath>
