@@ -26,8 +26,8 @@ struct AxisLayout {
 struct FieldLayout {
   std::string name, units, doc;
   std::vector<std::uint64_t> shape;  // per point
-  std::vector<std::string> dims;                 // names of the trailing dimensions
-  std::vector<std::vector<std::string>> labels;  // per trailing dimension, or empty
+  std::vector<std::string> dims = {};                 // names of the trailing dimensions
+  std::vector<std::vector<std::string>> labels = {};  // per trailing dimension, or empty
   bool run_dependent = false;                    // stored under /timings (docs/CONTRACTS.md)
   std::uint64_t size() const {
     std::uint64_t n = 1;

@@ -76,8 +76,8 @@ TEST(AslipModel, IdleActuatorIsThePassiveSlip) {
       if (!rs.status.ok()) continue;
       EXPECT_NEAR(ra.next[0], rs.next[0], 1e-8);
       EXPECT_NEAR(ra.next[1], rs.next[1], 1e-8);
-      EXPECT_NEAR(ra.extras[AslipModel::kStepLength], rs.extras[SlipModel::kStepLength], 1e-8);
-      EXPECT_NEAR(ra.extras[AslipModel::kStanceTime], rs.extras[SlipModel::kStanceTime], 1e-8);
+      EXPECT_NEAR(ra.step_length, rs.step_length, 1e-8);
+      EXPECT_NEAR(ra.stance_time, rs.stance_time, 1e-8);
       EXPECT_NEAR(ra.extras[AslipModel::kActuatorWork], 0.0, 1e-9);
       EXPECT_EQ(a.NeutralLeftVectors(Apex(1.3, xd), In(th, 0, 0)).size(), 1u);
     }
@@ -96,7 +96,7 @@ TEST(AslipModel, LegLengthFollowsEqs5And6SegmentBySegment) {
     const MapResult r = m.MapNumerical(Apex(1.4, 2.0), In(103, c1, c2), &tr);
     ASSERT_TRUE(r.status.ok());
     ASSERT_EQ(r.extras[AslipModel::kSaturated], 0.0);
-    const double t_fall = r.extras[AslipModel::kTdTime];
+    const double t_fall = r.td_time;
     const double t_b = r.extras[AslipModel::kBottomTime];
     // Segment switch times and the actuator law l_c(t) (Fig. 4).
     const double t1 = std::fabs(c1) / p.v_c;

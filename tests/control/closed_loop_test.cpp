@@ -15,21 +15,15 @@ namespace {
 class Toy : public models::Model {
  public:
   explicit Toy(double a) : a_(a) {}
-  const std::string& Name() const override {
-    static const std::string n = "toy";
-    return n;
-  }
-  const std::vector<models::Component>& State() const override {
-    static const std::vector<models::Component> c = {{"x", "m", "x"}};
-    return c;
-  }
-  const std::vector<models::Component>& Inputs() const override {
-    static const std::vector<models::Component> c = {{"u", "m", "u"}};
-    return c;
-  }
-  const std::vector<models::Component>& Extras() const override {
-    static const std::vector<models::Component> c = {{"other", "1", ""}, {"step_time", "s", ""}};
-    return c;
+  const models::ModelInfo& Info() const override {
+    static const models::ModelInfo i = {"toy",
+                                        "",
+                                        {{"x", "m", "x"}},
+                                        {{"u", "m", "u"}},
+                                        {{"other", "1", ""}},
+                                        unsigned(models::StandardOutput::kStepTime),
+                                        {}};
+    return i;
   }
   Vec NominalInput() const override { return Vec::Constant(1, 0.5); }
   models::MapResult Map(const Vec& s, const Vec& u, models::Trajectory* traj) const override {
@@ -45,7 +39,8 @@ class Toy : public models::Model {
       return r;
     }
     r.next = Vec::Constant(1, a_ * s[0] + u[0]);
-    r.extras = {-1.0, 1.0 + s[0]};
+    r.extras = {-1.0};
+    r.step_time = 1.0 + s[0];
     return r;
   }
 

@@ -54,7 +54,7 @@ TEST(Foothold, FootPositionIsTheBallisticTouchDown) {
   ASSERT_TRUE(r.status.ok()) << int(r.status.code) << r.status.message;
   const double t = std::sqrt(2.0 * (1.5 - std::sin(104 * kDeg)) / 9.81);
   const double xf = 0.3 + 1.8 * t - std::cos(104 * kDeg);  // foot ahead of the mass
-  EXPECT_NEAR(pl.FootX(0.3, s, u, r.extras[models::AslipModel::kTdTime]), xf, 1e-9);
+  EXPECT_NEAR(pl.FootX(0.3, s, u, r.td_time), xf, 1e-9);
   EXPECT_DOUBLE_EQ(pl.NearestDistance(0.7), 0.2);
   EXPECT_DOUBLE_EQ(pl.NearestDistance(1.2), 0.3);
   EXPECT_DOUBLE_EQ(pl.NearestDistance(2.0), 0.5);
@@ -80,7 +80,7 @@ TEST(Foothold, OneStepLandsOnAReachableFoothold) {
   ASSERT_TRUE(pl.Decide(m, s, st, &u, nullptr).ok());
   const models::MapResult got = m.MapNumerical(s, u);
   ASSERT_TRUE(got.status.ok());
-  EXPECT_LT(pl.NearestDistance(pl.FootX(0.0, s, u, got.extras[models::AslipModel::kTdTime])), 1e-4);
+  EXPECT_LT(pl.NearestDistance(pl.FootX(0.0, s, u, got.td_time)), 1e-4);
   for (int i = 0; i < 3; ++i) {
     EXPECT_GE(u[i], o.apex.lower[i]);
     EXPECT_LE(u[i], o.apex.upper[i]);
@@ -123,7 +123,7 @@ TEST(Foothold, ReachableSequenceIsHitWithTheNumericalMap) {
     const models::MapResult r = m.MapNumerical(s, *u);
     ASSERT_TRUE(r.status.ok()) << s.transpose() << " " << r.status.message;
     feet_known.push_back(BallisticFoot(x, s, *u));
-    x += r.extras[models::AslipModel::kStepLength];
+    x += r.step_length;
     s = r.next;
   }
   FootholdOptions o = Opts(feet_known, 3, InnerMap::kNumerical);
@@ -143,7 +143,7 @@ TEST(Foothold, ReachableSequenceIsHitWithTheNumericalMap) {
     const models::MapResult r = m.MapNumerical(s, ui);
     ASSERT_TRUE(r.status.ok());
     EXPECT_LT(pl.NearestDistance(BallisticFoot(x, s, ui)), 1e-3) << i;  // skipping allowed
-    x += r.extras[models::AslipModel::kStepLength];
+    x += r.step_length;
     s = r.next;
   }
 }

@@ -27,13 +27,12 @@ double CpuSeconds() {
 // The model with every input but `free_` fixed to `u_` (a one-input view of the map).
 class LastInput : public models::Model {
  public:
-  LastInput(const models::Model& m, Vec u, int free) : m_(m), u_(std::move(u)), free_(free) {
-    in_ = {m.Inputs()[size_t(free)]};
+  LastInput(const models::Model& m, Vec u, int free)
+      : m_(m), u_(std::move(u)), free_(free), info_(m.Info()) {
+    info_.inputs = {m.Inputs()[size_t(free)]};
+    info_.capabilities = {};
   }
-  const std::string& Name() const override { return m_.Name(); }
-  const std::vector<models::Component>& State() const override { return m_.State(); }
-  const std::vector<models::Component>& Inputs() const override { return in_; }
-  const std::vector<models::Component>& Extras() const override { return m_.Extras(); }
+  const models::ModelInfo& Info() const override { return info_; }
   Vec NominalInput() const override { return u_.segment(free_, 1); }
   models::MapResult Map(const Vec& s, const Vec& u, models::Trajectory* traj) const override {
     Vec full = u_;
@@ -45,7 +44,7 @@ class LastInput : public models::Model {
   const models::Model& m_;
   Vec u_;
   int free_;
-  std::vector<models::Component> in_;
+  models::ModelInfo info_;
 };
 
 TEST(ReplanPerf, DISABLED_LcTwoReplanTime) {

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <thread>
 
@@ -32,6 +34,10 @@ std::vector<std::string> SmokeJobs() {
 
 bool BitEqual(const models::MapResult& a, const models::MapResult& b) {
   if (a.status.code != b.status.code || a.extras.size() != b.extras.size()) return false;
+  for (const auto& o : models::StandardOutputs()) {
+    const double x = a.Standard(o.which), y = b.Standard(o.which);
+    if (std::memcmp(&x, &y, sizeof x) != 0) return false;
+  }
   if (a.status.ok() && std::memcmp(a.next.data(), b.next.data(), sizeof(double) * a.next.size()) != 0)
     return false;
   return std::memcmp(a.extras.data(), b.extras.data(), sizeof(double) * a.extras.size()) == 0;
@@ -59,6 +65,24 @@ TEST(ModelConformance, MapsAreDeclaredDeterministicAndThreadSafe) {
     const models::Vec u = m->NominalInput();
     const models::MapResult r1 = m->Map(s, u);
     EXPECT_EQ(r1.extras.size(), m->Extras().size());
+    // A standard output the model reports is finite after a successful step; one it does not
+    // report stays NaN (so a closed loop never reads a stale number as a time).
+    for (const auto& o : models::StandardOutputs()) {
+      if (!r1.status.ok()) break;
+      const double v = r1.Standard(o.which);
+      if (m->Info().Reports(o.which)) {
+        EXPECT_TRUE(std::isfinite(v)) << o.component.name;
+      } else {
+        EXPECT_TRUE(std::isnan(v)) << o.component.name;
+      }
+    }
+    // Declared capabilities are exactly the implemented ones.
+    const models::CapabilitySet caps = m->Info().capabilities;
+    EXPECT_EQ(caps.Has(models::Capability::kApproximateStanceMap),
+              m->AsApproximateStanceMap() != nullptr);
+    EXPECT_EQ(caps.Has(models::Capability::kVppPosture), m->AsVppPosture() != nullptr);
+    EXPECT_EQ(caps.Has(models::Capability::kFootPlacement), m->AsFootPlacement() != nullptr);
+    EXPECT_TRUE(m->HeightIndex() >= -1 && m->HeightIndex() < int(s.size()));
     if (r1.status.ok()) {
       ASSERT_EQ(r1.next.size(), s.size());
       for (int i = 0; i < r1.next.size(); ++i) EXPECT_TRUE(std::isfinite(r1.next[i]));
@@ -80,5 +104,47 @@ TEST(ModelConformance, MapsAreDeclaredDeterministicAndThreadSafe) {
   }
 }
 
+}  // namespace
+}  // namespace hopstab
+
+namespace hopstab {
+namespace {
+// Every default in a package's spec passes its own range check (one source of defaults: the
+// struct initialisers the spec reads, e.g. a theta_td of 0 against a (0, pi) range fails).
+TEST(ModelSpec, DefaultsAreInsideTheirRanges) {
+  for (const models::ModelEntry& e : packages::Models())
+    for (const ParamSpec& p : e.params) {
+      if (p.required() || !p.alternative.empty()) continue;
+      EXPECT_EQ(p.Check(p.default_value), "") << e.name << "." << p.key;
+    }
+}
+
+// The package boundary: a concrete model's headers are included only inside its own package
+// (tests may look inside), and nothing in lib/ or apps/ downcasts a model.
+TEST(ModelPackages, NothingOutsideAPackageSeesItsModel) {
+  const fs::path root = fs::path(HOPSTAB_SOURCE_DIR);
+  for (const char* top : {"lib", "apps"})
+    for (const auto& f : fs::recursive_directory_iterator(root / top)) {
+      const std::string ext = f.path().extension().string();
+      if (ext != ".cpp" && ext != ".hpp") continue;
+      const std::string rel = fs::relative(f.path(), root).string();
+      std::ifstream in(f.path());
+      std::string line;
+      while (std::getline(in, line)) {
+        const size_t inc = line.find("#include \"packages/");
+        if (inc != std::string::npos) {
+          const std::string target = line.substr(inc + 19);
+          const std::string pkg = target.substr(0, target.find('/'));
+          const bool own = rel.rfind("lib/packages/" + pkg + "/", 0) == 0;
+          const bool registry_line = target.find("/package.hpp") != std::string::npos ||
+                                     target.rfind("registry.hpp", 0) == 0 ||
+                                     target.rfind("package.hpp", 0) == 0;
+          EXPECT_TRUE(own || registry_line) << rel << ": " << line;
+        }
+        if (rel.rfind("lib/io/", 0) != 0)
+          EXPECT_EQ(line.find("dynamic_cast"), std::string::npos) << rel << ": " << line;
+      }
+    }
+}
 }  // namespace
 }  // namespace hopstab

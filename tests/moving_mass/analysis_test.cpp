@@ -16,15 +16,29 @@ ParamSet Resolve(const AnalysisEntry& e, const models::ModelEntry& me,
   return ParamSet::Resolve(e.params(me), given, "", "analysis");
 }
 
-std::unique_ptr<models::Model> MakeModel(int springs, double pd_kp = 0, double pd_kd = 0) {
+// A model with the parameter values and options it was built from (a package's own
+// analyses rebuild their concrete model from these, as in a job).
+struct Built {
+  ParamSet params;
+  hybrid::IntegratorOptions options;
+  std::unique_ptr<models::Model> model;
+  const models::Model& operator*() const { return *model; }
+  PointContext Context(const ParamSet& analysis) const {
+    return {*model, analysis, 0, 1, &params, &options};
+  }
+};
+
+Built MakeModel(int springs, double pd_kp = 0, double pd_kd = 0) {
   const models::ModelEntry* me = packages::FindModel("moving_mass");
   std::map<std::string, double> g = {{"springs", springs}};
   if (pd_kp > 0) g["pd_kp"] = pd_kp;
   if (pd_kd > 0) g["pd_kd"] = pd_kd;
-  hybrid::IntegratorOptions o;
-  o.rtol = o.atol = 1e-11;
-  o.max_step = 1e-3;
-  return me->make(ParamSet::Resolve(me->params, g, "", "model"), o, "");
+  Built b;
+  b.options.rtol = b.options.atol = 1e-11;
+  b.options.max_step = 1e-3;
+  b.params = ParamSet::Resolve(me->params, g, "", "model");
+  b.model = me->make(b.params, b.options, "");
+  return b;
 }
 
 std::map<std::string, const double*> Fields(const Analysis& a, const std::vector<double>& out) {
@@ -54,7 +68,7 @@ TEST(TrajoptAnalysis, WarmStartedClearancesAndEfficiencies) {
     size_t n = 0;
     for (const FieldSpec& s : a->Fields()) n += s.size();
     std::vector<double> out(n, std::nan(""));
-    const Status st = a->Run({*m, p, 0, 1}, out.data());
+    const Status st = a->Run(m.Context(p), out.data());
     ASSERT_TRUE(st.ok()) << st.message;
     const auto f = Fields(*a, out);
     for (int c = 0; c < 2; ++c) {
@@ -96,7 +110,7 @@ TEST(TrajoptStabilityAnalysis, OpenLoopVerdictsAtPoint3m) {
     size_t n = 0;
     for (const FieldSpec& s : a->Fields()) n += s.size();
     std::vector<double> out(n, std::nan(""));
-    const Status st = a->Run({*m, p, 0, 1}, out.data());
+    const Status st = a->Run(m.Context(p), out.data());
     const auto f = Fields(*a, out);
     std::printf(
         "springs %d PD %g/%g: %s lambda_max %.3f eig %.3f%+.3fi %.3f%+.3fi %.3f "

@@ -104,7 +104,7 @@ TEST(TslipVpp, ForcePointsThroughVppAlongAPerturbedStance) {
   // Re-run the stance directly from the touch-down state to get foot-relative states.
   TslipStance st(p, gamma);
   const double th = r.extras[TslipModel::kTdLegAngle];
-  const double t_td = r.extras[TslipModel::kTdTime];
+  const double t_td = r.td_time;
   const double phi_td = 70 * kPi / 180 + 0.5 * t_td;
   TslipStance::State x0 = {p.l0 * std::cos(th) + p.r_com * std::cos(phi_td),
                            p.l0 * std::sin(th) + p.r_com * std::sin(phi_td),
@@ -115,7 +115,7 @@ TEST(TslipVpp, ForcePointsThroughVppAlongAPerturbedStance) {
   Recorder rec;
   auto sim = hybrid::Simulate(st, 0, 0.0, x0, Tight(1e-10), rec);
   ASSERT_EQ(sim.outcome, Outcome::kSectionReached);
-  EXPECT_NEAR(sim.t, r.extras[TslipModel::kStanceTime], 1e-9);
+  EXPECT_NEAR(sim.t, r.stance_time, 1e-9);
   for (const auto& x : rec.xs) CheckVpp(p, gamma, x);
 }
 
@@ -132,8 +132,8 @@ TEST(TslipModel, SymmetricFixedPointAndVerticalHopTime) {
   const double v = std::sqrt(2 * p.g * drop), w = std::sqrt(p.k / p.mass);
   const double t_flight = 2 * std::sqrt(2 * drop / p.g);
   const double t_stance = (kPi + 2 * std::atan(p.g / (w * v))) / w;
-  EXPECT_NEAR(r.extras[TslipModel::kStanceTime], t_stance, 1e-9);
-  EXPECT_NEAR(r.extras[TslipModel::kStepTime], t_flight + t_stance, 1e-9);
+  EXPECT_NEAR(r.stance_time, t_stance, 1e-9);
+  EXPECT_NEAR(r.step_time, t_flight + t_stance, 1e-9);
   EXPECT_NEAR(r.extras[TslipModel::kTdLegAngle], kPi / 2, 1e-15);
 
   poincare::NewtonOptions no;
