@@ -8,6 +8,7 @@
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "common/version.hpp"
+#include "io/lock.hpp"
 #include "io/result_file.hpp"
 #include "jobs/sweep_state.hpp"
 
@@ -17,7 +18,19 @@ namespace fs = std::filesystem;
 int Merge(const std::vector<std::string>& args) {
   if (args.size() < 2) throw ConfigError("", "", "usage: hopstab merge OUT.h5 SHARD.h5 ...");
   const std::string out = args[0];
-  if (fs::exists(out)) throw OutputConflict(out + " exists; refusing to overwrite it (remove it first)");
+  if (out.empty()) throw ConfigError("", "OUT.h5", "empty output path");
+  // The output's lock, as `run` takes it: of two merges into one output (the "last array task
+  // merges" pattern) or a merge and a run, one writes and the other exits 4. The existence
+  // check is made under the lock, so the loser cannot overwrite the winner's file.
+  io::OutputLock lock;
+  try {
+    lock.Acquire(out);
+  } catch (const RuntimeFailure& e) {
+    throw OutputConflict("cannot lock " + out + " (" + e.what() + ")");
+  }
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(out, ec)))
+    throw OutputConflict(out + " exists; refusing to overwrite it (remove it first)");
   io::ResultLayout merged;
   io::ResultData data;
   std::map<std::uint64_t, std::string> seen_shards;

@@ -6,18 +6,30 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 #include "common/errors.hpp"
+#include "io/side_files.hpp"
 
 namespace hopstab::io {
+
+namespace {
+// The lock of the file the output path names: a run through a symlink to OUT (or through a
+// symlinked folder) must meet a run given OUT itself, so the lock sits beside the target.
+std::string LockPath(const std::string& output) {
+  std::error_code ec;
+  const std::filesystem::path real = std::filesystem::weakly_canonical(output, ec);
+  return (ec || real.empty() ? output : real.string()) + ".lock";
+}
+}  // namespace
 
 OutputLock::~OutputLock() { Release(); }
 
 void OutputLock::Acquire(const std::string& output) {
-  path_ = output + ".lock";
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw RuntimeFailure("cannot create lock " + path_ + ": " + std::strerror(errno));
+  path_ = LockPath(output);
+  fd_ = OpenSideFile(path_);  // refuses a planted symlink (io/side_files.hpp)
   if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     char buf[32] = {0};
     ssize_t n = pread(fd_, buf, sizeof buf - 1, 0);
@@ -46,8 +58,8 @@ void OutputLock::Release() {
 }
 
 bool OutputLock::IsHeld(const std::string& output) {
-  const std::string p = output + ".lock";
-  int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+  const std::string p = LockPath(output);
+  int fd = ::open(p.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0) return false;
   const bool held = flock(fd, LOCK_SH | LOCK_NB) != 0;
   ::close(fd);

@@ -17,13 +17,14 @@
 
 #include "common/errors.hpp"
 #include "common/status.hpp"
+#include "io/file_seal.hpp"
+#include "io/side_files.hpp"
 
 namespace hopstab::io {
 namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kFormat = "hopstab-result";
-constexpr int kFormatVersion = 1;
 
 // RAII for HDF5 ids.
 struct Id {
@@ -85,81 +86,8 @@ void IntListAttr(hid_t obj, const char* name, const std::vector<long long>& v) {
   Check(H5Awrite(a, H5T_NATIVE_LLONG, v.data()), name);
 }
 
-bool HasAttr(hid_t obj, const char* name) { return H5Aexists(obj, name) > 0; }
-std::string ReadStringAttr(hid_t obj, const char* name) {
-  if (!HasAttr(obj, name)) return {};
-  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  Id ftype(H5Aget_type(a), H5Tclose);
-  if (H5Tis_variable_str(ftype) > 0) {
-    Id type(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(type, H5T_VARIABLE);
-    H5Tset_cset(type, H5Tget_cset(ftype));
-    char* p = nullptr;
-    Check(H5Aread(a, type, &p), name);
-    std::string s = p ? p : "";
-    Id space(H5Aget_space(a), H5Sclose);
-    H5Dvlen_reclaim(type, space, H5P_DEFAULT, &p);
-    return s;
-  }
-  const size_t n = H5Tget_size(ftype);
-  std::string s(n, '\0');
-  Check(H5Aread(a, ftype, s.data()), name);
-  return s.substr(0, s.find('\0'));
-}
-std::vector<std::string> ReadStringListAttr(hid_t obj, const char* name) {
-  std::vector<std::string> out;
-  if (!HasAttr(obj, name)) return out;
-  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  Id space(H5Aget_space(a), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space);
-  if (n <= 0) return out;
-  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type, H5T_VARIABLE);
-  std::vector<char*> p(static_cast<size_t>(n), nullptr);
-  Check(H5Aread(a, type, p.data()), name);
-  for (char* c : p) out.push_back(c ? c : "");
-  H5Dvlen_reclaim(type, space, H5P_DEFAULT, p.data());
-  return out;
-}
-double ReadDoubleAttr(hid_t obj, const char* name, double dflt = NAN) {
-  if (!HasAttr(obj, name)) return dflt;
-  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  double v;
-  Check(H5Aread(a, H5T_NATIVE_DOUBLE, &v), name);
-  return v;
-}
-long long ReadIntAttr(hid_t obj, const char* name, long long dflt = 0) {
-  if (!HasAttr(obj, name)) return dflt;
-  Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  long long v;
-  Check(H5Aread(a, H5T_NATIVE_LLONG, &v), name);
-  return v;
-}
 
-std::vector<std::string> AttrNames(hid_t obj) {
-  std::vector<std::string> names;
-  H5O_info_t info;
-  H5Oget_info(obj, &info);
-  for (hsize_t i = 0; i < info.num_attrs; ++i) {
-    char buf[512];
-    H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT);
-    names.push_back(buf);
-  }
-  return names;
-}
 
-std::vector<std::string> LinkNames(hid_t group) {
-  std::vector<std::string> names;
-  H5G_info_t info;
-  H5Gget_info(group, &info);
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    char buf[512];
-    H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, i, buf, sizeof buf,
-                       H5P_DEFAULT);
-    names.push_back(buf);
-  }
-  return names;
-}
 
 hid_t CreateGroup(hid_t parent, const char* name) {
   // Track creation order so readers list axes and fields in the order they were written.
@@ -215,6 +143,8 @@ void WriteHdf5(const std::string& path, const ResultLayout& L, const ResultData&
   Check(H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG), "close degree");
   Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  // The user block holds the file's seal (io/file_seal.hpp), written once HDF5 has closed it.
+  Check(H5Pset_userblock(fcpl, kSealBytes), "user block");
   const hid_t f = CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "create " + path);
   std::string failure;
   try {
@@ -232,7 +162,7 @@ void WriteHdf5(const std::string& path, const ResultLayout& L, const ResultData&
 
 void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P) {
   StringAttr(f, "format", kFormat);
-  IntAttr(f, "format_version", kFormatVersion);
+  IntAttr(f, "format_version", kResultFormatVersion);
   StringAttr(f, "job_name", L.job_name);
   StringAttr(f, "analysis", L.analysis);
   StringAttr(f, "model", L.model);
@@ -365,6 +295,7 @@ std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, cons
   std::uint64_t text = L.canonical.size() + L.sources.size() + L.overrides.size() +
                        L.description.size() + L.job_name.size();
   std::uint64_t objects = 8 + L.fields.size() + L.axes.size();
+  raw += kSealBytes;
   for (const AxisLayout& ax : L.axes) {
     raw += 8 * ax.values.size();
     text += ax.spec.size() + ax.key.size() + ax.units.size() + ax.written_unit.size();
@@ -378,7 +309,7 @@ std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, cons
 
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
                      const Provenance& prov) {
-  const std::string tmp = path + ".tmp";
+  const std::string tmp_pattern = path + ".tmp.*";
   const std::string dir = fs::absolute(path).parent_path().string();
   // A full disk is found here, before HDF5 writes anything: HDF5 itself does not recover
   // cleanly from a write that fails inside the library (docs/RELIABILITY.md). The check is
@@ -390,21 +321,24 @@ void WriteResultFile(const std::string& path, const ResultLayout& layout, const 
   if (check_space && statvfs(dir.c_str(), &vfs) == 0) {
     const std::uint64_t avail = std::uint64_t(vfs.f_bavail) * std::uint64_t(vfs.f_frsize);
     if (avail < need)
-      throw RuntimeFailure("cannot write " + tmp + ": not enough space on the device (disk full: " +
+      throw RuntimeFailure("cannot write " + tmp_pattern + ": not enough space on the device (disk full: " +
                            std::to_string(avail) + " bytes free, up to " + std::to_string(need) +
                            " needed); " + path + " is unchanged");
   }
   struct rlimit fsize;
   if (check_space && getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY &&
       std::uint64_t(fsize.rlim_cur) < need)
-    throw RuntimeFailure("cannot write " + tmp +
+    throw RuntimeFailure("cannot write " + tmp_pattern +
                          ": file too large for this process's file-size "
                          "limit (ulimit -f: " +
                          std::to_string(fsize.rlim_cur) + " bytes, up to " + std::to_string(need) +
                          " needed); " + path + " is unchanged");
+  // A name of our own (O_EXCL): never another writer's temporary, never a planted symlink.
+  const std::string tmp = CreateUniqueTemp(path + ".tmp");
   try {
     H5E_BEGIN_TRY { WriteHdf5(tmp, layout, data, prov); }
     H5E_END_TRY;
+    SealFile(tmp);
   } catch (const RuntimeFailure& e) {
     std::remove(tmp.c_str());
     throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp +
@@ -428,105 +362,6 @@ void WriteResultFile(const std::string& path, const ResultLayout& layout, const 
 
 bool Hdf5FileLeftOpen() { return g_hdf5_file_left_open; }
 
-void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Provenance* P,
-                    bool with_data) {
-  if (!IsHdf5File(path)) throw RuntimeFailure(path + " is not an HDF5 file");
-  hid_t fid;
-  H5E_BEGIN_TRY { fid = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT); }
-  H5E_END_TRY;
-  if (fid < 0) throw RuntimeFailure("cannot open " + path);
-  Id f(fid, H5Fclose);
-  H5E_BEGIN_TRY {
-    if (ReadStringAttr(f, "format") != kFormat)
-      throw RuntimeFailure(path + " is not a hopstab result file");
-    L->job_name = ReadStringAttr(f, "job_name");
-    L->analysis = ReadStringAttr(f, "analysis");
-    L->model = ReadStringAttr(f, "model");
-    L->job_hash = ReadStringAttr(f, "job_hash");
-    L->description = ReadStringAttr(f, "description");
-    L->grid_mode = ReadStringAttr(f, "grid_mode");
-    L->shard_index = std::uint64_t(ReadIntAttr(f, "shard_index"));
-    L->shard_count = std::uint64_t(ReadIntAttr(f, "shard_count"));
-    {
-      Id job(H5Gopen2(f, "job", H5P_DEFAULT), H5Gclose);
-      L->canonical = ReadStringAttr(job, "canonical");
-    }
-    Id grid(H5Gopen2(f, "grid", H5P_DEFAULT), H5Gclose);
-    L->axes.clear();
-    for (const std::string& n : LinkNames(grid)) {
-      if (n == "index") continue;
-      Id d(H5Dopen2(grid, n.c_str(), H5P_DEFAULT), H5Dclose);
-      AxisLayout ax;
-      ax.name = n;
-      ax.units = ReadStringAttr(d, "units");
-      ax.key = ReadStringAttr(d, "key");
-      ax.spec = ReadStringAttr(d, "spec");
-      ax.written_unit = ReadStringAttr(d, "written_unit");
-      ax.written_factor = ReadDoubleAttr(d, "written_factor", 1.0);
-      ax.labels = ReadStringListAttr(d, "labels");
-      Id sp(H5Dget_space(d), H5Sclose);
-      hsize_t len = 0;
-      H5Sget_simple_extent_dims(sp, &len, nullptr);
-      ax.values.resize(len);
-      Check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ax.values.data()), n);
-      L->axes.push_back(std::move(ax));
-    }
-    Id results(H5Gopen2(f, "results", H5P_DEFAULT), H5Gclose);
-    Id st(H5Dopen2(results, "status", H5P_DEFAULT), H5Dclose);
-    Id sts(H5Dget_space(st), H5Sclose);
-    const int rank = H5Sget_simple_extent_ndims(sts);
-    std::vector<hsize_t> gdims(rank);
-    H5Sget_simple_extent_dims(sts, gdims.data(), nullptr);
-    L->shape.assign(gdims.begin(), gdims.end());
-    L->fields.clear();
-    for (const std::string& n : LinkNames(results)) {
-      if (n == "status") continue;
-      Id d(H5Dopen2(results, n.c_str(), H5P_DEFAULT), H5Dclose);
-      FieldLayout fl;
-      fl.name = n;
-      fl.units = ReadStringAttr(d, "units");
-      fl.doc = ReadStringAttr(d, "doc");
-      Id sp(H5Dget_space(d), H5Sclose);
-      const int r = H5Sget_simple_extent_ndims(sp);
-      std::vector<hsize_t> dims(r);
-      H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
-      for (int i = rank; i < r; ++i) fl.shape.push_back(dims[i]);
-      L->fields.push_back(fl);
-      if (with_data && D) {
-        D->fields.emplace_back(L->points() * fl.size());
-        Check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->fields.back().data()),
-              n);
-      }
-    }
-    if (with_data && D) {
-      D->status.resize(L->points());
-      Check(H5Dread(st, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->status.data()),
-            "status");
-    }
-    L->options.clear();
-    if (H5Lexists(f, "options", H5P_DEFAULT) > 0) {
-      Id opts(H5Gopen2(f, "options", H5P_DEFAULT), H5Gclose);
-      for (const std::string& g : LinkNames(opts)) {
-        Id grp(H5Gopen2(opts, g.c_str(), H5P_DEFAULT), H5Gclose);
-        for (const std::string& a : AttrNames(grp))
-          L->options[g][a] = ReadDoubleAttr(grp, a.c_str());
-      }
-    }
-    if (P && H5Lexists(f, "provenance", H5P_DEFAULT) > 0) {
-      Id prov(H5Gopen2(f, "provenance", H5P_DEFAULT), H5Gclose);
-      L->sources = ReadStringAttr(prov, "job_sources");
-      L->overrides = ReadStringAttr(prov, "job_overrides");
-      for (const std::string& a : AttrNames(prov)) {
-        Id at(H5Aopen(prov, a.c_str(), H5P_DEFAULT), H5Aclose);
-        Id t(H5Aget_type(at), H5Tclose);
-        if (H5Tget_class(t) == H5T_STRING)
-          P->text[a] = ReadStringAttr(prov, a.c_str());
-        else
-          P->numbers[a] = ReadDoubleAttr(prov, a.c_str());
-      }
-    }
-  }
-  H5E_END_TRY;
-}
+// ReadResultFile and LayoutMismatch: io/result_read.cpp.
 
 }  // namespace hopstab::io

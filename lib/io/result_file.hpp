@@ -12,6 +12,9 @@
 
 namespace hopstab::io {
 
+// The root attribute format_version this hopstab writes (and the newest it reads).
+constexpr int kResultFormatVersion = 1;
+
 struct AxisLayout {
   std::string name;          // dataset name under /grid
   std::string key;           // "model.theta_td"
@@ -76,8 +79,9 @@ struct Provenance {
   std::map<std::string, double> numbers;
 };
 
-// Writes PATH.tmp (HDF5's POSIX driver, straight from the arrays), fsyncs it and renames it
-// to PATH. Throws RuntimeFailure on I/O errors, including too little free space for
+// Writes a new temporary PATH.tmp.<host>.<pid>.<random> (created with O_EXCL, so never
+// another writer's file nor a planted symlink's target; HDF5's POSIX driver, straight from the
+// arrays), seals it (io/file_seal.hpp), fsyncs it and renames it to PATH. Throws RuntimeFailure on I/O errors, including too little free space for
 // EstimateFileBytes() found before anything is written (PATH is then untouched).
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
                      const Provenance& prov);
@@ -91,10 +95,16 @@ std::uint64_t EstimateFileBytes(const ResultLayout& layout, const ResultData& da
 // with _Exit after flushing its own streams (apps/hopstab does).
 bool Hdf5FileLeftOpen();
 
-// Reads a result file. Throws RuntimeFailure if it cannot be opened or is not a hopstab file.
-// With `with_data` false, only the layout (and provenance) are read.
+// Reads a result file (io/result_read.cpp). Trusts nothing in it: checks its seal, every
+// HDF5 call, every object's kind and every dataset's extent against the grid before reading.
+// Throws RuntimeFailure, one line naming the file, if it cannot be opened, is damaged or is
+// not a hopstab file. With `with_data` false, only the layout (and provenance) are read.
 void ReadResultFile(const std::string& path, ResultLayout* layout, ResultData* data,
                     Provenance* prov, bool with_data = true);
+
+// "" if a file's layout (as read) has the grid shape and the fields (names, per-point shapes)
+// of `job`'s; else what differs (a resume must not load arrays sized for another layout).
+std::string LayoutMismatch(const ResultLayout& file, const ResultLayout& job);
 
 // True if PATH exists and is an HDF5 file (cheap check).
 bool IsHdf5File(const std::string& path);

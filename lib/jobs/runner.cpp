@@ -283,6 +283,11 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
                            std::to_string(old.shard_count) + " of this job, not " +
                            std::to_string(layout.shard_index) + "/" +
                            std::to_string(layout.shard_count));
+    // Same job, but a file of another layout (damaged, or another hopstab's fields): its
+    // arrays are not this run's to continue.
+    if (const std::string d = io::LayoutMismatch(old, layout); !opt.restart && !d.empty())
+      throw OutputConflict(output + " cannot be read as a result of this job (" + d +
+                           "); refusing to overwrite it");
     if (!opt.restart) data = std::move(old_data);
   }
   io::JournalHeader jh{layout.job_hash, std::uint32_t(payload), npoints};
