@@ -53,7 +53,8 @@ int Merge(const std::vector<std::string>& args) {
                            merged.job_hash + ")");
     } else if (L.shard_count != count) {
       throw OutputConflict(p + " is shard " + std::to_string(L.shard_index) + "/" +
-                           std::to_string(L.shard_count) + ", the first is of " + std::to_string(count));
+                           std::to_string(L.shard_count) + ", the first is of " +
+                           std::to_string(count));
     }
     if (seen_shards.count(L.shard_index)) {
       problems.push_back("overlap: shard " + std::to_string(L.shard_index) + " given twice (" +
@@ -71,15 +72,19 @@ int Merge(const std::vector<std::string>& args) {
       data.status[i] = D.status[i];
       for (size_t f = 0; f < L.fields.size(); ++f) {
         const std::uint64_t sz = L.fields[f].size();
-        std::copy(D.fields[f].begin() + std::ptrdiff_t(i * sz), D.fields[f].begin() + std::ptrdiff_t((i + 1) * sz),
+        std::copy(D.fields[f].begin() + std::ptrdiff_t(i * sz),
+                  D.fields[f].begin() + std::ptrdiff_t((i + 1) * sz),
                   data.fields[f].begin() + std::ptrdiff_t(i * sz));
       }
     }
-    if (pending) problems.push_back("gap: shard " + std::to_string(L.shard_index) + " (" + p + ") has " +
-                                    std::to_string(pending) + " pending points");
+    if (pending)
+      problems.push_back("gap: shard " + std::to_string(L.shard_index) + " (" + p + ") has " +
+                         std::to_string(pending) + " pending points");
   }
   for (std::uint64_t s = 1; s <= count; ++s)
-    if (!seen_shards.count(s)) problems.push_back("gap: shard " + std::to_string(s) + "/" + std::to_string(count) + " missing");
+    if (!seen_shards.count(s))
+      problems.push_back("gap: shard " + std::to_string(s) + "/" + std::to_string(count) +
+                         " missing");
   if (!problems.empty()) {
     std::cerr << "hopstab: merge refused; nothing written:\n";
     for (const std::string& p : problems) std::cerr << "  " << p << "\n";

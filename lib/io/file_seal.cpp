@@ -5,10 +5,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -71,12 +70,16 @@ size_t DigitsAt(const char* block, std::uint64_t* bytes) {
   p += 6;
   std::uint64_t v = 0;
   size_t nd = 0;
-  for (; p < s.size() && s[p] >= '0' && s[p] <= '9' && nd < 20; ++p, ++nd) v = v * 10 + (s[p] - '0');
+  for (; p < s.size() && s[p] >= '0' && s[p] <= '9' && nd < 20; ++p, ++nd)
+    v = v * 10 + (s[p] - '0');
   if (nd == 0 || nd >= 20 || s.compare(p, 7, "\ncrc32 ") != 0) return std::string::npos;
   p += 7;
   if (p + 9 > s.size() || s[p + 8] != '\n') return std::string::npos;
+  // Lower-case digits only, as written: 'A' would read as 'a', and a flip of the bit that
+  // tells them apart would go unnoticed.
   for (size_t i = 0; i < 8; ++i)
-    if (!std::isxdigit(static_cast<unsigned char>(s[p + i]))) return std::string::npos;
+    if (!((s[p + i] >= '0' && s[p + i] <= '9') || (s[p + i] >= 'a' && s[p + i] <= 'f')))
+      return std::string::npos;
   *bytes = v;
   return p;
 }
@@ -126,7 +129,8 @@ SealState VerifySeal(int fd, const std::string& path) {
   if (declared != size)
     throw RuntimeFailure(path + " is damaged: " + std::to_string(size) + " bytes, its seal says " +
                          std::to_string(declared) + " (truncated or extended)");
-  const std::uint32_t want = std::uint32_t(std::strtoul(std::string(block + at, 8).c_str(), nullptr, 16));
+  const std::uint32_t want =
+      std::uint32_t(std::strtoul(std::string(block + at, 8).c_str(), nullptr, 16));
   for (size_t i = 0; i < 8; ++i) block[at + i] = '0';
   const std::uint32_t got = FileCrc(fd, path, block, size);
   if (got != want) {

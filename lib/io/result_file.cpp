@@ -86,9 +86,6 @@ void IntListAttr(hid_t obj, const char* name, const std::vector<long long>& v) {
   Check(H5Awrite(a, H5T_NATIVE_LLONG, v.data()), name);
 }
 
-
-
-
 hid_t CreateGroup(hid_t parent, const char* name) {
   // Track creation order so readers list axes and fields in the order they were written.
   Id gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
@@ -321,9 +318,10 @@ void WriteResultFile(const std::string& path, const ResultLayout& layout, const 
   if (check_space && statvfs(dir.c_str(), &vfs) == 0) {
     const std::uint64_t avail = std::uint64_t(vfs.f_bavail) * std::uint64_t(vfs.f_frsize);
     if (avail < need)
-      throw RuntimeFailure("cannot write " + tmp_pattern + ": not enough space on the device (disk full: " +
-                           std::to_string(avail) + " bytes free, up to " + std::to_string(need) +
-                           " needed); " + path + " is unchanged");
+      throw RuntimeFailure("cannot write " + tmp_pattern +
+                           ": not enough space on the device (disk full: " + std::to_string(avail) +
+                           " bytes free, up to " + std::to_string(need) + " needed); " + path +
+                           " is unchanged");
   }
   struct rlimit fsize;
   if (check_space && getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY &&

@@ -81,8 +81,9 @@ struct Provenance {
 
 // Writes a new temporary PATH.tmp.<host>.<pid>.<random> (created with O_EXCL, so never
 // another writer's file nor a planted symlink's target; HDF5's POSIX driver, straight from the
-// arrays), seals it (io/file_seal.hpp), fsyncs it and renames it to PATH. Throws RuntimeFailure on I/O errors, including too little free space for
-// EstimateFileBytes() found before anything is written (PATH is then untouched).
+// arrays), seals it (io/file_seal.hpp), fsyncs it and renames it to PATH. Throws RuntimeFailure on
+// I/O errors, including too little free space for EstimateFileBytes() found before anything is
+// written (PATH is then untouched).
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
                      const Provenance& prov);
 

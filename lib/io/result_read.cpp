@@ -10,18 +10,26 @@
 //      and extent against the layout the file's own grid implies, before a byte is read into
 //      a buffer (the buffer is then exactly the dataset's size);
 //   3. bounds every count it loops over (links, attributes, list lengths), so a corrupt count
-//      in an unsealed file cannot make it loop for ever.
+//      in an unsealed file cannot make it loop for ever;
+//   4. reads the file in a child process first, since HDF5 itself can crash or hang on damaged
+//      or crafted metadata (an unsealed file, or one crafted with a valid seal) before any check
+//      of ours can run: a crash or hang there refuses the file instead of killing the command.
 // Everything it refuses is a RuntimeFailure whose what() is one line naming the file.
 #include <fcntl.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
+#include <poll.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <new>
@@ -43,6 +51,7 @@ constexpr size_t kMaxNameBytes = 1 << 12;
 constexpr hssize_t kMaxListEntries = 1 << 20;
 constexpr size_t kMaxFixedStringBytes = size_t(1) << 28;
 constexpr int kOpenAttempts = 5;
+constexpr std::uint64_t kMaxChildDataBytes = std::uint64_t(256) << 20;
 
 // RAII for HDF5 ids.
 struct Id {
@@ -101,7 +110,8 @@ class Reader {
       return false;
     }
     H5L_info_t li;
-    if (H5Lget_info(parent, name.c_str(), &li, H5P_DEFAULT) < 0) Fail("cannot read link " + where + name);
+    if (H5Lget_info(parent, name.c_str(), &li, H5P_DEFAULT) < 0)
+      Fail("cannot read link " + where + name);
     if (li.type != H5L_TYPE_HARD) Fail(where + name + " is a soft or external link");
     H5O_info_t oi;
     if (H5Oget_info_by_name(parent, name.c_str(), &oi, H5P_DEFAULT) < 0)
@@ -127,8 +137,8 @@ class Reader {
       Fail(where + " claims " + std::to_string(info.nlinks) + " members");
     std::vector<std::string> names;
     for (hsize_t i = 0; i < info.nlinks; ++i) {
-      const ssize_t n = H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, i,
-                                           nullptr, 0, H5P_DEFAULT);
+      const ssize_t n = H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, i, nullptr,
+                                           0, H5P_DEFAULT);
       if (n < 0 || size_t(n) > kMaxNameBytes) Fail("cannot read the member names of " + where);
       std::string s(size_t(n) + 1, '\0');
       if (H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, i, s.data(), s.size(),
@@ -166,7 +176,8 @@ class Reader {
     const htri_t e = H5Aexists(obj, name);
     if (e < 0) Fail("cannot look up attribute " + where + "@" + name);
     if (e == 0) return -1;
-    const hid_t a = Ok(H5Aopen(obj, name, H5P_DEFAULT), "cannot open attribute " + where + "@" + name);
+    const hid_t a =
+        Ok(H5Aopen(obj, name, H5P_DEFAULT), "cannot open attribute " + where + "@" + name);
     Id type(H5Aget_type(a), H5Tclose);
     Id space(H5Aget_space(a), H5Sclose);
     const H5T_class_t c = type < 0 ? H5T_NO_CLASS : H5Tget_class(type);
@@ -221,7 +232,8 @@ class Reader {
     if (a < 0 || n == 0) return out;
     const std::string at = where + "@" + name;
     Id ftype(Ok(H5Aget_type(a), "type of " + at), H5Tclose);
-    if (H5Tis_variable_str(ftype) <= 0) Fail("attribute " + at + " is not a variable-length string list");
+    if (H5Tis_variable_str(ftype) <= 0)
+      Fail("attribute " + at + " is not a variable-length string list");
     Id type(Ok(H5Tcopy(H5T_C_S1), "string type"), H5Tclose);
     Ok(H5Tset_size(type, H5T_VARIABLE), "string type for", at);
     Id space(Ok(H5Aget_space(a), "space of " + at), H5Sclose);
@@ -307,44 +319,56 @@ std::uint64_t PhysicalMemory() {
                                : std::numeric_limits<std::uint64_t>::max();
 }
 
-// Opens `path` with HDF5 after its seal checked out, making sure HDF5 opened the very file
-// (inode) that was checked: during a run the snapshot is replaced by rename at any moment.
-hid_t OpenVerified(const Reader& r) {
-  for (int attempt = 0; attempt < kOpenAttempts; ++attempt) {
-    const int fd = ::open(r.path().c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw RuntimeFailure("cannot open " + r.path() + ": " + std::strerror(errno));
-    struct Closer {
-      int fd;
-      ~Closer() { ::close(fd); }
-    } closer{fd};
-    struct stat st;
-    if (fstat(fd, &st) != 0) throw RuntimeFailure("cannot stat " + r.path() + ": " + std::strerror(errno));
-    if (!S_ISREG(st.st_mode)) throw RuntimeFailure(r.path() + " is not a regular file");
-    VerifySeal(fd, r.path());
-    Id fapl(r.Ok(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
-    r.Ok(H5Pset_fapl_sec2(fapl), "sec2 driver", "");
-    // Strong close: whatever the reader leaves open on an error is closed with the file.
-    r.Ok(H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG), "close degree", "");
-    const hid_t f = H5Fopen(r.path().c_str(), H5F_ACC_RDONLY, fapl);
-    if (f < 0) r.Fail("HDF5 cannot open it");
-    void* handle = nullptr;
-    struct stat st2;
-    if (H5Fget_vfd_handle(f, fapl, &handle) >= 0 && handle &&
-        fstat(*static_cast<int*>(handle), &st2) == 0 && st2.st_dev == st.st_dev &&
-        st2.st_ino == st.st_ino)
-      return f;
-    H5Fclose(f);  // replaced between the check and the open: check the new file
-  }
-  r.Fail("it was replaced " + std::to_string(kOpenAttempts) + " times while being read");
+// The file whose seal checked out: its identity and size.
+struct CheckedFile {
+  dev_t dev = 0;
+  ino_t ino = 0;
+  std::uint64_t bytes = 0;
+};
+
+CheckedFile CheckFile(const Reader& r) {
+  const int fd = ::open(r.path().c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw RuntimeFailure("cannot open " + r.path() + ": " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st;
+  if (fstat(fd, &st) != 0)
+    throw RuntimeFailure("cannot stat " + r.path() + ": " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw RuntimeFailure(r.path() + " is not a regular file");
+  VerifySeal(fd, r.path());
+  return {st.st_dev, st.st_ino, std::uint64_t(st.st_size)};
 }
 
-}  // namespace
+// Opens `path` with HDF5. With `expect`, makes sure HDF5 opened the very file (inode) whose
+// seal was checked, and returns -1 if not: during a run the snapshot is replaced by rename at
+// any moment.
+hid_t OpenHdf5(const Reader& r, const CheckedFile* expect) {
+  Id fapl(r.Ok(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
+  r.Ok(H5Pset_fapl_sec2(fapl), "sec2 driver", "");
+  // Strong close: whatever the reader leaves open on an error is closed with the file.
+  r.Ok(H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG), "close degree", "");
+  const hid_t f = H5Fopen(r.path().c_str(), H5F_ACC_RDONLY, fapl);
+  if (f < 0) r.Fail("HDF5 cannot open it");
+  if (!expect) return f;
+  void* handle = nullptr;
+  struct stat st;
+  if (H5Fget_vfd_handle(f, fapl, &handle) >= 0 && handle &&
+      fstat(*static_cast<int*>(handle), &st) == 0 && st.st_dev == expect->dev &&
+      st.st_ino == expect->ino)
+    return f;
+  H5Fclose(f);
+  return -1;
+}
 
-void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Provenance* P,
-                    bool with_data) {
-  SilenceHdf5 quiet;
+// Reads the file into L / D / P, checking everything. Returns false (nothing read) if the file
+// is no longer the one `checked` describes.
+bool ReadChecked(const std::string& path, ResultLayout* L, ResultData* D, Provenance* P,
+                 bool with_data, const CheckedFile* checked) {
   const Reader r(path);
-  Id f(OpenVerified(r), H5Fclose);
+  Id f(OpenHdf5(r, checked), H5Fclose);
+  if (f < 0) return false;
 
   if (r.String(f, "/", "format") != kFormat) r.Fail("no format = \"hopstab-result\" attribute");
   const long long version = r.Integer(f, "/", "format_version");
@@ -389,7 +413,8 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
       ax.written_unit = r.String(d, name, "written_unit");
       ax.written_factor = r.Number(d, name, "written_factor", 1.0);
       ax.labels = r.StringList(d, name, "labels");
-      if (dims[0] == 0 || dims[0] > PhysicalMemory() / 8) r.Fail(name + " has " + std::to_string(dims[0]) + " values");
+      if (dims[0] == 0 || dims[0] > PhysicalMemory() / 8)
+        r.Fail(name + " has " + std::to_string(dims[0]) + " values");
       r.Allocate(&ax.values, dims[0], name);
       r.Ok(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ax.values.data()),
            "cannot read", name);
@@ -454,8 +479,10 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
     // Refuse what cannot be held rather than let the kernel kill us half-way through filling
     // pages: a file that claims more data than this machine has memory is not loaded.
     if (bytes > PhysicalMemory())
-      r.Fail("it declares " + std::to_string(bytes) + " bytes of results, more than this "
-             "machine's " + std::to_string(PhysicalMemory()) + " bytes of memory");
+      r.Fail("it declares " + std::to_string(bytes) +
+             " bytes of results, more than this "
+             "machine's " +
+             std::to_string(PhysicalMemory()) + " bytes of memory");
     r.Allocate(&D->status, points, "/results/status");
     r.Ok(H5Dread(st, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->status.data()),
          "cannot read", "/results/status");
@@ -493,6 +520,103 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
         P->numbers[a] = r.Number(prov, "/provenance", a.c_str(), NAN);
     }
   }
+  return true;
+}
+
+// Reads the file once in a child process first. HDF5 1.10 is not hardened against damaged or
+// crafted metadata: a corrupt attribute or link message can crash it (SIGSEGV inside
+// H5Aget_name_by_idx, found by tests/fuzz/result_file_fuzz.cpp within seconds on unsealed
+// files) or make it loop, and no check of ours can come before its parser. The seal rules out
+// accidental damage, not a file crafted with a valid seal, nor an unsealed one. Only the child
+// can crash or hang; the parent then refuses the file, and reads it itself only once the child
+// has read it cleanly. The child reads the data too unless that is large (its memory comes on
+// top of the parent's).
+void PreReadInChild(const std::string& path, bool with_data, std::uint64_t bytes) {
+  const Reader r(path);
+  const double size_mb = double(bytes) / 1e6;
+  with_data = with_data && bytes <= kMaxChildDataBytes;
+  // Generous: a clean read goes at hundreds of MB/s; only a hang takes this long.
+  const int timeout_ms = int(std::min(3600.0, 30.0 + size_mb / 10.0) * 1000);
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0)
+    throw RuntimeFailure("cannot read " + path + ": pipe: " + std::strerror(errno));
+  std::cout.flush();
+  std::cerr.flush();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw RuntimeFailure("cannot read " + path + ": fork: " + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // Die of a crash as the signal it is, whatever handlers the parent installed.
+    for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL, SIGINT, SIGTERM})
+      signal(sig, SIG_DFL);
+    ::close(fds[0]);
+    int code = 0;
+    std::string msg;
+    try {
+      ResultLayout L;
+      ResultData D;
+      Provenance P;
+      ReadChecked(path, &L, &D, &P, with_data, nullptr);
+    } catch (const std::exception& e) {
+      msg = e.what();
+      code = 1;
+    }
+    for (size_t off = 0; off < msg.size();) {
+      const ssize_t n = ::write(fds[1], msg.data() + off, msg.size() - off);
+      if (n <= 0) break;
+      off += size_t(n);
+    }
+    _exit(code);  // no exit-time clean-up of the copied HDF5 state or streams
+  }
+  ::close(fds[1]);
+  std::string msg;
+  bool timed_out = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    const int left = timeout_ms - int(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                          std::chrono::steady_clock::now() - t0)
+                                          .count());
+    struct pollfd p = {fds[0], POLLIN, 0};
+    const int pr = left > 0 ? poll(&p, 1, left) : 0;
+    if (pr < 0 && errno == EINTR) continue;
+    if (pr <= 0) {
+      timed_out = true;
+      break;
+    }
+    char buf[4096];
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    msg.append(buf, size_t(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) kill(pid, SIGKILL);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) r.Fail("reading it did not finish in " + std::to_string(timeout_ms / 1000) + " s");
+  if (WIFSIGNALED(status))
+    r.Fail("HDF5 crashed reading it (signal " + std::to_string(WTERMSIG(status)) +
+           "; the file is damaged or crafted)");
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw RuntimeFailure(msg.empty() ? path + " cannot be read" : msg);
+}
+
+}  // namespace
+
+void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Provenance* P,
+                    bool with_data) {
+  SilenceHdf5 quiet;
+  const Reader r(path);
+  for (int attempt = 0; attempt < kOpenAttempts; ++attempt) {
+    const CheckedFile checked = CheckFile(r);
+    PreReadInChild(path, with_data && D, checked.bytes);
+    if (ReadChecked(path, L, D, P, with_data, &checked)) return;
+  }
+  r.Fail("it was replaced " + std::to_string(kOpenAttempts) + " times while being read");
 }
 
 std::string LayoutMismatch(const ResultLayout& file, const ResultLayout& job) {
@@ -503,7 +627,8 @@ std::string LayoutMismatch(const ResultLayout& file, const ResultLayout& job) {
            std::to_string(job.fields.size());
   for (size_t k = 0; k < job.fields.size(); ++k) {
     const FieldLayout &a = file.fields[k], &b = job.fields[k];
-    if (a.name != b.name) return "its field " + std::to_string(k) + " is " + a.name + ", this job's " + b.name;
+    if (a.name != b.name)
+      return "its field " + std::to_string(k) + " is " + a.name + ", this job's " + b.name;
     if (a.shape != b.shape)
       return "its field " + a.name + " has per-point shape " + Join(a.shape) + ", this job's " +
              Join(b.shape);

@@ -37,7 +37,8 @@ std::string CreateUniqueTemp(const std::string& base) {
 }
 
 int OpenSideFile(const std::string& path, int extra_flags) {
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | extra_flags, 0644);
+  const int fd =
+      ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | extra_flags, 0644);
   if (fd < 0) {
     const int e = errno;
     if (e == ELOOP)

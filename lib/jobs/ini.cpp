@@ -59,18 +59,21 @@ void CheckReadable(const fs::path& path, const std::string& from, const std::str
   const std::string file = key.empty() ? name : from;
   const std::string what = key.empty() ? "" : "include file '" + name + "' ";
   if (name.size() > kMaxPathChars)
-    throw ConfigError(file, key, what + "path longer than " + std::to_string(kMaxPathChars) + " characters");
+    throw ConfigError(file, key,
+                      what + "path longer than " + std::to_string(kMaxPathChars) + " characters");
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st))
-    throw ConfigError(file, key, what + (ec ? "cannot be read (" + ec.message() + ")" : "not found"));
+    throw ConfigError(file, key,
+                      what + (ec ? "cannot be read (" + ec.message() + ")" : "not found"));
   if (fs::is_directory(st)) throw ConfigError(file, key, what + "is a directory, not an INI file");
   if (!fs::is_regular_file(st))
     throw ConfigError(file, key, what + "is not a regular file (a device, FIFO or socket)");
   const std::uintmax_t size = fs::file_size(path, ec);
   if (ec || size > kMaxIniBytes)
-    throw ConfigError(file, key, what + "is larger than " + std::to_string(kMaxIniBytes >> 20) +
-                                     " MiB; job files and configs are small text files");
+    throw ConfigError(file, key,
+                      what + "is larger than " + std::to_string(kMaxIniBytes >> 20) +
+                          " MiB; job files and configs are small text files");
 }
 
 // Boost's parser is given only lines it accepts: blank, "[section]" or "key = value". Its own
@@ -82,14 +85,16 @@ void CheckLines(const std::string& name, const std::string& clean) {
   for (size_t no = 1; std::getline(in, line); ++no) {
     const std::string t = Trim(line);
     if (t.empty()) continue;
-    if (t.front() == '[' ? t.back() == ']' && t.size() > 2 : t.find('=') != std::string::npos &&
-                                                                  t.front() != '=')
+    if (t.front() == '[' ? t.back() == ']' && t.size() > 2
+                         : t.find('=') != std::string::npos && t.front() != '=')
       continue;
     std::string shown = t.substr(0, 80);
     for (char& c : shown)
       if (static_cast<unsigned char>(c) < 0x20) c = '?';
-    throw ConfigError(name, "", "line " + std::to_string(no) + " is not a [section] header nor a " +
-                                    "key = value line: '" + shown + (t.size() > 80 ? "...'" : "'"));
+    throw ConfigError(name, "",
+                      "not a valid INI file: line " + std::to_string(no) +
+                          " is not a [section] header nor a key = value line: '" + shown +
+                          (t.size() > 80 ? "...'" : "'"));
   }
 }
 
@@ -97,8 +102,8 @@ void ReadInto(const fs::path& path, std::vector<std::string>& stack, IniDoc& doc
               std::vector<IniEntry>& out) {
   const std::string name = path.string();
   if (stack.size() > kMaxIncludeDepth)
-    throw ConfigError(name, "", "includes nested deeper than " + std::to_string(kMaxIncludeDepth) +
-                                    " levels");
+    throw ConfigError(
+        name, "", "includes nested deeper than " + std::to_string(kMaxIncludeDepth) + " levels");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ConfigError(name, "", "cannot read file");
   std::stringstream buf;
@@ -117,7 +122,8 @@ void ReadInto(const fs::path& path, std::vector<std::string>& stack, IniDoc& doc
     parsed = po::parse_config_file(clean, none, /*allow_unregistered=*/true);
   } catch (const po::error&) {
     // Not e.what(): see CheckLines.
-    throw ConfigError(name, "", "not a valid INI file (expected [section] headers and key = value lines)");
+    throw ConfigError(name, "",
+                      "not a valid INI file (expected [section] headers and key = value lines)");
   }
   std::map<std::string, int> seen;
   std::vector<IniEntry> own;
@@ -132,8 +138,9 @@ void ReadInto(const fs::path& path, std::vector<std::string>& stack, IniDoc& doc
       throw ConfigError(name, full, "duplicate key (each key may appear once per file)");
     if (e.key == "include") {
       if (e.value.size() > kMaxPathChars)
-        throw ConfigError(name, full, "include path longer than " + std::to_string(kMaxPathChars) +
-                                          " characters");
+        throw ConfigError(
+            name, full,
+            "include path longer than " + std::to_string(kMaxPathChars) + " characters");
       fs::path inc = ResolveInclude(path, e.value);
       if (inc.empty())
         throw ConfigError(name, full, "include file '" + e.value +
@@ -141,7 +148,9 @@ void ReadInto(const fs::path& path, std::vector<std::string>& stack, IniDoc& doc
       CheckReadable(inc, name, full);
       std::error_code ec;
       const fs::path real = fs::weakly_canonical(inc, ec);
-      if (ec) throw ConfigError(name, full, "include file '" + e.value + "' cannot be resolved (" + ec.message() + ")");
+      if (ec)
+        throw ConfigError(
+            name, full, "include file '" + e.value + "' cannot be resolved (" + ec.message() + ")");
       const std::string canon = real.string();
       for (const std::string& s : stack)
         if (s == canon) throw ConfigError(name, full, "includes itself (via '" + e.value + "')");

@@ -8,7 +8,7 @@
   untouched) with one line naming the file; on main these overflowed a heap buffer (exit 134).
 - A deterministic byte-flip corpus over sealed files: every damaged file is refused (3 / 4),
   no command crashes (negative return code) or hangs (timeout).
-- The same flips over an unsealed file (as hopstab wrote them before seals, made here with
+- The same flips over an unsealed file (as hopstab wrote them before seals, made here by
   stripping the seal): no crash and no hang; a flip may go unnoticed there (no checksum to find it).
 - Two merges into one output at once, looped: one writes, the other exits 4, the file is the
   single-machine file, no temporary is left behind.

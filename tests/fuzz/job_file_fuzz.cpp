@@ -17,7 +17,8 @@
 namespace {
 std::string InputPath() {
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir && *dir ? dir : "/tmp") + "/hopstab-fuzz-job." + std::to_string(getpid()) + ".ini";
+  return std::string(dir && *dir ? dir : "/tmp") + "/hopstab-fuzz-job." + std::to_string(getpid()) +
+         ".ini";
 }
 }  // namespace
 

@@ -21,7 +21,8 @@
 namespace {
 std::string InputPath() {
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir && *dir ? dir : "/tmp") + "/hopstab-fuzz-result." + std::to_string(getpid()) + ".h5";
+  return std::string(dir && *dir ? dir : "/tmp") + "/hopstab-fuzz-result." +
+         std::to_string(getpid()) + ".h5";
 }
 }  // namespace
 

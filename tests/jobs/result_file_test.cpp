@@ -98,7 +98,9 @@ TEST_P(Estimate, BoundsTheRealFileSizeWithinAReasonableMargin) {
         EXPECT_EQ(D2.fields[k][i], D.fields[k][i]);
     }
   fs::remove(path);
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  // The writer's temporary (PATH.tmp.<host>.<pid>.<random>) is gone.
+  for (const auto& e : fs::directory_iterator(fs::path(path).parent_path()))
+    EXPECT_NE(e.path().string().rfind(path + ".tmp", 0), 0u) << e.path();
 }
 
 INSTANTIATE_TEST_SUITE_P(Layouts, Estimate,
