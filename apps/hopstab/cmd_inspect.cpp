@@ -1,4 +1,6 @@
 // `hopstab inspect` and `hopstab status`: what a result file holds and how far its sweep is.
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -47,6 +49,10 @@ void PrintCounts(const io::ResultData& data, std::ostream& out) {
 
 std::map<std::string, std::string> ReadProgress(const std::string& path) {
   std::map<std::string, std::string> kv;
+  // A regular file only (a FIFO planted here would block the read), and only its start.
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(path, ec)) || fs::file_size(path, ec) > 65536)
+    return kv;
   std::ifstream f(path);
   std::string line;
   while (std::getline(f, line)) {
@@ -114,8 +120,13 @@ int Status(const std::vector<std::string>& args) {
   auto prog = ReadProgress(path + ".progress");
   std::string state = running ? "running" : (pending == 0 ? "complete" : "stopped (resumable)");
   std::cout << "state: " << state;
-  if (prog.count("rate_points_per_second")) {
-    const double rate = std::stod(prog["rate_points_per_second"]);
+  // The progress file is advisory (and anyone may have written it): a value that is not a
+  // number is ignored, not an error.
+  char* end = nullptr;
+  const std::string rate_text =
+      prog.count("rate_points_per_second") ? prog["rate_points_per_second"] : "";
+  const double rate = std::strtod(rate_text.c_str(), &end);
+  if (!rate_text.empty() && end && *end == '\0' && std::isfinite(rate)) {
     std::cout << "; last rate " << rate << " points/s (" << prog["threads"] << " threads, "
               << prog["updated_utc"] << ")";
     if (pending && rate > 0) std::cout << "; ETA " << double(pending) / rate << " s at that rate";

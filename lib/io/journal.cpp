@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/errors.hpp"
+#include "io/side_files.hpp"
 
 namespace hopstab::io {
 namespace {
@@ -115,8 +116,8 @@ void Journal::Open(const std::string& path, const JournalHeader& header,
   path_ = path;
   header_ = header;
   record_size_ = 8 + 4 + 8 * size_t(header.payload) + 4;
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw RuntimeFailure(Errno("cannot open journal", path));
+  // Never through a planted symlink, never a device or FIFO (io/side_files.hpp).
+  fd_ = OpenSideFile(path);
   struct stat st;
   fstat(fd_, &st);
   if (st.st_size < static_cast<off_t>(kHeaderSize)) {
@@ -193,8 +194,14 @@ void Journal::Close() {
 
 bool ReadJournal(const std::string& path, JournalHeader* header,
                  const std::function<void(const JournalRecord&)>& on_record) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // Not through a symlink; O_NONBLOCK so that a FIFO planted here cannot block the open.
+  int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return false;
+  struct stat st;
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return false;
+  }
   char b[kHeaderSize];
   JournalHeader h;
   const bool ok = pread(fd, b, kHeaderSize, 0) == ssize_t(kHeaderSize) && DecodeHeader(b, &h);

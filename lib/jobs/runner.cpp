@@ -28,6 +28,7 @@
 #include "common/version.hpp"
 #include "io/journal.hpp"
 #include "io/lock.hpp"
+#include "io/side_files.hpp"
 #include "jobs/sweep_state.hpp"
 
 namespace hopstab::jobs {
@@ -358,12 +359,18 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   auto last_sync = Clock::now(), last_snapshot = Clock::now();  // under journal_mu
 
   auto write_progress = [&](const std::string& state, double rate) {
-    std::ofstream f(paths.progress + ".tmp", std::ios::trunc);
+    std::string tmp;  // a name of our own, never a planted symlink (io/side_files.hpp)
+    try {
+      tmp = io::CreateUniqueTemp(paths.progress + ".tmp");
+    } catch (const RuntimeFailure&) {
+      return;  // the progress file is advisory
+    }
+    std::ofstream f(tmp, std::ios::trunc);
     f << "state = " << state << "\npid = " << getpid() << "\nupdated_utc = " << UtcNow()
       << "\ntotal = " << owned.size() << "\ndone = " << already + done_count.load()
       << "\nrate_points_per_second = " << rate << "\nthreads = " << threads << "\n";
     f.close();
-    if (f) std::rename((paths.progress + ".tmp").c_str(), paths.progress.c_str());
+    if (!f || std::rename(tmp.c_str(), paths.progress.c_str()) != 0) std::remove(tmp.c_str());
   };
 
   // A worker's buffered points: into the in-memory arrays, then into the journal; sync and

@@ -367,6 +367,29 @@ class DamagedFiles(TempDirTest):
         self.assertEqual(r.returncode, 4, r.stderr)
         self.assertEqual(read_bytes(victim), b"precious\n")
 
+    def test_planted_journal_and_progress_symlinks_are_not_written_through(self):
+        victim = write(self.path("victim.txt"), "precious\n")
+        out = self.path("planted_j.h5")
+        os.symlink(victim, out + ".journal")
+        r = run(["run", self.job, "--quiet", "--output", out])
+        self.assertIn(r.returncode, (3, 4), r.stderr)
+        self.assertIn("symbolic link", r.stderr)
+        self.assertEqual(read_bytes(victim), b"precious\n")
+        out = self.path("planted_p.h5")
+        os.symlink(victim, out + ".progress.tmp")
+        r = run(["run", self.job, "--quiet", "--output", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(read_bytes(victim), b"precious\n")
+        self.assertEqual(glob.glob(out + ".progress.tmp.*"), [])
+
+    def test_garbled_progress_file_is_ignored_by_status(self):
+        out = self.path("g.h5")
+        shutil.copy(self.good, out)
+        write(out + ".progress", "rate_points_per_second = fast\nthreads = x\n")
+        r = run(["status", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertNotIn("internal error", r.stderr)
+
     def test_symlinked_output_shares_the_lock(self):
         import fcntl
         real = self.path("real.h5")
