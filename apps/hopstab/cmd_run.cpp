@@ -61,7 +61,10 @@ int Run(const std::vector<std::string>& args) {
   opt.threads = vm["threads"].as<int>();
   if (opt.threads < 0 || opt.threads > 1024)
     throw ConfigError("", "--threads", "must be in [0, 1024] (0 = all cores)");
-  if (vm.count("output")) opt.output = vm["output"].as<std::string>();
+  if (vm.count("output")) {
+    opt.output = vm["output"].as<std::string>();
+    if (opt.output.empty()) throw ConfigError("", "--output", "empty; give a file name");
+  }
   opt.dry_run = vm.count("dry-run");
   opt.quiet = vm.count("quiet");
   opt.restart = vm.count("restart");

@@ -1,6 +1,7 @@
 #include "jobs/grid.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "common/errors.hpp"
@@ -139,8 +140,14 @@ std::uint64_t Grid::Size() const {
   if (axes.empty()) return 1;
   switch (mode) {
     case GridMode::kCartesian: {
+      // Checked: axes whose product wraps past 2^64 once passed as a small grid (issue 18).
       std::uint64_t n = 1;
-      for (const Axis& a : axes) n *= a.values.size();
+      for (const Axis& a : axes) {
+        const std::uint64_t m = a.values.size();
+        if (m != 0 && n > std::numeric_limits<std::uint64_t>::max() / m)
+          throw ConfigError("", "grid", "the axes' lengths multiply to more than 2^64 points");
+        n *= m;
+      }
       return n;
     }
     case GridMode::kZip: return axes.front().values.size();

@@ -192,7 +192,11 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   if (const IniEntry* e = doc.Find("job", "snapshot_seconds"))
     job.snapshot_seconds = PositiveReal(*e, "job.snapshot_seconds");
   job.output = "results/" + job.name + ".h5";
-  if (const IniEntry* e = doc.Find("job", "output")) job.output = e->value;
+  if (const IniEntry* e = doc.Find("job", "output")) {
+    if (e->value.empty())
+      throw ConfigError(e->file, "job.output", "empty; give a file name (default results/<name>.h5)");
+    job.output = e->value;
+  }
 
   // [model]
   const IniEntry* mn = doc.Find("model", "name");
@@ -256,6 +260,11 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
         throw ConfigError(path, "grid." + a.key, "zip mode needs lists of equal length");
   if (job.grid.mode != GridMode::kCartesian && job.grid.axes.empty())
     throw ConfigError(path, "grid.mode", "zip and random modes need at least one axis");
+  try {
+    job.grid.Size();
+  } catch (const ConfigError&) {
+    throw ConfigError(path, "grid", "the axes' lengths multiply to more than 2^64 points");
+  }
   if (job.grid.Size() == 0) throw ConfigError(path, "grid", "the grid is empty");
   if (job.grid.Size() > job.max_points)
     throw ConfigError(path, "grid",

@@ -72,6 +72,23 @@ class HostileJobs(TempDirTest):
         job = write(self.path("job.ini"), SLIP_MAP_JOB.replace("[model]\n", "[model]\ninclude = inc0.ini\n"))
         self.assert_refused(job, "3500 includes", "deeper than")
 
+    def test_grid_size_overflow(self):
+        # 65536^4 = 2^64 points: on main the product wrapped to 0 ("the grid is empty"), and
+        # other lengths wrap to a small count that validates and runs.
+        job = write(self.path("job.ini"), SLIP_MAP_JOB.replace(
+            "[grid]\nmodel.theta_td = linspace(100, 120, 3) deg\nanalysis.xdot = 1, 2, 3\n",
+            "[grid]\nmodel.theta_td = linspace(100, 120, 65536) deg\nanalysis.xdot = linspace(1, 3, 65536)\n"
+            "model.gamma = linspace(10, 30, 65536)\nmodel.mass = linspace(70, 90, 65536)\n"))
+        self.assert_refused(job, "2^64 points", "2\\^64")
+
+    def test_empty_output(self):
+        job = write(self.path("job.ini"), SLIP_MAP_JOB.replace("[job]\n", "[job]\noutput =\n"))
+        self.assert_refused(job, "empty output", "job.output")
+        job = write(self.path("job2.ini"), SLIP_MAP_JOB)
+        r = run(["run", job, "--quiet", "--output", ""], timeout=TIMEOUT)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("--output", r.stderr)
+
     def test_huge_include_is_refused_before_reading(self):
         big = self.path("big.ini")
         with open(big, "wb") as f:
