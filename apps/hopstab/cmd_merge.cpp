@@ -8,6 +8,7 @@
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "common/version.hpp"
+#include "io/lock.hpp"
 #include "io/result_file.hpp"
 #include "jobs/sweep_state.hpp"
 
@@ -17,7 +18,19 @@ namespace fs = std::filesystem;
 int Merge(const std::vector<std::string>& args) {
   if (args.size() < 2) throw ConfigError("", "", "usage: hopstab merge OUT.h5 SHARD.h5 ...");
   const std::string out = args[0];
-  if (fs::exists(out)) throw OutputConflict(out + " exists; refusing to overwrite it (remove it first)");
+  if (out.empty()) throw ConfigError("", "OUT.h5", "empty output path");
+  // The output's lock, as `run` takes it: of two merges into one output (the "last array task
+  // merges" pattern) or a merge and a run, one writes and the other exits 4. The existence
+  // check is made under the lock, so the loser cannot overwrite the winner's file.
+  io::OutputLock lock;
+  try {
+    lock.Acquire(out);
+  } catch (const RuntimeFailure& e) {
+    throw OutputConflict("cannot lock " + out + " (" + e.what() + ")");
+  }
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(out, ec)))
+    throw OutputConflict(out + " exists; refusing to overwrite it (remove it first)");
   io::ResultLayout merged;
   io::ResultData data;
   std::map<std::uint64_t, std::string> seen_shards;
@@ -40,7 +53,8 @@ int Merge(const std::vector<std::string>& args) {
                            merged.job_hash + ")");
     } else if (L.shard_count != count) {
       throw OutputConflict(p + " is shard " + std::to_string(L.shard_index) + "/" +
-                           std::to_string(L.shard_count) + ", the first is of " + std::to_string(count));
+                           std::to_string(L.shard_count) + ", the first is of " +
+                           std::to_string(count));
     }
     if (seen_shards.count(L.shard_index)) {
       problems.push_back("overlap: shard " + std::to_string(L.shard_index) + " given twice (" +
@@ -58,15 +72,19 @@ int Merge(const std::vector<std::string>& args) {
       data.status[i] = D.status[i];
       for (size_t f = 0; f < L.fields.size(); ++f) {
         const std::uint64_t sz = L.fields[f].size();
-        std::copy(D.fields[f].begin() + std::ptrdiff_t(i * sz), D.fields[f].begin() + std::ptrdiff_t((i + 1) * sz),
+        std::copy(D.fields[f].begin() + std::ptrdiff_t(i * sz),
+                  D.fields[f].begin() + std::ptrdiff_t((i + 1) * sz),
                   data.fields[f].begin() + std::ptrdiff_t(i * sz));
       }
     }
-    if (pending) problems.push_back("gap: shard " + std::to_string(L.shard_index) + " (" + p + ") has " +
-                                    std::to_string(pending) + " pending points");
+    if (pending)
+      problems.push_back("gap: shard " + std::to_string(L.shard_index) + " (" + p + ") has " +
+                         std::to_string(pending) + " pending points");
   }
   for (std::uint64_t s = 1; s <= count; ++s)
-    if (!seen_shards.count(s)) problems.push_back("gap: shard " + std::to_string(s) + "/" + std::to_string(count) + " missing");
+    if (!seen_shards.count(s))
+      problems.push_back("gap: shard " + std::to_string(s) + "/" + std::to_string(count) +
+                         " missing");
   if (!problems.empty()) {
     std::cerr << "hopstab: merge refused; nothing written:\n";
     for (const std::string& p : problems) std::cerr << "  " << p << "\n";

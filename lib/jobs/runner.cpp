@@ -28,6 +28,7 @@
 #include "common/version.hpp"
 #include "io/journal.hpp"
 #include "io/lock.hpp"
+#include "io/side_files.hpp"
 #include "jobs/sweep_state.hpp"
 
 namespace hopstab::jobs {
@@ -284,6 +285,11 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
                            std::to_string(old.shard_count) + " of this job, not " +
                            std::to_string(layout.shard_index) + "/" +
                            std::to_string(layout.shard_count));
+    // Same job, but a file of another layout (damaged, or another hopstab's fields): its
+    // arrays are not this run's to continue.
+    if (const std::string d = io::LayoutMismatch(old, layout); !opt.restart && !d.empty())
+      throw OutputConflict(output + " cannot be read as a result of this job (" + d +
+                           "); refusing to overwrite it");
     if (!opt.restart) data = std::move(old_data);
   }
   io::JournalHeader jh{layout.job_hash, std::uint32_t(payload), npoints};
@@ -354,12 +360,18 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   auto last_sync = Clock::now(), last_snapshot = Clock::now();  // under journal_mu
 
   auto write_progress = [&](const std::string& state, double rate) {
-    std::ofstream f(paths.progress + ".tmp", std::ios::trunc);
+    std::string tmp;  // a name of our own, never a planted symlink (io/side_files.hpp)
+    try {
+      tmp = io::CreateUniqueTemp(paths.progress + ".tmp");
+    } catch (const RuntimeFailure&) {
+      return;  // the progress file is advisory
+    }
+    std::ofstream f(tmp, std::ios::trunc);
     f << "state = " << state << "\npid = " << getpid() << "\nupdated_utc = " << UtcNow()
       << "\ntotal = " << owned.size() << "\ndone = " << already + done_count.load()
       << "\nrate_points_per_second = " << rate << "\nthreads = " << threads << "\n";
     f.close();
-    if (f) std::rename((paths.progress + ".tmp").c_str(), paths.progress.c_str());
+    if (!f || std::rename(tmp.c_str(), paths.progress.c_str()) != 0) std::remove(tmp.c_str());
   };
 
   // A worker's buffered points: into the in-memory arrays, then into the journal; sync and
