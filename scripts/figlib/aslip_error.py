@@ -12,6 +12,10 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 from aslip_common import grid_axes, result  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
 
 
 def _series(f):
@@ -20,6 +24,10 @@ def _series(f):
                                    "std_pe_y", "std_pe_xdot", "n_ok", "n_samples",
                                    "time_approx", "time_numerical", "speed_ratio")}
     return gam, d
+
+
+def fits(f):
+    return hh.needs_axes(f, ["gamma"], max_axes=1)
 
 
 def draw(f, out_png):

@@ -20,6 +20,14 @@ import hopstab_h5 as hh  # noqa: E402
 _open = hh.open_file
 
 
+def fits(f):
+    """J maps over a 2-D cartesian grid of at least 3 x 3, or one panel per point."""
+    st = hh.status(f)
+    if hh.grid_mode(f) == "cartesian" and st.ndim == 2 and min(st.shape) > 2:
+        return True
+    return hh.few_points(f, 6)
+
+
 def draw(h5file, out_png):
     f = _open(h5file)
     r = f["results"]

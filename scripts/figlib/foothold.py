@@ -95,6 +95,13 @@ def draw_compare(approx_h5, numerical_h5, out_png):
     plt.close(fig)
 
 
+def fits(f):
+    """Bars over a horizon axis, or the one-point foothold plot."""
+    if int(np.prod(hh.status(f).shape)) == 1:
+        return True
+    return hh.needs_axes(f, ["horizon"], max_axes=1)
+
+
 def draw(h5file, out_png):
     f = _open(h5file)
     r = f["results"]

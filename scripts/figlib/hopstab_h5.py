@@ -1,9 +1,19 @@
 """Helpers shared by the figure modules: reading axes in the units the job used, status masks,
-titles with the fixed parameters."""
+titles with the fixed parameters as the job file wrote them.
+
+Both result-file layouts are read: the first (all fields in /results, grid scales in /grid)
+and the xarray one of docs/CONTRACTS.md (dimension scales of the grid axes and of the trailing
+dims also inside /results, run-dependent fields in /timings). Fields are looked up by name;
+datasets that are dimension scales are never fields. Failed points may hold anything (old
+files: the analysis' partial values; new files: NaN), so values are masked by status."""
+import re
+import textwrap
+
 import numpy as np
 
 OK = 0
 PENDING = -1
+NOT_IN_SHARD = -2
 
 
 def open_file(h5file):
@@ -16,41 +26,207 @@ def _s(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+def attr(obj, name, default=""):
+    v = obj.attrs.get(name, default)
+    if isinstance(v, np.ndarray) and v.shape == ():
+        v = v[()]
+    return _s(v) if isinstance(v, (bytes, str)) else v
+
+
+def _is_scale(d):
+    return _s(d.attrs.get("CLASS", b"")) == "DIMENSION_SCALE"
+
+
 def axes(f):
     """[(label, values in the job's written unit, key)] in grid order."""
+    out = []
+    for a in grid_axes(f):
+        out.append((a["label"], a["values"], a["key"]))
+    return out
+
+
+def grid_axes(f):
+    """The grid axes in grid order, each a dict: name, key, label (with the written unit),
+    values (in the written unit; choice indices for an enumerated axis), labels (choice names
+    or None), unit (written), si (values as stored)."""
     out = []
     for name, d in f["grid"].items():
         if name == "index":
             continue
         unit = _s(d.attrs.get("written_unit", "")) or _s(d.attrs.get("units", ""))
-        factor = float(d.attrs.get("written_factor", 1.0))
-        label = f"{name} [{unit}]" if unit and unit != "1" else name
-        if "labels" in d.attrs:  # an enumerated key: values are choice indices
-            names = [_s(x) for x in d.attrs["labels"]]
-            label = f"{name} (" + ", ".join(f"{i:g} = {n}" for i, n in zip(d[()], names)) + ")"
-        out.append((label, d[()] / factor, _s(d.attrs.get("key", name))))
+        factor = float(d.attrs.get("written_factor", 1.0)) or 1.0
+        si = d[()].astype(float)
+        if unit == "rad" and "written_unit" not in d.attrs:  # an old file: show degrees
+            unit, factor = "deg", np.pi / 180
+        names = [_s(x) for x in d.attrs["labels"]] if "labels" in d.attrs else None
+        label = f"{name} [{unit}]" if unit and unit != "1" and not names else name
+        out.append(dict(name=name, key=_s(d.attrs.get("key", name)), label=label,
+                        values=si / factor, si=si, labels=names, unit="" if unit == "1" else unit))
     return out
 
 
-def fixed_parameters(f, skip_keys=()):
-    """'mass=80, l0=1, ...' of the model options that are not grid axes."""
-    grid_keys = {k for _, _, k in axes(f)}
-    parts = []
-    if "options" in f and "model" in f["options"]:
-        for k, v in f["options"]["model"].attrs.items():
-            if f"model.{k}" in grid_keys or k in skip_keys or not np.isfinite(v):
+def grid_mode(f):
+    return attr(f, "grid_mode", "cartesian") or "cartesian"
+
+
+def reason_names(f):
+    """{status code: name} from the status dataset's attributes (fallback: the code)."""
+    st = f["results"]["status"]
+    if "reason_codes" in st.attrs and "reason_names" in st.attrs:
+        return {int(c): _s(n) for c, n in zip(st.attrs["reason_codes"], st.attrs["reason_names"])}
+    return {OK: "ok", PENDING: "pending", NOT_IN_SHARD: "not_in_shard"}
+
+
+def status_counts(f):
+    """[(code, name, count)] of the points' outcomes, ok first, then failures by count."""
+    st = status(f)
+    names = reason_names(f)
+    vals, counts = np.unique(st, return_counts=True)
+    rows = [(int(v), names.get(int(v), f"code {int(v)}"), int(c)) for v, c in zip(vals, counts)]
+    return sorted(rows, key=lambda r: (r[0] != OK, r[0] < 0, -r[2], r[0]))
+
+
+def field_names(f):
+    """Per-point result fields (not status, not dimension scales), in file order."""
+    r = f["results"]
+    return [n for n in r if n != "status" and not _is_scale(r[n]) and hasattr(r[n], "shape")]
+
+
+def field(f, name):
+    """(values as float in the shown unit, unit shown, doc): rad -> deg; NaN where the point is
+    not ok."""
+    d = f["results"][name]
+    v = d[()].astype(float)
+    unit = _s(d.attrs.get("units", ""))
+    if unit == "rad":
+        v, unit = np.degrees(v), "deg"
+    elif unit == "rad/s":
+        v, unit = np.degrees(v), "deg/s"
+    st = status(f)
+    mask = (st == OK).reshape(st.shape + (1,) * (v.ndim - st.ndim))
+    v = np.where(mask, v, np.nan)
+    return v, ("" if unit == "1" else unit), _s(d.attrs.get("doc", ""))
+
+
+# ---- the job as written ------------------------------------------------------------------
+
+def _strip_comment(v):
+    return re.split(r"\s[;#]|^[;#]", v, maxsplit=1)[0].strip()
+
+
+def written_values(f):
+    """{'section.key': value text as written} from /provenance/job_sources (the including file's
+    own keys override included ones, so the first source that sets a key wins) and
+    job_overrides (--set, wins over all). Empty if the file has no sources."""
+    prov = f.get("provenance")
+    if prov is None:
+        return {}
+    out = {}
+    text = attr(prov, "job_sources", "")
+    for block in text.split("### ")[1:]:
+        section, seen = "", {}
+        for line in block.splitlines()[1:]:
+            line = line.strip()
+            if not line or line[0] in ";#":
                 continue
-            parts.append(f"{k}={v:.4g}")
-    for k, v in (f["options"]["analysis"].attrs.items() if "analysis" in f.get("options", {}) else []):
-        if f"analysis.{k}" in grid_keys or k.startswith(("newton", "fd_", "stability")):
-            continue
-        parts.append(f"{k}={v:.4g}")
+            m = re.match(r"^\[(\w+)\]$", line)
+            if m:
+                section = m.group(1)
+                continue
+            if "=" in line and section:
+                k, v = line.split("=", 1)
+                seen[f"{section}.{k.strip()}"] = _strip_comment(v)
+        for k, v in seen.items():
+            out.setdefault(k, v)
+    for line in attr(prov, "job_overrides", "").splitlines():
+        if "=" in line:
+            k, v = line.split("=", 1)
+            out[k.strip()] = v.strip()
+    return out
+
+
+# Numerical tuning keys: they do not describe the experiment.
+_TUNING = re.compile(r"^(newton_|fd_|opt_|lqr_|rank_tol|flight_|traj_|approx_)")
+
+
+def fixed_parameters(f, skip_keys=()):
+    """'gamma=20, y=1.2 m, controller=vpp_deadbeat, ...': the model and analysis values the job
+    wrote that are not grid axes, in the job's words (units, choice names); single-valued grid
+    axes are fixed values too."""
+    axs = grid_axes(f)
+    grid_keys = {a["key"] for a in axs if len(a["values"]) > 1}
+    parts = []
+    for a in axs:
+        if len(a["values"]) == 1:
+            parts.append(f"{a['name']}={axis_value_text(a, 0)}")
+    written = written_values(f)
+    if written:
+        for k, v in written.items():
+            sec, _, key = k.partition(".")
+            if sec not in ("model", "analysis") or key in ("name", "include") or k in grid_keys:
+                continue
+            if key in skip_keys or _TUNING.match(key) or f"{sec}.{key}" in {a["key"] for a in axs}:
+                continue
+            parts.append(f"{key}={v}")
+        return ", ".join(parts)
+    # No sources (a hand-made file): the stored SI values.
+    for sec in ("model", "analysis"):
+        g = f.get("options", {}).get(sec) if "options" in f else None
+        for k, v in (g.attrs.items() if g is not None else []):
+            if f"{sec}.{k}" in grid_keys or k in skip_keys or _TUNING.match(k):
+                continue
+            if np.isfinite(v):
+                parts.append(f"{k}={v:.4g}")
     return ", ".join(parts)
 
 
-def title(f, what):
-    return f"{_s(f.attrs['job_name'])}: {what}\n{fixed_parameters(f)}"
+def axis_value_text(a, i):
+    """One axis value as text: the choice name of an enumerated axis, else number + unit."""
+    if a["labels"]:
+        k = int(round(a["values"][i]))
+        return a["labels"][k] if 0 <= k < len(a["labels"]) else f"{a['values'][i]:g}"
+    return f"{a['values'][i]:.4g}" + (f" {a['unit']}" if a["unit"] else "")
+
+
+def wrap(text, width_inches, fontsize):
+    """Text wrapped to a figure width (a character is about 0.55 em wide)."""
+    chars = max(20, int(width_inches * 72 / (0.55 * fontsize)))
+    return "\n".join(textwrap.fill(p, chars) for p in text.split("\n"))
+
+
+def title(f, what, width_inches=None, fontsize=9):
+    head = f"{attr(f, 'job_name')}: {what}"
+    fixed = fixed_parameters(f)
+    text = head + ("\n" + fixed if fixed else "")
+    return wrap(text, width_inches, fontsize) if width_inches else text
 
 
 def status(f):
     return f["results"]["status"][()]
+
+
+# ---- for the paper modules' fits(f) --------------------------------------------------------
+
+def axis_keys(f):
+    """Short names (model.mu -> mu) of the grid axes with more than one value."""
+    return [a["key"].split(".")[-1] for a in grid_axes(f) if len(a["values"]) > 1]
+
+
+def needs_axes(f, names, cartesian=True, max_axes=None):
+    """True if the grid is cartesian (when asked) and has the named axes (and at most
+    max_axes varying ones), else a short reason for scripts/figures.py."""
+    if cartesian and grid_mode(f) != "cartesian":
+        return f"needs a cartesian grid, not {grid_mode(f)}"
+    have = axis_keys(f)
+    missing = [n for n in names if n not in have]
+    if missing:
+        return f"needs grid axes {', '.join(missing)} (has {', '.join(have) or 'none'})"
+    if max_axes is not None and len(have) > max_axes:
+        return f"draws at most {max_axes} varying axes (has {len(have)}: {', '.join(have)})"
+    return True
+
+
+def few_points(f, n):
+    """True if the file has at most n points (per-point history figures), else a reason."""
+    p = int(np.prod(status(f).shape))
+    return True if p <= n else f"draws one panel per point, at most {n} (has {p})"

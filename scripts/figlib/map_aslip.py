@@ -10,6 +10,14 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 from aslip_common import grid_axes, ordered, result  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
+
+
+def fits(f):
+    return hh.needs_axes(f, ["l_c1", "l_c2"], max_axes=3)
 
 
 def draw(f, out_png):

@@ -21,6 +21,14 @@ import hopstab_h5 as hh  # noqa: E402
 _open = hh.open_file
 
 
+def fits(f):
+    """Maps over two state axes (+ one perturbation axis) of at least 3 x 3, or per point."""
+    st = hh.status(f)
+    if hh.grid_mode(f) == "cartesian" and st.ndim in (2, 3) and min(st.shape[-2:]) > 2:
+        return True
+    return hh.few_points(f, 6)
+
+
 def draw(h5file, out_png):
     f = _open(h5file)
     r = f["results"]

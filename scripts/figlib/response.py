@@ -16,6 +16,10 @@ def _s(v):
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
 
 
 def _point_labels(f, npts):
@@ -39,6 +43,11 @@ def _point_labels(f, npts):
                 lab.append("%s=%g%s" % (key, v, "" if u in ("", "1") else " " + u))
         labels.append(", ".join(lab))
     return labels
+
+
+def fits(f):
+    """One line per point: readable for a handful."""
+    return hh.few_points(f, 8)
 
 
 def draw(h5file, out_png):

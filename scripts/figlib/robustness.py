@@ -28,10 +28,19 @@ def _axes(ds):
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
 
 
 def _show(values, unit):
     return (np.degrees(values), "deg") if unit == "rad" else (values, unit)
+
+
+def fits(f):
+    """Lines against the last axis, one per value of the others: readable for up to two."""
+    return hh.needs_axes(f, [], max_axes=2)
 
 
 def draw(h5file, out_png):

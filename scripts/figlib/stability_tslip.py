@@ -28,6 +28,16 @@ def _axes(ds):
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
+
+
+def fits(f):
+    """Fig. 2's layout: (k_tilde,) mu x r_vpp maps on a cartesian grid, no other varying axis."""
+    return hh.needs_axes(f, ["mu", "r_vpp"], max_axes=3) if set(hh.axis_keys(f)) <= {
+        "k_tilde", "mu", "r_vpp"} else "draws only the axes k_tilde, mu, r_vpp"
 
 
 def draw(h5file, out_png):

@@ -9,8 +9,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
 
 PAPER = {(1, 0): 1.711, (1, 1): 0.332, (2, 0): 0.803}
+
+
+def fits(f):
+    return hh.few_points(f, 8)
 
 
 def draw(h5file, out_png):

@@ -34,6 +34,14 @@ def _axes(ds):
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
+
+
+def fits(f):
+    return hh.needs_axes(f, [], max_axes=1)
 
 
 def draw(h5file, out_png):
