@@ -14,5 +14,6 @@ int Inspect(const std::vector<std::string>& args);
 int List(const std::vector<std::string>& args);
 int Status(const std::vector<std::string>& args);
 int Merge(const std::vector<std::string>& args);
+int Report(const std::vector<std::string>& args);
 
 }  // namespace hopstab::cli

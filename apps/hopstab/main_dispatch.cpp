@@ -21,6 +21,7 @@ const char* kUsage =
     "  status FILE.h5               done / failed / pending, job hash, rate and ETA\n"
     "  merge OUT.h5 SHARD.h5 ...    merge shard files into the single-machine file\n"
     "  list                         models (with parameters) and analyses\n"
+    "  report DIR [-o FILE.html]    static HTML report of a results folder (scripts/report.py)\n"
     "\n"
     "exit codes: 0 ok, 2 bad usage or job file, 3 run-time failure, 4 output conflict,\n"
     "            130 / 143 stopped by SIGINT / SIGTERM (resumable)\n";
@@ -52,6 +53,7 @@ int Dispatch(const std::vector<std::string>& args) {
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
       {"run", Run},   {"validate", Validate}, {"inspect", Inspect},
       {"list", List}, {"status", Status},     {"merge", Merge},
+      {"report", Report},
   };
   auto it = commands.find(args[0]);
   if (it == commands.end()) {
