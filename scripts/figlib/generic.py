@@ -135,14 +135,8 @@ def norm_for(name, values):
     """(norm, cmap, colour-bar label suffix) shared by every panel of one field."""
     fin = values[np.isfinite(values)]
     if _lambda_like(name):
-        # Symmetric in log10 about 1, so that stable (< 1, blue) and unstable (> 1, red) get
-        # equal room whatever the range; exact zeros (dead-beat) clip to the floor.
-        pos = fin[fin > 0]
-        r = max(np.abs(np.log10(pos)).max() if pos.size else 0.3, 0.02)
-        r = min(r, 6.0)
-        cmap = plt.get_cmap("RdBu_r").copy()
-        return (mcolors.LogNorm(vmin=10 ** -r, vmax=10 ** r, clip=True), cmap,
-                " (log; blue < 1 stable, red > 1 unstable)")
+        return lambda_norm(fin), plt.get_cmap("RdBu_r").copy(), \
+            " (log; blue < 1 stable, red > 1 unstable)"
     if fin.size and np.all(np.isin(fin, (0.0, 1.0))):
         cmap = mcolors.ListedColormap(["#fdae61", "#2b83ba"])
         return mcolors.BoundaryNorm([-0.5, 0.5, 1.5], 2), cmap, " (0 = no, 1 = yes)"
@@ -152,15 +146,53 @@ def norm_for(name, values):
     return mcolors.Normalize(lo, hi), plt.get_cmap("viridis").copy(), ""
 
 
-def _cbar(fig, mappable, axs, label, norm):
-    cb = fig.colorbar(mappable, ax=axs, shrink=0.9)
+FLOOR, CEIL = 1e-3, 1e3  # a dead-beat 1e-16 is "zero", not 16 decades of colour
+
+
+def lambda_norm(fin):
+    """Diverging about lambda = 1 on a log scale, each side stretched to its own data range, so
+    that a stable region with lambda in [0.8, 1) is as blue as an unstable one is red: log10 of
+    [vmin, 1] maps to the lower half of the colours, of [1, vmax] to the upper half."""
+    pos = fin[fin > 0]
+    lo = float(np.clip(pos.min(), FLOOR, 0.99)) if pos.size and pos.min() < 0.99 else 0.99
+    hi = float(np.clip(pos.max(), 1.01, CEIL)) if pos.size and pos.max() > 1.01 else 1.01
+    if fin.size and fin.min() <= 0:
+        lo = FLOOR
+    a, b = -np.log10(lo), np.log10(hi)
+
+    def forward(x):
+        t = np.log10(np.clip(np.asarray(x, float), lo, hi))
+        return np.where(t < 0, t / a, t / b)
+
+    def inverse(y):
+        y = np.asarray(y, float)
+        return np.where(y < 0, 10 ** (y * a), 10 ** (y * b))
+
+    n = mcolors.FuncNorm((forward, inverse), vmin=lo, vmax=hi, clip=True)
+    n.lambda_scale = True
+    return n
+
+
+def is_lambda_norm(n):
+    return getattr(n, "lambda_scale", False)
+
+
+def _cbar(fig, mappable, axs, label, norm, values=None):
+    extend = "neither"
+    if values is not None and is_lambda_norm(norm):
+        fin = values[np.isfinite(values)]
+        lo, hi = bool((fin < norm.vmin).any()), bool((fin > norm.vmax).any())
+        extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get((lo, hi), "neither")
+    cb = fig.colorbar(mappable, ax=axs, shrink=0.9, extend=extend)
     cb.set_label(label, fontsize=8)
     if isinstance(norm, mcolors.BoundaryNorm):
         cb.set_ticks([0, 1])
-    elif isinstance(norm, mcolors.LogNorm):
+    elif is_lambda_norm(norm):
         # Plain numbers, 1 always among them (10^-1-style labels hide where 1 is).
-        r = np.log10(norm.vmax)
-        t = sorted({float(f"{x:.2g}") for x in 10 ** np.linspace(-r, r, 7)} | {1.0})
+        lo, hi = np.log10(norm.vmin), np.log10(norm.vmax)
+        t = sorted({float(f"{x:.2g}") for x in np.concatenate(
+            [10 ** np.linspace(lo, 0, 4), 10 ** np.linspace(0, hi, 4)])} | {1.0})
+        t = [x for x in t if norm.vmin <= x <= norm.vmax]
         cb.set_ticks(t)
         cb.set_ticks([], minor=True)
         cb.set_ticklabels([f"{x:g}" for x in t])
@@ -373,8 +405,8 @@ def _maps(f, out_png, vaxes, flds, st, what):
             row_axes.append(ax)
             z = sl(v, r, c)
             s = sl(st, r, c)
-            plot_z = np.where(z > 0, z, np.nan) if isinstance(norm, mcolors.LogNorm) else z
-            if isinstance(norm, mcolors.LogNorm):
+            plot_z = z
+            if is_lambda_norm(norm):
                 plot_z = np.where((s == hh.OK) & np.isfinite(z), np.maximum(z, norm.vmin), np.nan)
             m = ax.pcolormesh(xe, ye, np.ma.masked_invalid(plot_z), cmap=cmap, norm=norm,
                               shading="flat")
@@ -398,7 +430,7 @@ def _maps(f, out_png, vaxes, flds, st, what):
                 _label_axis(ax, ax_x, "x", xlog, small=ncol > 1)
             if cols.index(c) == 0 if c is not None else True:
                 _label_axis(ax, ax_y, "y", ylog, small=nrow > 1)
-        _cbar(fig, m, row_axes, label + (f" [{unit}]" if unit else "") + suffix, norm)
+        _cbar(fig, m, row_axes, label + (f" [{unit}]" if unit else "") + suffix, norm, v)
     _fail_legend(fig, cats, "patch")
     if notes:
         what = what + " (" + "; ".join(notes) + ")"
@@ -432,9 +464,9 @@ def _scatter(f, out_png, vary, flds, st, what):
             xv, yv = (np.asarray(a["values"]).reshape(-1) for a in (ax_x, ax_y))
             norm, cmap, suffix = norm_for(name, v)
             ok = (st == hh.OK) & np.isfinite(v)
-            cv = np.maximum(v[ok], norm.vmin) if isinstance(norm, mcolors.LogNorm) else v[ok]
+            cv = np.maximum(v[ok], norm.vmin) if is_lambda_norm(norm) else v[ok]
             sc = ax.scatter(xv[ok], yv[ok], c=cv, cmap=cmap, norm=norm, s=14, edgecolors="none")
-            _cbar(fig, sc, ax, lab + suffix, norm)
+            _cbar(fig, sc, ax, lab + suffix, norm, v[ok])
             for c, _, col, m in cats:
                 sel = st == c
                 if c != hh.PENDING and sel.any():
