@@ -270,8 +270,8 @@ window.addEventListener("load", function () {
 </script>"""
 
 
-def card(d, out_dir, comps):
-    anchor = "f-" + re.sub(r"[^A-Za-z0-9_-]", "_", os.path.relpath(d["path"], out_dir))
+def card(d, out_dir, comps, folder):
+    anchor = "f-" + re.sub(r"[^A-Za-z0-9_-]", "_", os.path.relpath(d["path"], folder))
     href = os.path.relpath(d["path"], out_dir)
     h = [f'<div class="card" id="{esc(anchor)}">']
     if "error" in d:
@@ -294,7 +294,7 @@ def card(d, out_dir, comps):
                    for c, n, k, t in d["counts"])
     h.append(f'<table><tr><th>outcome</th><th>points</th></tr>{rows}</table>')
     if comps:
-        h.append("<p><b>Paper comparison</b> (jobs/reproduction.toml)</p><table>"
+        h.append("<p><b>Paper comparison</b> (reproduction manifest)</p><table>"
                  "<tr><th>paper</th><th>where</th><th>result</th><th>paper value</th><th>verdict</th></tr>")
         for e, ptitle in comps:
             v = e.get("verdict", {}) if isinstance(e.get("verdict"), dict) else {}
@@ -323,9 +323,9 @@ def find_results(folder):
     return out
 
 
-def draw_figure(d, fig_dir, out_dir):
+def draw_figure(d, fig_dir, out_dir, folder):
     import figures
-    rel = os.path.relpath(d["path"], os.path.dirname(fig_dir))
+    rel = os.path.relpath(d["path"], folder)
     png = os.path.join(fig_dir, re.sub(r"[^A-Za-z0-9_.-]", "_", os.path.splitext(rel)[0]) + ".png")
     try:
         why = figures.draw(d["path"], png)
@@ -347,7 +347,7 @@ def write_report(folder, out, manifest, figures_on=True):
         os.makedirs(fig_dir, exist_ok=True)
         for d in descs:
             if "error" not in d:
-                draw_figure(d, fig_dir, out_dir)
+                draw_figure(d, fig_dir, out_dir, folder)
     # Comparisons per file; index rows (paper, figure, entry, file).
     index_rows, cards, used = [], [], set()
     for d in descs:
@@ -357,7 +357,7 @@ def write_report(folder, out, manifest, figures_on=True):
                 comps.append((e, paper_title(e, papers)))
                 used.add(i)
         comps.sort(key=lambda c: (c[1], natural_key(figure_of(c[0]))))
-        anchor, html_card = card(d, out_dir, comps)
+        anchor, html_card = card(d, out_dir, comps, folder)
         d["anchor"] = anchor
         if comps:
             for e, pt in comps:
