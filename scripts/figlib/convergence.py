@@ -47,12 +47,13 @@ def draw(h5file, out_png):
             a.set_title(f"J after {n} steps (max {np.nanmax(z):.3g} %)" if ok.any() else f"n = {n}")
             a.set_xlabel(l0)
             a.set_ylabel(l1)
-        fig.suptitle(hh.title(f, "J (eq. 14) after n steps; grey = failed"), fontsize=8)
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="J (eq. 14) after n steps; grey = failed"), fontsize=8)
     else:
         npts = st.size
         # One row per section-state component (error_<c>: y, xdot for the SLIPs; y, phi, xdot,
         # phidot for the TSLIP), then J.
-        comps = sorted((k[6:] for k in r.keys() if k.startswith("error_")),
+        comps = sorted((k[6:] for k in hh.field_names(f) if k.startswith("error_")),
                        key=lambda c: (c != "y", c))
         Jf = J.reshape(npts, -1)
         nv = r["n_valid"][()].reshape(npts)
@@ -76,7 +77,8 @@ def draw(h5file, out_png):
             axs[-1, p].set_xlabel("step n")
             for a in axs[:, p]:
                 a.grid(alpha=0.3)
-        fig.suptitle(hh.title(f, "apex errors (eqs. 15-16) and J (eq. 14) per step"), fontsize=8)
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="apex errors (eqs. 15-16) and J (eq. 14) per step"), fontsize=8)
     fig.tight_layout()
     fig.savefig(out_png, dpi=110)
     plt.close(fig)

@@ -118,7 +118,8 @@ def draw(h5file, out_png):
             ax.set_xlabel("horizon N")
             ax.set_xticks(sorted(data))
         _fig13(axs[2], data)
-        fig.suptitle(hh.title(f, "foothold error and CPU time per decision (labels: steps run, "
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="foothold error and CPU time per decision (labels: steps run, "
                                  "failures)"), fontsize=8)
     else:
         code = r["step_status"][()].reshape(-1)
@@ -151,7 +152,8 @@ def draw(h5file, out_png):
         axs[3].set_ylim(1.0, None)
         axs[3].set_ylabel("apex y [m]")
         axs[3].set_xlabel("step")
-        fig.suptitle(hh.title(f, "foothold placement"), fontsize=8)
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="foothold placement"), fontsize=8)
     fig.tight_layout()
     fig.savefig(out_png, dpi=110)
     plt.close(fig)

@@ -28,7 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
+from matplotlib.ticker import FuncFormatter, MaxNLocator  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hopstab_h5 as hh  # noqa: E402
@@ -53,6 +53,7 @@ BOOKKEEPING = re.compile(r"^(n_valid.*|newton_iterations|residual|evaluations|.*
                          r"riccati_residual|history_count|traj_count|ctrb_.*|opt_status)$")
 MAX_FIELDS = 4
 MAX_PANELS = 8
+MAX_LISTED = 12  # zip / random grids this small: one labelled column per point
 
 FAIL_COLOURS = ["0.35", "#a0522d", "#e377c2", "0.7", "#6a3d9a", "#bcbd22", "#000000", "#ff7f0e"]
 FAIL_MARKERS = ["x", "v", "s", "D", "P", "*", "<", ">"]
@@ -131,13 +132,13 @@ def categories(f, st):
 
 # ---- colour scales -------------------------------------------------------------------------
 
-def norm_for(name, values):
+def norm_for(name, values, unit=""):
     """(norm, cmap, colour-bar label suffix) shared by every panel of one field."""
     fin = values[np.isfinite(values)]
     if _lambda_like(name):
         return lambda_norm(fin), plt.get_cmap("RdBu_r").copy(), \
             " (log; blue < 1 stable, red > 1 unstable)"
-    if fin.size and np.all(np.isin(fin, (0.0, 1.0))):
+    if not unit and fin.size and np.all(np.isin(fin, (0.0, 1.0))):  # a flag (stable, ...)
         cmap = mcolors.ListedColormap(["#fdae61", "#2b83ba"])
         return mcolors.BoundaryNorm([-0.5, 0.5, 1.5], 2), cmap, " (0 = no, 1 = yes)"
     lo, hi = (float(fin.min()), float(fin.max())) if fin.size else (0.0, 1.0)
@@ -203,10 +204,10 @@ def _cbar(fig, mappable, axs, label, norm, values=None):
 
 def _is_log(v):
     v = np.sort(np.asarray(v, float))
-    if v.size < 3 or v[0] <= 0 or v[-1] / v[0] < 20:
+    if v.size < 3 or v[0] <= 0 or v[-1] / v[0] < 5:  # geometric over at least a factor 5
         return False
     r = np.diff(np.log(v))
-    return np.allclose(r, r[0], rtol=1e-6)
+    return np.allclose(r, r[0], rtol=0.05)  # rounded written lists (10, 13.3, 17.8, ...) too
 
 
 def _positions(a):
@@ -228,6 +229,8 @@ def _label_axis(ax, a, which, log, small=False):
     (ax.xaxis if which == "x" else ax.yaxis).set_major_locator(MaxNLocator(5 if small else 8))
     if log:
         (ax.set_xscale if which == "x" else ax.set_yscale)("log")
+        (ax.xaxis if which == "x" else ax.yaxis).set_major_formatter(
+            FuncFormatter(lambda v, _: f"{v:g}"))
     if not a["labels"] and not log and 1 < len(a["values"]) <= 10:
         # A short axis: ticks at the grid values themselves (uneven lists read right).
         t = list(a["values"])
@@ -274,6 +277,8 @@ def draw(h5file, out_png, fields=None):
         return _text_only(f, out_png, "no drawable fields" + note, st)
     if mode != "cartesian":
         vary = [a for a in axs if np.unique(a["values"]).size > 1]
+        if st.size <= MAX_LISTED:
+            return _point_list(f, out_png, vary, flds, st, what + note)
         return _scatter(f, out_png, vary, flds, st, what + note)
     vary = [i for i, a in enumerate(axs) if len(a["values"]) > 1]
     # Drop single-valued axes (their value goes into the title).
@@ -396,7 +401,7 @@ def _maps(f, out_png, vaxes, flds, st, what):
         return sub.T if ix < iy else sub
 
     for fi, (label, v, unit, name) in enumerate(flds):
-        norm, cmap, suffix = norm_for(name, v if not fixed else v[tuple(index)])
+        norm, cmap, suffix = norm_for(name, v if not fixed else v[tuple(index)], unit)
         cmap.set_bad("white")
         row_axes = []
         for pi, (r, c) in enumerate(panels):
@@ -448,6 +453,37 @@ def _contour1(ax, x, y, z, s):
     ax.contour(x, y, np.ma.masked_invalid(zz), levels=[1.0], colors="k", linewidths=1.0)
 
 
+def _point_list(f, out_png, vary, flds, st, what):
+    """A short list of points (zip grid): each point a labelled column, values as markers."""
+    n = len(flds)
+    width = min(3.2 * n + 2.0, 16)
+    fig, axs = plt.subplots(1, n, figsize=(width, 4.2), squeeze=False, layout="constrained")
+    st = st.reshape(-1)
+    cats = categories(f, st)
+    names = [", ".join(f"{a['name']}={hh.axis_value_text(a, i)}" for a in vary) or f"point {i}"
+             for i in range(st.size)]
+    x = np.arange(st.size)
+    for ax, (label, v, unit, name) in zip(axs[0], flds):
+        v = v.reshape(-1)
+        ax.plot(x, v, "o", ls="", color="C0")
+        for c, _, col, m in cats:
+            sel = st == c
+            if c != hh.PENDING and sel.any():
+                ax.plot(x[sel], np.full(sel.sum(), 0.03), ls="", marker=m, color=col,
+                        transform=ax.get_xaxis_transform(), clip_on=False)
+        if _lambda_like(name):
+            ax.axhline(1.0, color="red", lw=0.8, ls="--")
+        ax.set_xticks(x)
+        ax.set_xticklabels(names, rotation=30 if st.size > 2 or len(names[0]) > 14 else 0,
+                           ha="right" if st.size > 2 or len(names[0]) > 14 else "center",
+                           fontsize=8)
+        ax.set_xlim(-0.5, st.size - 0.5)
+        ax.set_ylabel(label + (f" [{unit}]" if unit else ""), fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+    _fail_legend(fig, cats, "marker")
+    _finish(fig, f, what + f", {hh.grid_mode(f)} grid of {st.size} points", out_png, width)
+
+
 def _scatter(f, out_png, vary, flds, st, what):
     """Zip / random grids: points, never lines through samples."""
     n = len(flds)
@@ -462,7 +498,7 @@ def _scatter(f, out_png, vary, flds, st, what):
         if len(vary) >= 2:
             ax_x, ax_y = vary[0], vary[1]
             xv, yv = (np.asarray(a["values"]).reshape(-1) for a in (ax_x, ax_y))
-            norm, cmap, suffix = norm_for(name, v)
+            norm, cmap, suffix = norm_for(name, v, unit)
             ok = (st == hh.OK) & np.isfinite(v)
             cv = np.maximum(v[ok], norm.vmin) if is_lambda_norm(norm) else v[ok]
             sc = ax.scatter(xv[ok], yv[ok], c=cv, cmap=cmap, norm=norm, s=14, edgecolors="none")

@@ -195,10 +195,12 @@ def wrap(text, width_inches, fontsize):
 
 
 def title(f, what, width_inches=None, fontsize=9):
+    """'job: what' and the fixed parameters, wrapped to the figure width (default: a 6.5 in
+    figure at 8 pt, the narrowest the modules draw) so that no title is cut at the edges."""
     head = f"{attr(f, 'job_name')}: {what}"
     fixed = fixed_parameters(f)
     text = head + ("\n" + fixed if fixed else "")
-    return wrap(text, width_inches, fontsize) if width_inches else text
+    return wrap(text, width_inches or 6.5, fontsize if width_inches else 8)
 
 
 def status(f):
@@ -230,3 +232,22 @@ def few_points(f, n):
     """True if the file has at most n points (per-point history figures), else a reason."""
     p = int(np.prod(status(f).shape))
     return True if p <= n else f"draws one panel per point, at most {n} (has {p})"
+
+
+def dim_scales(ds):
+    """Per dimension of a /results dataset: the attached grid-axis scales. In the xarray layout
+    the same axis also has a scale inside /results (no key, no written unit): the /grid one is
+    preferred, so both layouts give the same (key, values in SI, units) list per dimension."""
+    out = []
+    for d in range(len(ds.dims)):
+        scales = list(ds.dims[d].values())
+        grid = [s for s in scales if s.name.startswith("/grid/")]
+        out.append([(_s(s.attrs.get("key", s.name.split("/")[-1])), s[()],
+                     _s(s.attrs.get("units", ""))) for s in (grid or scales)])
+    return out
+
+
+def first_scales(ds):
+    """[(key, values in SI, units)] of the first grid scale per dimension ((None, None, '') for
+    a dimension without one)."""
+    return [s[0] if s else (None, None, "") for s in dim_scales(ds)]

@@ -45,7 +45,7 @@ def draw(h5file, out_png):
         else:
             (l0, v0, _), (l1, v1, _) = ax_list[0], ax_list[1]
             panels = [("", st, steps)]
-        fig, axs = plt.subplots(1, len(panels), figsize=(4.3 * len(panels), 3.8), squeeze=False)
+        fig, axs = plt.subplots(1, len(panels), figsize=(max(6.0, 4.3 * len(panels)), 4.2), squeeze=False)
         vmax = np.nanmax(steps) if np.isfinite(steps).any() else 1
         for a, (lab, s, n) in zip(axs[0], panels):
             a.set_facecolor("white")
@@ -58,11 +58,12 @@ def draw(h5file, out_png):
             a.set_title(f"{lab}\nrecovered {rec}/{z.size}, failed {(s != 0).sum()}", fontsize=9)
             a.set_xlabel(l1)
             a.set_ylabel(l0)
-        fig.suptitle(hh.title(f, f"steps to within {tol:g} % (white: not recovered, grey: failed)"),
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what=f"steps to within {tol:g} % (white: not recovered, grey: failed)"),
                      fontsize=8)
     else:
         npts = st.size
-        comps = [k[3:] for k in r.keys() if k.startswith("pe_")]
+        comps = [k[3:] for k in hh.field_names(f) if k.startswith("pe_")]
         nv = r["n_valid"][()].reshape(npts)
         fig, axs = plt.subplots(2, npts, figsize=(5 * npts, 6), squeeze=False)
         for p in range(npts):
@@ -81,7 +82,8 @@ def draw(h5file, out_png):
             for a in axs[:, p]:
                 a.grid(alpha=0.3)
                 a.legend(fontsize=7)
-        fig.suptitle(hh.title(f, "recovery after the perturbation"), fontsize=8)
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="recovery after the perturbation"), fontsize=8)
     fig.tight_layout()
     fig.savefig(out_png, dpi=110)
     plt.close(fig)

@@ -31,13 +31,12 @@ def _point_labels(f, npts):
     for p in range(npts):
         idx = np.unravel_index(p, shape)
         lab = []
-        for d in range(len(ds.dims)):
-            for sc in ds.dims[d].values():
-                key = _s(sc.attrs.get("key", sc.name)).split(".")[-1]
+        for d, scales in enumerate(hh.dim_scales(ds)):
+            for key, values, u in scales:
+                key = key.split(".")[-1]
                 if key == "index":
                     continue
-                v = sc[idx[d]]
-                u = _s(sc.attrs.get("units", ""))
+                v = values[idx[d]]
                 if u == "rad":
                     v, u = np.degrees(v), "deg"
                 lab.append("%s=%g%s" % (key, v, "" if u in ("", "1") else " " + u))
@@ -53,7 +52,7 @@ def fits(f):
 def draw(h5file, out_png):
     f = _open(h5file)
     res = f["results"]
-    comps = [k[5:] for k in res.keys() if k.startswith("hist_") and k != "hist_t"]
+    comps = [k[5:] for k in hh.field_names(f) if k.startswith("hist_") and k != "hist_t"]
     order = [c for c in ("phi", "xdot") if c in comps] + [c for c in comps if c not in ("phi", "xdot")]
     gshape = res["n_valid_time"].shape
     npts = int(np.prod(gshape)) if gshape else 1

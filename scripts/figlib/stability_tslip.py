@@ -17,14 +17,7 @@ def _s(v):
 
 def _axes(ds):
     """[(key, values in SI)] for each grid dimension of a result dataset (dimension scales)."""
-    out = []
-    for d in range(len(ds.dims)):
-        if len(ds.dims[d]) == 0:
-            out.append((None, None))
-            continue
-        sc = ds.dims[d][0]
-        out.append((_s(sc.attrs.get("key", sc.name)), sc[()]))
-    return out
+    return [(k, v) for k, v, _ in hh.first_scales(ds)]
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402

@@ -23,14 +23,7 @@ def _s(v):
 
 
 def _axes(ds):
-    out = []
-    for d in range(len(ds.dims)):
-        if len(ds.dims[d]) == 0:
-            out.append((None, None))
-            continue
-        sc = ds.dims[d][0]
-        out.append((_s(sc.attrs.get("key", sc.name)).split(".")[-1], sc[()]))
-    return out
+    return [(k, v) for k, v, _ in hh.first_scales(ds)]
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402

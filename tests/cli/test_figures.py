@@ -86,6 +86,40 @@ class Captured:
         return self.figs[-1]
 
 
+def to_xarray_layout(src, dst):
+    """A copy of a result file in the layout of docs/CONTRACTS.md: every dimension also has a
+    scale inside /results (grid axes: their values, no key; trailing dims: 0..n-1), a
+    run-dependent field under /timings, and every field of a failed point NaN."""
+    import shutil
+    shutil.copy(src, dst)
+    with h5py.File(dst, "r+") as f:
+        r = f["results"]
+        st = r["status"][()]
+        fields = [n for n in r if n != "status"]
+        grid = [n for n in f["grid"] if n != "index"]
+        scales = {}
+        for n in grid:
+            r.create_dataset(n, data=f["grid"][n][()])
+            r[n].make_scale(n)
+            scales[n] = r[n]
+        for n in fields:
+            d = r[n]
+            a = d[()]
+            a[st != 0] = np.nan
+            d[...] = a
+            for k, g in enumerate(grid[: st.ndim] if f.attrs["grid_mode"] == b"cartesian" or
+                                  f.attrs["grid_mode"] == "cartesian" else []):
+                d.dims[k].attach_scale(scales[g])
+            for k in range(st.ndim, d.ndim):
+                sn = f"{n}_dim{k}"
+                r.create_dataset(sn, data=np.arange(d.shape[k], dtype=float))
+                r[sn].make_scale(sn)
+                d.dims[k].attach_scale(r[sn])
+        if "newton_iterations" in r:
+            f.create_group("timings")
+            f.move("results/newton_iterations", "timings/newton_iterations")
+
+
 @unittest.skipUnless(binary_available(), "hopstab binary not built")
 class FigureModulesTest(TempDirTest):
     @classmethod
@@ -283,6 +317,23 @@ class FigureModulesTest(TempDirTest):
         info = self.render("generic", "s", path=out)
         self.assertShows(info, f"not in this shard ({n_other})")
         self.assertFalse(any("failed: not_in_shard" in t for t in info["texts"]))
+
+    def test_xarray_layout_draws_the_same(self):
+        for module, smoke, labels in (("generic", "slip_stability", ["theta_td [deg]", "gamma"]),
+                                      ("generic", "slip_map", ["next_y [m]"]),
+                                      ("stability_tslip", "tslip_stability", ["r_VPP [m]"]),
+                                      ("robustness", "tslip_robustness", ["mu"]),
+                                      ("response", "tslip_response", ["[deg]"]),
+                                      ("vpp_control", "tslip_vpp_control", ["r_vpp"])):
+            new = self.path(smoke + "_x.h5")
+            to_xarray_layout(self.h5(smoke), new)
+            old_info = self.render(module, smoke)
+            info = self.render(module, smoke + "_x", path=new)
+            self.assertShows(info, *labels)
+            self.assertEqual(info["xlabels"], old_info["xlabels"], (module, smoke))
+            self.assertEqual(info["ylabels"], old_info["ylabels"], (module, smoke))
+            with h5py.File(new, "r") as f:
+                self.assertNotIn("theta_td", [fl[3] for fl in load("generic").choose_fields(f)])
 
     def test_missing_and_foreign_files_one_line_exit_2(self):
         foreign = write(self.path("foreign.h5"), "not hdf5\n")
