@@ -26,7 +26,8 @@ def ordered(f, names):
 
 
 def result(f, name, order=None):
-    a = f["results"][name][()].astype(float)
+    import hopstab_h5 as hh  # /results or /timings (run-dependent timings move there)
+    a = hh.dataset(f, name)[()].astype(float)
     st = f["results"]["status"][()]
     a = np.where(st.reshape(st.shape + (1,) * (a.ndim - st.ndim)) == 0, a, np.nan)
     return order(a) if order else a

@@ -60,19 +60,26 @@ def draw(h5file, out_png):
         rows = len(comps) + 1
         fig, axs = plt.subplots(rows, npts, figsize=(4 * npts, 2.3 * rows), squeeze=False,
                                 sharex=True)
+        names = hh.reason_names(f)
+        gaxes = hh.grid_axes(f)
         for p in range(npts):
             k = np.arange(int(nv[p]))
-            s0 = [r["apex_" + c][()].reshape(npts, -1)[p, 0] for c in comps if "apex_" + c in r]
             for i, (c, mk) in enumerate(zip(comps, "odsv^<>")):
                 e = r["error_" + c][()].reshape(npts, -1)
+                unit = hh.attr(r["error_" + c], "units", "")
+                if unit in ("rad", "rad/s"):  # drawn in the written unit, degrees
+                    e, unit = np.degrees(e), unit.replace("rad", "deg")
                 axs[i, p].plot(k, e[p, : len(k)], mk + "-")
-                unit = r["error_" + c].attrs.get("units", "")
-                if isinstance(unit, bytes):
-                    unit = unit.decode()
                 axs[i, p].set_ylabel(f"Delta {c} [{unit}]")
             axs[-1, p].plot(k, Jf[p, : len(k)], "s-")
-            axs[0, p].set_title("s0 = {" + ", ".join(f"{v:.2f}" for v in s0) +
-                                f"}}, status {int(st.reshape(-1)[p])}", fontsize=9)
+            # What distinguishes the panels: the point's grid values (zip: one index for all).
+            idx = np.unravel_index(p, st.shape) if st.shape else ()
+            lab = ", ".join(f"{a['name']}={hh.axis_value_text(a, idx[d if hh.grid_mode(f) == 'cartesian' else 0])}"
+                            for d, a in enumerate(gaxes) if len(a["values"]) > 1)
+            code = int(st.reshape(-1)[p])
+            axs[0, p].set_title((lab or f"point {p}") + ("" if code == 0 else
+                                                         f"\nfailed: {names.get(code, code)}"),
+                                fontsize=9)
             axs[-1, p].set_ylabel("J [%]")
             axs[-1, p].set_xlabel("step n")
             for a in axs[:, p]:

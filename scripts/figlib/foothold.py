@@ -39,11 +39,12 @@ def _per_point(f):
     out = {}
     err = r["foothold_error"][()].reshape(npts, -1)
     code = r["step_status"][()].reshape(npts, -1)
-    cpu = r["cpu_time"][()].reshape(npts, -1)
+    cpu = hh.dataset(f, "cpu_time")[()].reshape(npts, -1)
     for i in range(npts):
         done = np.isfinite(code[i])
         out[int(hs[i])] = dict(mean_cm=100 * r["mean_error"][()].reshape(-1)[i],
-                               cpu_ms=1e3 * np.nanmean(cpu[i][done]) if done.any() else np.nan,
+                               cpu_ms=(1e3 * np.nanmean(cpu[i][done])
+                                       if np.isfinite(cpu[i][done]).any() else np.nan),
                                steps=int(done.sum()), fails=int((code[i][done] != 0).sum()),
                                err=err[i][done] * 100, status=int(st[i]))
     return out
@@ -68,7 +69,8 @@ def _fig13(ax, data):
     ax.set_xlabel("step")
     ax.set_ylabel("foothold error [cm]")
     ax.set_title("Fig. 13: first 100 steps", fontsize=8)
-    ax.legend(fontsize=7)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
 
 
 def draw_compare(approx_h5, numerical_h5, out_png):

@@ -251,3 +251,12 @@ def first_scales(ds):
     """[(key, values in SI, units)] of the first grid scale per dimension ((None, None, '') for
     a dimension without one)."""
     return [s[0] if s else (None, None, "") for s in dim_scales(ds)]
+
+
+def dataset(f, name):
+    """A field by name: /results/<name>, else /timings/<name> (run-dependent fields such as CPU
+    times move there in the xarray layout); KeyError naming both if neither has it."""
+    for g in ("results", "timings"):
+        if g in f and name in f[g]:
+            return f[g][name]
+    raise KeyError(f"no field '{name}' in /results or /timings")

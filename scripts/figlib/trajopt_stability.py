@@ -24,7 +24,9 @@ def fits(f):
 def draw(h5file, out_png):
     opened = h5file if isinstance(h5file, h5py.File) else None
     with (contextlib.nullcontext(opened) if opened else h5py.File(h5file, "r")) as f:
-        r = {k: f["results"][k][()] for k in f["results"].keys()}
+        # Fields of /results and /timings alike (the xarray layout moves timings there).
+        r = {k: g[k][()] for name in ("timings", "results") if name in f
+             for g in [f[name]] for k in g.keys()}
         g = {k: f["grid"][k][()] for k in f["grid"].keys() if k != "index"}
         name = f.attrs["job_name"]
         name = name.decode() if isinstance(name, bytes) else str(name)

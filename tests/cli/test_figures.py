@@ -86,6 +86,12 @@ class Captured:
         return self.figs[-1]
 
 
+# Moved to /timings by to_xarray_layout (CPU and wall times; newton_iterations only to have one
+# in the stability files).
+RUN_DEPENDENT = {"cpu_time", "mean_cpu_time", "time_approx", "time_numerical", "speed_ratio",
+                 "newton_iterations"}
+
+
 def to_xarray_layout(src, dst):
     """A copy of a result file in the layout of docs/CONTRACTS.md: every dimension also has a
     scale inside /results (grid axes: their values, no key; trailing dims: 0..n-1), a
@@ -115,9 +121,11 @@ def to_xarray_layout(src, dst):
                 r.create_dataset(sn, data=np.arange(d.shape[k], dtype=float))
                 r[sn].make_scale(sn)
                 d.dims[k].attach_scale(r[sn])
-        if "newton_iterations" in r:
+        moved = [n for n in fields if n in RUN_DEPENDENT]
+        if moved:
             f.create_group("timings")
-            f.move("results/newton_iterations", "timings/newton_iterations")
+        for n in moved:
+            f.move(f"results/{n}", f"timings/{n}")
 
 
 @unittest.skipUnless(binary_available(), "hopstab binary not built")
@@ -324,7 +332,9 @@ class FigureModulesTest(TempDirTest):
                                       ("stability_tslip", "tslip_stability", ["r_VPP [m]"]),
                                       ("robustness", "tslip_robustness", ["mu"]),
                                       ("response", "tslip_response", ["[deg]"]),
-                                      ("vpp_control", "tslip_vpp_control", ["r_vpp"])):
+                                      ("vpp_control", "tslip_vpp_control", ["r_vpp"]),
+                                      ("foothold", "control_foothold", ["horizon N"]),
+                                      ("aslip_error", "aslip_error", ["PE_x [%]"])):
             new = self.path(smoke + "_x.h5")
             to_xarray_layout(self.h5(smoke), new)
             old_info = self.render(module, smoke)
