@@ -280,7 +280,9 @@ def card(d, out_dir, comps, folder):
         h.append(f'<p class="meta">{esc(d["error"])} &mdash; <a href="{esc(href)}">{esc(href)}</a></p></div>')
         return anchor, "\n".join(h)
     cls, text = run_state(d)
-    h.append(f'<h3>{esc(d["job_name"])} <span class="state {cls}">{esc(text)}</span></h3>')
+    name = os.path.relpath(d["path"], folder)
+    h.append(f'<h3>{esc(d["job_name"])} <span class="meta">({esc(name)})</span> '
+             f'<span class="state {cls}">{esc(text)}</span></h3>')
     h.append(f'<p class="meta">model <b>{esc(d["model"])}</b>, analysis <b>{esc(d["analysis"])}</b>; '
              f'file <a href="{esc(href)}">{esc(href)}</a>'
              + (f'; job {esc(d["jobfile"])}' if d.get("jobfile") else "")
@@ -386,7 +388,7 @@ def write_report(folder, out, manifest, figures_on=True):
             cls, text = run_state(d) if "error" not in d else ("unreadable", "not readable")
             page.append(f'<tr><td>{esc(pt)}</td><td>{esc(where)}</td><td>{esc(e.get("result", e.get("id", "")))}</td>'
                         f'<td class="verdict-{esc(v.get("status", ""))}">{esc(v.get("status", ""))}</td>'
-                        f'<td><a href="#{esc(d["anchor"])}">{esc(d.get("job_name", d["stem"]))}</a></td>'
+                        f'<td><a href="#{esc(d["anchor"])}">{esc(os.path.relpath(d["path"], folder))}</a></td>'
                         f'<td><span class="state {cls}">{esc(text.split(":")[0])}</span></td></tr>')
         page.append("</table>")
     others = [d for d in descs if not any(r[3] is d for r in index_rows)]
