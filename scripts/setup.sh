@@ -11,6 +11,7 @@ PACKAGES=(
   libnlopt-cxx-dev coinor-libipopt-dev
   python3 python3-h5py python3-matplotlib python3-numpy
   clang libclang-rt-14-dev
+  chromium
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -20,6 +20,14 @@ import hopstab_h5 as hh  # noqa: E402
 _open = hh.open_file
 
 
+def fits(f):
+    """J maps over a 2-D cartesian grid of at least 3 x 3, or one panel per point."""
+    st = hh.status(f)
+    if hh.grid_mode(f) == "cartesian" and st.ndim == 2 and min(st.shape) > 2:
+        return True
+    return hh.few_points(f, 6)
+
+
 def draw(h5file, out_png):
     f = _open(h5file)
     r = f["results"]
@@ -39,36 +47,45 @@ def draw(h5file, out_png):
             a.set_title(f"J after {n} steps (max {np.nanmax(z):.3g} %)" if ok.any() else f"n = {n}")
             a.set_xlabel(l0)
             a.set_ylabel(l1)
-        fig.suptitle(hh.title(f, "J (eq. 14) after n steps; grey = failed"), fontsize=8)
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="J (eq. 14) after n steps; grey = failed"), fontsize=8)
     else:
         npts = st.size
         # One row per section-state component (error_<c>: y, xdot for the SLIPs; y, phi, xdot,
         # phidot for the TSLIP), then J.
-        comps = sorted((k[6:] for k in r.keys() if k.startswith("error_")),
+        comps = sorted((k[6:] for k in hh.field_names(f) if k.startswith("error_")),
                        key=lambda c: (c != "y", c))
         Jf = J.reshape(npts, -1)
         nv = r["n_valid"][()].reshape(npts)
         rows = len(comps) + 1
         fig, axs = plt.subplots(rows, npts, figsize=(4 * npts, 2.3 * rows), squeeze=False,
                                 sharex=True)
+        names = hh.reason_names(f)
+        gaxes = hh.grid_axes(f)
         for p in range(npts):
             k = np.arange(int(nv[p]))
-            s0 = [r["apex_" + c][()].reshape(npts, -1)[p, 0] for c in comps if "apex_" + c in r]
             for i, (c, mk) in enumerate(zip(comps, "odsv^<>")):
                 e = r["error_" + c][()].reshape(npts, -1)
+                unit = hh.attr(r["error_" + c], "units", "")
+                if unit in ("rad", "rad/s"):  # drawn in the written unit, degrees
+                    e, unit = np.degrees(e), unit.replace("rad", "deg")
                 axs[i, p].plot(k, e[p, : len(k)], mk + "-")
-                unit = r["error_" + c].attrs.get("units", "")
-                if isinstance(unit, bytes):
-                    unit = unit.decode()
                 axs[i, p].set_ylabel(f"Delta {c} [{unit}]")
             axs[-1, p].plot(k, Jf[p, : len(k)], "s-")
-            axs[0, p].set_title("s0 = {" + ", ".join(f"{v:.2f}" for v in s0) +
-                                f"}}, status {int(st.reshape(-1)[p])}", fontsize=9)
+            # What distinguishes the panels: the point's grid values (zip: one index for all).
+            idx = np.unravel_index(p, st.shape) if st.shape else ()
+            lab = ", ".join(f"{a['name']}={hh.axis_value_text(a, idx[d if hh.grid_mode(f) == 'cartesian' else 0])}"
+                            for d, a in enumerate(gaxes) if len(a["values"]) > 1)
+            code = int(st.reshape(-1)[p])
+            axs[0, p].set_title((lab or f"point {p}") + ("" if code == 0 else
+                                                         f"\nfailed: {names.get(code, code)}"),
+                                fontsize=9)
             axs[-1, p].set_ylabel("J [%]")
             axs[-1, p].set_xlabel("step n")
             for a in axs[:, p]:
                 a.grid(alpha=0.3)
-        fig.suptitle(hh.title(f, "apex errors (eqs. 15-16) and J (eq. 14) per step"), fontsize=8)
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="apex errors (eqs. 15-16) and J (eq. 14) per step"), fontsize=8)
     fig.tight_layout()
     fig.savefig(out_png, dpi=110)
     plt.close(fig)

@@ -39,11 +39,12 @@ def _per_point(f):
     out = {}
     err = r["foothold_error"][()].reshape(npts, -1)
     code = r["step_status"][()].reshape(npts, -1)
-    cpu = r["cpu_time"][()].reshape(npts, -1)
+    cpu = hh.dataset(f, "cpu_time")[()].reshape(npts, -1)
     for i in range(npts):
         done = np.isfinite(code[i])
         out[int(hs[i])] = dict(mean_cm=100 * r["mean_error"][()].reshape(-1)[i],
-                               cpu_ms=1e3 * np.nanmean(cpu[i][done]) if done.any() else np.nan,
+                               cpu_ms=(1e3 * np.nanmean(cpu[i][done])
+                                       if np.isfinite(cpu[i][done]).any() else np.nan),
                                steps=int(done.sum()), fails=int((code[i][done] != 0).sum()),
                                err=err[i][done] * 100, status=int(st[i]))
     return out
@@ -68,7 +69,8 @@ def _fig13(ax, data):
     ax.set_xlabel("step")
     ax.set_ylabel("foothold error [cm]")
     ax.set_title("Fig. 13: first 100 steps", fontsize=8)
-    ax.legend(fontsize=7)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
 
 
 def draw_compare(approx_h5, numerical_h5, out_png):
@@ -95,6 +97,13 @@ def draw_compare(approx_h5, numerical_h5, out_png):
     plt.close(fig)
 
 
+def fits(f):
+    """Bars over a horizon axis, or the one-point foothold plot."""
+    if int(np.prod(hh.status(f).shape)) == 1:
+        return True
+    return hh.needs_axes(f, ["horizon"], max_axes=1)
+
+
 def draw(h5file, out_png):
     f = _open(h5file)
     r = f["results"]
@@ -111,7 +120,8 @@ def draw(h5file, out_png):
             ax.set_xlabel("horizon N")
             ax.set_xticks(sorted(data))
         _fig13(axs[2], data)
-        fig.suptitle(hh.title(f, "foothold error and CPU time per decision (labels: steps run, "
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="foothold error and CPU time per decision (labels: steps run, "
                                  "failures)"), fontsize=8)
     else:
         code = r["step_status"][()].reshape(-1)
@@ -144,7 +154,8 @@ def draw(h5file, out_png):
         axs[3].set_ylim(1.0, None)
         axs[3].set_ylabel("apex y [m]")
         axs[3].set_xlabel("step")
-        fig.suptitle(hh.title(f, "foothold placement"), fontsize=8)
+        fig.suptitle(hh.title(f, width_inches=fig.get_figwidth(), fontsize=8,
+                              what="foothold placement"), fontsize=8)
     fig.tight_layout()
     fig.savefig(out_png, dpi=110)
     plt.close(fig)

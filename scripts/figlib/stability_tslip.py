@@ -17,17 +17,20 @@ def _s(v):
 
 def _axes(ds):
     """[(key, values in SI)] for each grid dimension of a result dataset (dimension scales)."""
-    out = []
-    for d in range(len(ds.dims)):
-        if len(ds.dims[d]) == 0:
-            out.append((None, None))
-            continue
-        sc = ds.dims[d][0]
-        out.append((_s(sc.attrs.get("key", sc.name)), sc[()]))
-    return out
+    return [(k, v) for k, v, _ in hh.first_scales(ds)]
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
+
+
+def fits(f):
+    """Fig. 2's layout: (k_tilde,) mu x r_vpp maps on a cartesian grid, no other varying axis."""
+    return hh.needs_axes(f, ["mu", "r_vpp"], max_axes=3) if set(hh.axis_keys(f)) <= {
+        "k_tilde", "mu", "r_vpp"} else "draws only the axes k_tilde, mu, r_vpp"
 
 
 def draw(h5file, out_png):

@@ -9,14 +9,24 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
 
 PAPER = {(1, 0): 1.711, (1, 1): 0.332, (2, 0): 0.803}
+
+
+def fits(f):
+    return hh.few_points(f, 8)
 
 
 def draw(h5file, out_png):
     opened = h5file if isinstance(h5file, h5py.File) else None
     with (contextlib.nullcontext(opened) if opened else h5py.File(h5file, "r")) as f:
-        r = {k: f["results"][k][()] for k in f["results"].keys()}
+        # Fields of /results and /timings alike (the xarray layout moves timings there).
+        r = {k: g[k][()] for name in ("timings", "results") if name in f
+             for g in [f[name]] for k in g.keys()}
         g = {k: f["grid"][k][()] for k in f["grid"].keys() if k != "index"}
         name = f.attrs["job_name"]
         name = name.decode() if isinstance(name, bytes) else str(name)

@@ -23,17 +23,18 @@ def _s(v):
 
 
 def _axes(ds):
-    out = []
-    for d in range(len(ds.dims)):
-        if len(ds.dims[d]) == 0:
-            out.append((None, None))
-            continue
-        sc = ds.dims[d][0]
-        out.append((_s(sc.attrs.get("key", sc.name)).split(".")[-1], sc[()]))
-    return out
+    return [(k, v) for k, v, _ in hh.first_scales(ds)]
 
 
 from hopstab_h5 import open_file as _open  # noqa: E402
+import os as _os  # noqa: E402
+import sys as _sys  # noqa: E402
+_sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
+import hopstab_h5 as hh  # noqa: E402
+
+
+def fits(f):
+    return hh.needs_axes(f, [], max_axes=1)
 
 
 def draw(h5file, out_png):
