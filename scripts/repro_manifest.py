@@ -387,10 +387,15 @@ class Evaluator:
         red = q.get("reduce", "value")
         scale = q.get("scale", 1.0)
         scale = SCALES[scale] if isinstance(scale, str) else float(scale)
-        n_pop = int(member.sum())
+        def points(mask):
+            # grid points with at least one member element: n in the docs counts points
+            return int(mask.reshape(mask.shape[0], -1).any(axis=1).sum()) if mask.size else 0
+
+        n_pop = points(member)
         with np.errstate(invalid="ignore", divide="ignore"):
             if red == "fraction":
-                v = float((member & cond).sum()) / n_pop if n_pop else np.nan
+                n_el = int(member.sum())
+                v = float((member & cond).sum()) / n_el if n_el else np.nan
                 return Value(v * scale, n_pop, n_sel, n_true=int((member & cond).sum()))
             if red == "count":
                 return Value(float((member & cond).sum()), n_pop, n_sel)
@@ -406,7 +411,7 @@ class Evaluator:
                 out = np.array([float(np.argmax(h)) if h.any() else np.nan for h in hit])
                 return Value(out * scale, n_pop, n_sel)
             if red == "all":
-                return Value(np.squeeze(vals) * scale, n_pop, n_sel)
+                return Value(np.squeeze(vals) * scale, points(use), n_sel)
             flat = x[use]
             n_use = int(use.sum())
             if red == "value":
@@ -429,8 +434,9 @@ class Evaluator:
             if pop == "all" and not np.all(np.isfinite(flat)):
                 # 'all' does not drop NaN silently: a NaN in the population makes the
                 # statistic NaN (use population = finite or ok to say what is dropped)
-                return Value(np.nan, n_use, n_sel)
-            return Value(float(fn(fin)) * scale if fin.size else np.nan, fin.size, n_sel)
+                return Value(np.nan, points(use), n_sel)
+            return Value(float(fn(fin)) * scale if fin.size else np.nan,
+                         points(use & np.isfinite(x)), n_sel)
 
 
 class Value:
