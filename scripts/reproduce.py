@@ -15,6 +15,7 @@ failed or a result file is missing (without --run-missing); 4 a doc lacks a gene
 """
 import argparse
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -53,6 +54,31 @@ def run_job(hopstab, run_name, run, results_dir, threads, log):
         sys.stderr.write(p.stdout + p.stderr)
         raise RuntimeError(f"run '{run_name}' ({' '.join(cmd)}) exited {p.returncode}")
     return dt
+
+
+def job_hash(hopstab, run):
+    """The hash `hopstab validate` gives the run's job with its overrides (None if the CLI
+    cannot say: then staleness is not checked)."""
+    cmd = [hopstab, "validate", os.path.join(ROOT, run["job"])]
+    for s in run.get("set", []):
+        cmd += ["--set", s]
+    try:
+        p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=120)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    m = re.search(r"job hash ([0-9a-f]{16})", p.stdout)
+    return m.group(1) if p.returncode == 0 and m else None
+
+
+def file_state(path):
+    """(job_hash, complete) of a result file."""
+    import h5py
+    import numpy as np
+    with h5py.File(path, "r") as f:
+        h = f.attrs.get("job_hash", b"")
+        h = h.decode() if isinstance(h, bytes) else str(h)
+        st = f["results/status"][()]
+        return h, bool(np.all(st >= 0))
 
 
 # ------------------------------------------------------------------------------------------
@@ -200,8 +226,8 @@ def write_docs(m, outcomes, stamp):
 
     for block, outs in by_block.items():
         doc = m["docs"][block.split("/")[0]]["path"]
-        body = (f"<!-- written by scripts/reproduce.py from jobs/reproduction.toml and the "
-                f"result files; do not edit by hand -->\n" + entry_table(outs, m["runs"]))
+        body = ("<!-- written by scripts/reproduce.py from jobs/reproduction.toml and the "
+                "result files; do not edit by hand -->\n" + entry_table(outs, m["runs"]))
         files[doc] = replace_block(text_of(doc), block, body, doc)
     line, per_paper = summary_text(outcomes, m)
     main = m["docs"]["main"]["path"]
@@ -226,6 +252,8 @@ def main(argv=None):
                     help="run the jobs whose result file is missing (hopstab run)")
     ap.add_argument("--hopstab", help="the CLI (default: $HOPSTAB, build/apps/hopstab, PATH)")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--no-hash-check", action="store_true",
+                    help="do not compare the result files' job hash with the jobs (no CLI needed)")
     ap.add_argument("--fast", action="store_true",
                     help="only the entries whose runs are all marked fast (what CI checks)")
     ap.add_argument("--only", action="append", default=[],
@@ -258,8 +286,41 @@ def main(argv=None):
             if r not in needed:
                 needed.append(r)
     missing = [r for r in needed if not os.path.exists(os.path.join(a.results, f"{r}.h5"))]
+    hopstab = find_hopstab(a.hopstab)
+    # a result of an older version of its job (or a partial one) is not evidence of the
+    # current job: say so, and with --run-missing move it aside (never overwritten) and rerun
+    stale = []
+    for r in needed:
+        path = os.path.join(a.results, f"{r}.h5")
+        if r in missing:
+            continue
+        try:
+            h, complete = file_state(path)
+        except (OSError, KeyError) as err:
+            print(f"reproduce: {path}: not a readable result file ({err})", file=sys.stderr)
+            return 3
+        want = job_hash(hopstab, m["runs"][r]) if not a.no_hash_check else None
+        if not complete or (want and h != want):
+            stale.append((r, h, "incomplete" if not complete else f"job hash {h}, job now {want}"))
+    if stale and not a.run_missing:
+        print("reproduce: stale result files (rerun with --run-missing): " + "; ".join(
+            f"{os.path.join(a.results, r + '.h5')} ({why})" for r, _, why in stale),
+            file=sys.stderr)
+        return 3
+    for r, h, why in stale:
+        path = os.path.join(a.results, f"{r}.h5")
+        aside = os.path.join(a.results, f"{r}.{h or 'old'}.h5")
+        k = 1
+        while os.path.exists(aside):  # never overwrite an earlier one
+            aside = os.path.join(a.results, f"{r}.{h or 'old'}.{k}.h5")
+            k += 1
+        print(f"  {path}: {why}: moved to {aside}")
+        os.replace(path, aside)
+        for side in (".journal", ".lock", ".progress"):
+            if os.path.exists(path + side):
+                os.replace(path + side, aside + side)
+        missing.append(r)
     if missing and a.run_missing:
-        hopstab = find_hopstab(a.hopstab)
         print(f"running {len(missing)} missing job(s) with {hopstab}:")
         for r in missing:
             try:

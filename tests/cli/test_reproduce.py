@@ -55,6 +55,23 @@ class FastEntries(unittest.TestCase):
         self.assertEqual(p.returncode, 1, p.stdout + p.stderr)
         self.assertIn("tslip.fp_example.lambda_max", p.stderr)
 
+    def test_a_stale_result_is_refused_then_moved_aside(self):
+        """A result whose job hash is not its job's (the job was edited) is not evidence:
+        refused without --run-missing; with it, moved aside (not overwritten) and rerun."""
+        import h5py
+        stale = os.path.join(self.tmp, "stale")
+        os.makedirs(stale)
+        shutil.copy(os.path.join(self.results, "tslip_fig2.h5"), stale)
+        with h5py.File(os.path.join(stale, "tslip_fig2.h5"), "r+") as f:
+            f.attrs["job_hash"] = "0000000000000000"
+        p = reproduce("--fast", "--results", stale, "--only", "tslip.fp_example")
+        self.assertEqual(p.returncode, 3, p.stdout + p.stderr)
+        self.assertIn("stale", p.stderr)
+        p = reproduce("--fast", "--results", stale, "--only", "tslip.fp_example",
+                      "--run-missing")
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        self.assertTrue(os.path.exists(os.path.join(stale, "tslip_fig2.0000000000000000.h5")))
+
     def test_missing_result_without_run_missing(self):
         empty = os.path.join(self.tmp, "empty")
         p = reproduce("--fast", "--results", empty, "--only", "tslip.fp_example")
