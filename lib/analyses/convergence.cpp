@@ -14,16 +14,11 @@ constexpr int kDefaultSteps = 10;
 
 ParamTable ConvergenceKeys(const models::ModelEntry& e) {
   ParamTable t = StateKeys(e);
-  t.push_back({"n_steps",
-               "1",
-               double(kDefaultSteps),
-               1,
-               100000,
-               true,
-               true,
-               "apex-to-apex steps simulated and stored",
-               {},
-               true});
+  t.push_back(ParamSpec::Real("n_steps", "1", "apex-to-apex steps simulated and stored")
+                  .Default(double(kDefaultSteps))
+                  .AtLeast(1)
+                  .AtMost(100000)
+                  .Integer());
   control::AppendKeys(t, control::ControllerKeys(e));
   control::AppendKeys(t, control::TargetKeys(e));  // the analysis' s_des,0 ...
   control::AppendKeys(t, control::ScaleKeys(e));   // ... and the eq. (14) scales
@@ -40,12 +35,12 @@ ConvergenceAnalysis::ConvergenceAnalysis(const models::Model& probe, const Param
   AddComponentFields(fields_, probe.State(), "apex_", "apex-by-apex: ", na, "apex");
   AddComponentFields(fields_, probe.State(), "error_", "apex minus s_des,0 (eqs. (15)-(16)): ", na,
                      "apex", true);
-  fields_.push_back({"J", "1", "eq. (14) percentage distance of apex k to s_des,0 [%]", {na}, {"apex"}});
+  fields_.push_back(
+      {"J", "1", "eq. (14) percentage distance of apex k to s_des,0 [%]", {na}, {"apex"}});
   fields_.push_back({"J_final", "1", "J at the last apex reached [%]", {}});
   AddComponentFields(fields_, probe.Inputs(), "input_", "input used from apex k: ", nd, "step");
   AddComponentFields(fields_, probe.State(), "desired_",
-                     "desired apex the controller aimed at from apex k: ", nd, "step",
-                     true);
+                     "desired apex the controller aimed at from apex k: ", nd, "step", true);
   fields_.push_back({"J_predicted",
                      "1",
                      "optimiser's J at decision k (inner model vs the desired apex) [%]",

@@ -1,13 +1,12 @@
 #include "analyses/foothold.hpp"
 
-#include "analyses/loop_history.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <limits>
 #include <random>
 
+#include "analyses/loop_history.hpp"
 #include "control/foothold_planner.hpp"
 
 namespace hopstab::analyses {
@@ -26,28 +25,37 @@ double ThreadCpuSeconds() {
 
 ParamTable FootholdKeys(const models::ModelEntry& e) {
   ParamTable t = StateKeys(e);
-  t.push_back({"n_steps",
-               "1",
-               double(kDefaultSteps),
-               1,
-               1e6,
-               true,
-               true,
-               "apex-to-apex steps simulated (a grid axis over it must not exceed the [analysis] "
-               "value, which sets the field sizes)",
-               {},
-               true});
+  t.push_back(ParamSpec::Real("n_steps", "1",
+                              "apex-to-apex steps simulated (a grid axis over it must not exceed "
+                              "the [analysis] value, which sets the field sizes)")
+                  .Default(double(kDefaultSteps))
+                  .AtLeast(1)
+                  .AtMost(1e6)
+                  .Integer());
+  t.push_back(ParamSpec::Real("horizon", "1", "planning horizon N (Fig. 18: 4)")
+                  .Default(4)
+                  .AtLeast(1)
+                  .AtMost(kMaxHorizon)
+                  .Integer());
   t.push_back(
-      {"horizon", "1", 4, 1, kMaxHorizon, true, true, "planning horizon N (Fig. 18: 4)", {}, true});
-  t.push_back({"w_y", "1", 0.8, 0, kInf, true, false, "eq. (17) height weight (Fig. 18: 0.8)"});
-  t.push_back({"w_xdot", "1", 1.0, 0, kInf, true, false, "eq. (17) speed weight (Fig. 18: 1)"});
-  t.push_back({"y_des", "m", 1.4, 0, kInf, false, false, "desired apex height (Fig. 18: 1.4 m)"});
-  t.push_back({"first_foothold", "m", 0.6, -kInf, kInf, true, true,
-               "first allowed foothold, from the initial apex x = 0"});
-  t.push_back({"spacing_min", "m", 0.6, 0, kInf, false, false, "foothold spacing lower bound"});
-  t.push_back({"spacing_max", "m", 1.2, 0, kInf, false, false, "foothold spacing upper bound"});
-  t.push_back({"max_step_length", "m", 4.0, 0, kInf, false, false,
-               "footholds are laid out to (n_steps + horizon + 1) times this from x = 0"});
+      ParamSpec::Real("w_y", "1", "eq. (17) height weight (Fig. 18: 0.8)").Default(0.8).AtLeast(0));
+  t.push_back(
+      ParamSpec::Real("w_xdot", "1", "eq. (17) speed weight (Fig. 18: 1)").Default(1.0).AtLeast(0));
+  t.push_back(
+      ParamSpec::Real("y_des", "m", "desired apex height (Fig. 18: 1.4 m)").Default(1.4).Above(0));
+  t.push_back(
+      ParamSpec::Real("first_foothold", "m", "first allowed foothold, from the initial apex x = 0")
+          .Default(0.6)
+          .AtMost(kInf));
+  t.push_back(
+      ParamSpec::Real("spacing_min", "m", "foothold spacing lower bound").Default(0.6).Above(0));
+  t.push_back(
+      ParamSpec::Real("spacing_max", "m", "foothold spacing upper bound").Default(1.2).Above(0));
+  t.push_back(
+      ParamSpec::Real("max_step_length", "m",
+                      "footholds are laid out to (n_steps + horizon + 1) times this from x = 0")
+          .Default(4.0)
+          .Above(0));
   ParamSpec of;
   of.key = "on_failure";
   of.unit = "";
@@ -65,13 +73,22 @@ ParamTable FootholdKeys(const models::ModelEntry& e) {
   ct.choices = {"on", "off"};
   t.push_back(ct);
   for (const models::Component& c : e.state) {
-    t.push_back({"plan_" + c.name + "_min", c.unit, -kInf, -kInf, kInf, true, true,
-                 "lowest " + c.name + " a planned apex may have without penalty (-inf: none)"});
-    t.push_back({"plan_" + c.name + "_max", c.unit, kInf, -kInf, kInf, true, true,
-                 "highest " + c.name + " a planned apex may have without penalty (+inf: none)"});
+    t.push_back(ParamSpec::Real(
+                    "plan_" + c.name + "_min", c.unit,
+                    "lowest " + c.name + " a planned apex may have without penalty (-inf: none)")
+                    .Default(-kInf)
+                    .AtMost(kInf));
+    t.push_back(ParamSpec::Real(
+                    "plan_" + c.name + "_max", c.unit,
+                    "highest " + c.name + " a planned apex may have without penalty (+inf: none)")
+                    .Default(kInf)
+                    .AtMost(kInf));
   }
-  t.push_back({"plan_bound_weight", "1", 100.0, 0, kInf, true, false,
-               "weight of the squared distance of a planned apex outside the plan_* box"});
+  t.push_back(
+      ParamSpec::Real("plan_bound_weight", "1",
+                      "weight of the squared distance of a planned apex outside the plan_* box")
+          .Default(100.0)
+          .AtLeast(0));
   for (const ParamSpec& p : control::ApexControlOptions::Table(e.state)) t.push_back(p);
   return t;
 }
@@ -129,14 +146,23 @@ FootholdAnalysis::FootholdAnalysis(const models::Model& probe, const ParamSet& b
   scalar("mean_error", "m", "mean foothold error over the steps that succeeded");
   scalar("mean_evaluations", "1", "mean horizon evaluations per decision");
   // CPU times vary between runs: stored under /timings, outside the result's identity.
-  fields_.push_back({"mean_cpu_time", "s", "mean thread CPU time per decision (cpu_time = on)", {},
-                     {}, {}, true});
+  fields_.push_back({"mean_cpu_time",
+                     "s",
+                     "mean thread CPU time per decision (cpu_time = on)",
+                     {},
+                     {},
+                     {},
+                     true});
   fields_.push_back(
       {"foothold_error", "m", "distance of step k's foot to the nearest foothold", {nd}, {"step"}});
   fields_.push_back({"foot_x", "m", "touch-down foot position of step k", {nd}, {"step"}});
+  fields_.push_back({"step_status",
+                     "1",
+                     "outcome code of step k (0 ok; plant or planner failure)",
+                     {nd},
+                     {"step"}});
   fields_.push_back(
-      {"step_status", "1", "outcome code of step k (0 ok; plant or planner failure)", {nd}, {"step"}});
-  fields_.push_back({"apex_x", "m", "forward position of the apex step k starts from", {na}, {"apex"}});
+      {"apex_x", "m", "forward position of the apex step k starts from", {na}, {"apex"}});
   for (const models::Component& c : probe.State())
     fields_.push_back(
         {"apex_" + c.name,
@@ -145,17 +171,20 @@ FootholdAnalysis::FootholdAnalysis(const models::Model& probe, const ParamSet& b
          {na},
          {"apex"}});
   for (const models::Component& c : probe.Inputs())
-    fields_.push_back({"input_" + c.name, c.unit, "input chosen at apex k: " + c.doc, {nd}, {"step"}});
+    fields_.push_back(
+        {"input_" + c.name, c.unit, "input chosen at apex k: " + c.doc, {nd}, {"step"}});
   for (const models::Component& c : probe.State())
     fields_.push_back({"predicted_" + c.name,
                        c.unit,
                        "next apex the planner's inner map predicts for input k: " + c.doc,
                        {nd},
                        {"step"}});
-  fields_.push_back({"plan_cost", "m^2", "eq. (17) J_N^f of the plan chosen at apex k", {nd}, {"step"}});
+  fields_.push_back(
+      {"plan_cost", "m^2", "eq. (17) J_N^f of the plan chosen at apex k", {nd}, {"step"}});
   fields_.push_back({"evaluations", "1", "horizon evaluations at decision k", {nd}, {"step"}});
   fields_.push_back({"cpu_time", "s", "thread CPU time of decision k", {nd}, {"step"}, {}, true});
-  fields_.push_back({"footholds", "m", "allowed foothold positions", {size_t(n_foot_)}, {"foothold"}});
+  fields_.push_back(
+      {"footholds", "m", "allowed foothold positions", {size_t(n_foot_)}, {"foothold"}});
 }
 
 Status FootholdAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
@@ -254,16 +283,17 @@ Status FootholdAnalysis::Compute(const PointContext& ctx, const PointOutput& out
 }
 
 AnalysisEntry FootholdAnalysis::Entry() {
-  return {"foothold",
-          "foothold placement over a planning horizon N (eq. (17)) on seeded random footholds, "
-          "re-planned at every apex from the plant's state: foothold errors, apex states, "
-          "inner-model predictions, planner evaluations and CPU time per step, failures",
-          FootholdKeys,
-          [](const ParamSet& base, const models::Model& probe, const std::string& file) {
-            return std::unique_ptr<Analysis>(new FootholdAnalysis(probe, base, file));
-          },
-          models::Capability::kFootPlacement,
-          unsigned(models::StandardOutput::kTdTime) | unsigned(models::StandardOutput::kStepLength)};
+  return {
+      "foothold",
+      "foothold placement over a planning horizon N (eq. (17)) on seeded random footholds, "
+      "re-planned at every apex from the plant's state: foothold errors, apex states, "
+      "inner-model predictions, planner evaluations and CPU time per step, failures",
+      FootholdKeys,
+      [](const ParamSet& base, const models::Model& probe, const std::string& file) {
+        return std::unique_ptr<Analysis>(new FootholdAnalysis(probe, base, file));
+      },
+      models::Capability::kFootPlacement,
+      unsigned(models::StandardOutput::kTdTime) | unsigned(models::StandardOutput::kStepLength)};
 }
 
 }  // namespace hopstab::analyses

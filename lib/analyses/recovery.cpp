@@ -56,17 +56,30 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
   pk.doc = "terrain (unforeseen ground-height step under the first step) or state (offset of s0)";
   pk.choices = {"terrain", "state", "rough"};
   t.push_back(pk);
-  t.push_back({"terrain_step", "m", 0.0, -kInf, kInf, true, true,
-               "ground-height change under the first step (> 0 rises, < 0 drops)"});
+  t.push_back(ParamSpec::Real("terrain_step", "m",
+                              "ground-height change under the first step (> 0 rises, < 0 drops)")
+                  .Default(0.0)
+                  .AtMost(kInf));
   for (const models::Component& c : e.state)
-    t.push_back({"offset_" + c.name, c.unit, 0.0, -kInf, kInf, true, true,
-                 "perturbation = state: offset of the apex-0 " + c.name});
-  t.push_back({"rough_max", "m", 0.0, 0, kInf, true, false,
-               "rough: ground-height change per step uniform in [-rough_max, rough_max] (seeded)"});
-  t.push_back({"estimate_error", "m", 0.0, 0, kInf, true, false,
-               "rough: error of the controller's height estimate, uniform in +-this (seeded)"});
-  t.push_back({"tolerance", "1", kDefaultTolerance, 0, kInf, false, false,
-               "recovered when the error is within this many percent (Fig. 15: 1 %)"});
+    t.push_back(ParamSpec::Real("offset_" + c.name, c.unit,
+                                "perturbation = state: offset of the apex-0 " + c.name)
+                    .Default(0.0)
+                    .AtMost(kInf));
+  t.push_back(
+      ParamSpec::Real(
+          "rough_max", "m",
+          "rough: ground-height change per step uniform in [-rough_max, rough_max] (seeded)")
+          .Default(0.0)
+          .AtLeast(0));
+  t.push_back(ParamSpec::Real(
+                  "estimate_error", "m",
+                  "rough: error of the controller's height estimate, uniform in +-this (seeded)")
+                  .Default(0.0)
+                  .AtLeast(0));
+  t.push_back(ParamSpec::Real("tolerance", "1",
+                              "recovered when the error is within this many percent (Fig. 15: 1 %)")
+                  .Default(kDefaultTolerance)
+                  .Above(0));
   ParamSpec nk;
   nk.key = "error_norm";
   nk.unit = "";
@@ -74,28 +87,19 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
   nk.choices = {"max", "euclid"};
   t.push_back(nk);
   for (const models::Component& c : e.state)
-    t.push_back({"check_" + c.name,
-                 "1",
-                 1.0,
-                 0,
-                 1,
-                 true,
-                 true,
-                 "1: PE_" + c.name +
-                     " counts in the recovery error; 0: ignored (e.g. a neutral "
-                     "component such as the TSLIP's apex height)",
-                 {},
-                 true});
-  t.push_back({"n_steps",
-               "1",
-               double(kDefaultSteps),
-               1,
-               100000,
-               true,
-               true,
-               "step cap: apex-to-apex steps simulated",
-               {},
-               true});
+    t.push_back(ParamSpec::Real("check_" + c.name, "1",
+                                "1: PE_" + c.name +
+                                    " counts in the recovery error; 0: ignored (e.g. a neutral "
+                                    "component such as the TSLIP's apex height)")
+                    .Default(1.0)
+                    .AtLeast(0)
+                    .AtMost(1)
+                    .Integer());
+  t.push_back(ParamSpec::Real("n_steps", "1", "step cap: apex-to-apex steps simulated")
+                  .Default(double(kDefaultSteps))
+                  .AtLeast(1)
+                  .AtMost(100000)
+                  .Integer());
   ParamSpec rp;
   rp.key = "replan";
   rp.unit = "";
@@ -104,16 +108,12 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
       "re-plan in the first half of stance, sec. VI-A)";
   rp.choices = {"off", "on"};
   t.push_back(rp);
-  t.push_back({"replan_input",
-               "1",
-               3,
-               1,
-               4,
-               true,
-               true,
-               "input (1-based, model order) the re-plan chooses (aslip: 3 = l_c2)",
-               {},
-               true});
+  t.push_back(ParamSpec::Real("replan_input", "1",
+                              "input (1-based, model order) the re-plan chooses (aslip: 3 = l_c2)")
+                  .Default(3)
+                  .AtLeast(1)
+                  .AtMost(4)
+                  .Integer());
   control::AppendKeys(t, control::ControllerKeys(e));
   control::AppendKeys(t, control::TargetKeys(e));  // the criterion's target ...
   control::AppendKeys(t, control::ScaleKeys(e));   // ... and its eq. (13) scales
@@ -126,10 +126,9 @@ RecoveryAnalysis::RecoveryAnalysis(const models::Model& probe, const ParamSet& b
   (void)control::MakeController(base, probe, file);  // validates the controller for this model
   y_index_ = probe.HeightIndex();
   if (int(base.Get("perturbation")) != kState && y_index_ < 0)
-    throw ConfigError(
-        file, "analysis.perturbation",
-        "terrain needs a model with an apex height in its section state (model " +
-                            probe.Name() + " has none)");
+    throw ConfigError(file, "analysis.perturbation",
+                      "terrain needs a model with an apex height in its section state (model " +
+                          probe.Name() + " has none)");
   bool any = false;
   for (const models::Component& c : probe.State()) any = any || base.Get("check_" + c.name) != 0;
   if (!any)

@@ -16,19 +16,17 @@ constexpr double kDefaultDt = 0.01;  // time-history sampling step [s]
 
 ParamTable ResponseKeys(const models::ModelEntry& e) {
   ParamTable t = StateKeys(e);
-  t.push_back({"n_apex",
-               "1",
-               double(kDefaultApices),
-               1,
-               100000,
-               true,
-               true,
-               "apex-to-apex steps simulated and stored",
-               {},
-               true});
-  t.push_back({"t_end", "s", kDefaultTEnd, 0, kInf, false, false,
-               "length of the sampled time histories (rounded to a multiple of dt)"});
-  t.push_back({"dt", "s", kDefaultDt, 0, kInf, false, false, "time-history sampling step"});
+  t.push_back(ParamSpec::Real("n_apex", "1", "apex-to-apex steps simulated and stored")
+                  .Default(double(kDefaultApices))
+                  .AtLeast(1)
+                  .AtMost(100000)
+                  .Integer());
+  t.push_back(ParamSpec::Real("t_end", "s",
+                              "length of the sampled time histories (rounded to a multiple of dt)")
+                  .Default(kDefaultTEnd)
+                  .Above(0));
+  t.push_back(
+      ParamSpec::Real("dt", "s", "time-history sampling step").Default(kDefaultDt).Above(0));
   control::AppendKeys(t, control::ControllerKeys(e));
   return t;
 }
@@ -44,10 +42,11 @@ ResponseAnalysis::ResponseAnalysis(const models::Model& probe, const ParamSet& b
   fields_.push_back({"n_valid_apex", "1", "apices reached, the initial one included", {}});
   fields_.push_back({"apex_t", "s", "time of each apex", {na}, {"apex"}});
   AddComponentFields(fields_, probe.State(), "apex_", "apex-by-apex: ", na, "apex");
-  AddComponentFields(fields_, probe.Inputs(), "input_",
-                     "input used from apex k: ", size_t(n_apex_), "step");
+  AddComponentFields(fields_, probe.Inputs(), "input_", "input used from apex k: ", size_t(n_apex_),
+                     "step");
   fields_.push_back({"n_valid_time", "1", "valid samples of the time histories", {}});
-  fields_.push_back({"hist_t", "s", "sample times of the time histories", {size_t(n_t_)}, {"sample"}});
+  fields_.push_back(
+      {"hist_t", "s", "sample times of the time histories", {size_t(n_t_)}, {"sample"}});
   AddComponentFields(fields_, probe.State(), "hist_", "time history: ", size_t(n_t_), "sample");
 }
 

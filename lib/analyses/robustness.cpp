@@ -19,34 +19,47 @@ ParamTable RobustnessKeys(const models::ModelEntry& e) {
   p.doc = "section-state component that is perturbed";
   for (const models::Component& c : e.state) p.choices.push_back(c.name);
   t.push_back(p);
-  t.push_back(
-      {"direction", "1", 1.0, -1, 1, true, true, "sign of the perturbation (+1 or -1)", {}, true});
+  t.push_back(ParamSpec::Real("direction", "1", "sign of the perturbation (+1 or -1)")
+                  .Default(1.0)
+                  .AtLeast(-1)
+                  .AtMost(1)
+                  .Integer());
   ParamSpec c;
   c.key = "criterion";
   c.unit = "1";
   c.doc = "absolute: error below threshold; relative: error below fraction * delta";
   c.choices = {"absolute", "relative"};
   t.push_back(c);
-  t.push_back({"threshold", "1", 0.05, 0, kInf, false, false,
-               "absolute error limit (in the perturbed component's unit)"});
-  t.push_back({"fraction", "1", 0.1, 0, 1, false, false, "relative error limit"});
-  t.push_back({"n_steps", "1", 50, 1, 1e6, true, true, "apex steps allowed", {}, true});
-  t.push_back({"hold_steps",
-               "1",
-               3,
-               1,
-               1e6,
-               true,
-               true,
-               "the error must be below the limit at this many apices ending at n_steps",
-               {},
-               true});
-  t.push_back({"delta_start", "1", 0.1, 0, kInf, false, false,
-               "first trial perturbation of the bracketing"});
-  t.push_back({"delta_cap", "1", 10.0, 0, kInf, false, false,
-               "largest perturbation tried (delta_max = delta_cap is reported as capped)"});
-  t.push_back({"resolution", "1", 1e-3, 0, kInf, false, false,
-               "bisection stops when the bracket is narrower than this"});
+  t.push_back(
+      ParamSpec::Real("threshold", "1", "absolute error limit (in the perturbed component's unit)")
+          .Default(0.05)
+          .Above(0));
+  t.push_back(
+      ParamSpec::Real("fraction", "1", "relative error limit").Default(0.1).Above(0).Below(1));
+  t.push_back(ParamSpec::Real("n_steps", "1", "apex steps allowed")
+                  .Default(50)
+                  .AtLeast(1)
+                  .AtMost(1e6)
+                  .Integer());
+  t.push_back(
+      ParamSpec::Real("hold_steps", "1",
+                      "the error must be below the limit at this many apices ending at n_steps")
+          .Default(3)
+          .AtLeast(1)
+          .AtMost(1e6)
+          .Integer());
+  t.push_back(ParamSpec::Real("delta_start", "1", "first trial perturbation of the bracketing")
+                  .Default(0.1)
+                  .Above(0));
+  t.push_back(
+      ParamSpec::Real("delta_cap", "1",
+                      "largest perturbation tried (delta_max = delta_cap is reported as capped)")
+          .Default(10.0)
+          .Above(0));
+  t.push_back(
+      ParamSpec::Real("resolution", "1", "bisection stops when the bracket is narrower than this")
+          .Default(1e-3)
+          .Above(0));
   control::AppendKeys(t, control::ControllerKeys(e));
   return t;
 }

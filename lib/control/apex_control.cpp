@@ -83,59 +83,66 @@ ParamTable ApexControlOptions::Table(const std::vector<models::Component>& state
   t.push_back(inner);
   for (int i = 1; i <= kMaxInputs; ++i) {
     const std::string n = "u" + std::to_string(i);
-    t.push_back({n + "_min", "", -kInf, -kInf, kInf, true, true,
-                 "lower bound of input " + std::to_string(i) +
-                     " (model order, SI); -inf = model default (aslip: 85 deg, -l_c_max)"});
-    t.push_back({n + "_max", "", kInf, -kInf, kInf, true, true,
-                 "upper bound of input " + std::to_string(i) +
-                     " (model order, SI); +inf = model default (aslip: 170 deg, +l_c_max)"});
+    t.push_back(
+        ParamSpec::Real(n + "_min", "",
+                        "lower bound of input " + std::to_string(i) +
+                            " (model order, SI); -inf = model default (aslip: 85 deg, -l_c_max)")
+            .Default(-kInf)
+            .AtMost(kInf));
+    t.push_back(
+        ParamSpec::Real(n + "_max", "",
+                        "upper bound of input " + std::to_string(i) +
+                            " (model order, SI); +inf = model default (aslip: 170 deg, +l_c_max)")
+            .Default(kInf)
+            .AtMost(kInf));
   }
   for (const models::Component& c : state)
-    t.push_back(
-        {"scale_" + c.name, c.unit, 1.0, 0, kInf, false, false,
-         "eq. (14) scale of " + c.name + " (paper: l0 = 1 m for y, l0/tau = 1 m/s for xdot)"});
-  t.push_back({"opt_xtol_rel", "1", d.xtol_rel, 0, kInf, true, false,
-               "Nelder-Mead: stop when the simplex moves the input by less than this (relative)"});
-  t.push_back({"opt_ftol_abs", "1", d.ftol_abs, 0, kInf, true, false,
-               "Nelder-Mead: stop when J changes by less than this [%]"});
-  t.push_back({"opt_stop_cost", "1", d.stop_cost, 0, kInf, true, false,
-               "Nelder-Mead: stop as soon as J <= this [%]"});
-  t.push_back({"opt_max_evals",
-               "1",
-               double(d.max_evals),
-               1,
-               1e9,
-               true,
-               true,
-               "objective evaluations (inner map steps) per decision",
-               {},
-               true});
-  t.push_back({"opt_init_step", "1", d.init_step, 0, 1, false, true,
-               "initial simplex step as a fraction of each input's bound range (or of "
-               "max(1, |u|) when unbounded)"});
-  t.push_back({"opt_fail_cost", "1", d.fail_cost, 0, kInf, false, false,
-               "J assigned to an inner step that fails [%]"});
-  t.push_back({"opt_restarts",
-               "1",
-               double(d.restarts),
-               0,
-               1000,
-               true,
-               true,
-               "restarts along the bound-box diagonal when no input gave a successful step",
-               {},
-               true});
-  t.push_back({"opt_polish",
-               "1",
-               double(d.polish),
-               0,
-               1000,
-               true,
-               true,
-               "fresh-simplex restarts from the best point while J > opt_stop_cost and they "
-               "still lower J",
-               {},
-               true});
+    t.push_back(ParamSpec::Real("scale_" + c.name, c.unit,
+                                "eq. (14) scale of " + c.name +
+                                    " (paper: l0 = 1 m for y, l0/tau = 1 m/s for xdot)")
+                    .Default(1.0)
+                    .Above(0));
+  t.push_back(ParamSpec::Real(
+                  "opt_xtol_rel", "1",
+                  "Nelder-Mead: stop when the simplex moves the input by less than this (relative)")
+                  .Default(d.xtol_rel)
+                  .AtLeast(0));
+  t.push_back(
+      ParamSpec::Real("opt_ftol_abs", "1", "Nelder-Mead: stop when J changes by less than this [%]")
+          .Default(d.ftol_abs)
+          .AtLeast(0));
+  t.push_back(ParamSpec::Real("opt_stop_cost", "1", "Nelder-Mead: stop as soon as J <= this [%]")
+                  .Default(d.stop_cost)
+                  .AtLeast(0));
+  t.push_back(
+      ParamSpec::Real("opt_max_evals", "1", "objective evaluations (inner map steps) per decision")
+          .Default(double(d.max_evals))
+          .AtLeast(1)
+          .AtMost(1e9)
+          .Integer());
+  t.push_back(ParamSpec::Real("opt_init_step", "1",
+                              "initial simplex step as a fraction of each input's bound range (or "
+                              "of max(1, |u|) when unbounded)")
+                  .Default(d.init_step)
+                  .Above(0)
+                  .AtMost(1));
+  t.push_back(ParamSpec::Real("opt_fail_cost", "1", "J assigned to an inner step that fails [%]")
+                  .Default(d.fail_cost)
+                  .Above(0));
+  t.push_back(
+      ParamSpec::Real("opt_restarts", "1",
+                      "restarts along the bound-box diagonal when no input gave a successful step")
+          .Default(double(d.restarts))
+          .AtLeast(0)
+          .AtMost(1000)
+          .Integer());
+  t.push_back(ParamSpec::Real("opt_polish", "1",
+                              "fresh-simplex restarts from the best point while J > opt_stop_cost "
+                              "and they still lower J")
+                  .Default(double(d.polish))
+                  .AtLeast(0)
+                  .AtMost(1000)
+                  .Integer());
   ParamSpec start;
   start.key = "opt_start";
   start.unit = "";

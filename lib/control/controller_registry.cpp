@@ -89,8 +89,10 @@ ParamTable TargetKeys(const models::ModelEntry& e) {
   tg.choices = {"initial", "given"};
   t.push_back(tg);
   for (const models::Component& s : e.state)
-    t.push_back({"target_" + s.name, s.unit, 0.0, -kInf, kInf, true, true,
-                 "desired apex (target = given): " + s.doc});
+    t.push_back(
+        ParamSpec::Real("target_" + s.name, s.unit, "desired apex (target = given): " + s.doc)
+            .Default(0.0)
+            .AtMost(kInf));
   return t;
 }
 

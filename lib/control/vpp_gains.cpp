@@ -101,37 +101,37 @@ DlqrResult Dlqr(const Mat& A, const Mat& B, const Mat& Q, const DlqrOptions& opt
 const ParamTable& VppDesign::Table() {
   static const VppDesign d;
   static const ParamTable t = {
-      {"w_phi", "1", d.w_phi, 0, kInf, false, false, "LQR weight W on the trunk angle"},
-      {"w_xdot", "1", d.w_xdot, 0, kInf, false, false, "LQR weight W on the forward speed"},
-      {"w_phidot", "1", d.w_phidot, 0, kInf, false, false,
-       "LQR weight W on the trunk angular velocity"},
-      {"lqr_r", "1", d.lqr.r, 0, kInf, true, false,
-       "control weight R added to B^T P B (0 = eqs. 11-12 as printed)"},
-      {"lqr_tol", "1", d.lqr.tol, 0, kInf, false, false, "Riccati iteration tolerance"},
-      {"lqr_max_iter",
-       "1",
-       double(d.lqr.max_iter),
-       1,
-       1e9,
-       true,
-       true,
-       "Riccati iterations",
-       {},
-       true},
-      {"estimate_final",
-       "1",
-       0.0,
-       0,
-       1,
-       true,
-       true,
-       "linearise around the eq. 13 final fixed point (1) or the nominal one (0)",
-       {},
-       true},
-      {"rank_tol", "1", d.rank_tol, 0, 1, false, false,
-       "relative singular value below which the controllability matrix loses rank"},
-      {"gamma_max", "rad", d.gamma_max, 0, kInf, true, false,
-       "|gamma| is clipped to this; 0 = no limit (the paper states none)"},
+      ParamSpec::Real("w_phi", "1", "LQR weight W on the trunk angle").Default(d.w_phi).Above(0),
+      ParamSpec::Real("w_xdot", "1", "LQR weight W on the forward speed")
+          .Default(d.w_xdot)
+          .Above(0),
+      ParamSpec::Real("w_phidot", "1", "LQR weight W on the trunk angular velocity")
+          .Default(d.w_phidot)
+          .Above(0),
+      ParamSpec::Real("lqr_r", "1", "control weight R added to B^T P B (0 = eqs. 11-12 as printed)")
+          .Default(d.lqr.r)
+          .AtLeast(0),
+      ParamSpec::Real("lqr_tol", "1", "Riccati iteration tolerance").Default(d.lqr.tol).Above(0),
+      ParamSpec::Real("lqr_max_iter", "1", "Riccati iterations")
+          .Default(double(d.lqr.max_iter))
+          .AtLeast(1)
+          .AtMost(1e9)
+          .Integer(),
+      ParamSpec::Real("estimate_final", "1",
+                      "linearise around the eq. 13 final fixed point (1) or the nominal one (0)")
+          .Default(0.0)
+          .AtLeast(0)
+          .AtMost(1)
+          .Integer(),
+      ParamSpec::Real("rank_tol", "1",
+                      "relative singular value below which the controllability matrix loses rank")
+          .Default(d.rank_tol)
+          .Above(0)
+          .Below(1),
+      ParamSpec::Real("gamma_max", "rad",
+                      "|gamma| is clipped to this; 0 = no limit (the paper states none)")
+          .Default(d.gamma_max)
+          .AtLeast(0),
   };
   return t;
 }
@@ -156,9 +156,9 @@ VppLinearisation LineariseVpp(const models::Model& m, double y_ref,
   VppLinearisation L;
   const models::VppPosture* vpp = m.AsVppPosture();
   if (!vpp)
-    throw ConfigError("", "model.name",
-                      "VPP control needs the vpp_posture capability, model " + m.Name() +
-                          " has none");
+    throw ConfigError(
+        "", "model.name",
+        "VPP control needs the vpp_posture capability, model " + m.Name() + " has none");
   const models::Vec s = vpp->UprightApex(y_ref);
   const models::Vec u = models::Vec::Zero(1);  // gamma* = 0 (sec. II-D-2)
   poincare::FixedPointResult fp = poincare::FindFixedPoint(m, s, u, m.DefaultPinned(), opt);

@@ -6,21 +6,35 @@ namespace hopstab::hybrid {
 
 const ParamTable& IntegratorOptions::Table() {
   static const IntegratorOptions d;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   static const ParamTable t = {
-      {"rtol", "1", d.rtol, 0, 1, false, false, "relative error tolerance per step"},
-      {"atol", "1", d.atol, 0, kInf, false, false, "absolute error tolerance per step"},
-      {"initial_step", "s", d.initial_step, 0, kInf, false, false, "first trial step"},
-      {"max_step", "s", d.max_step, 0, kInf, true, false, "largest step (0 = unlimited)"},
-      {"event_time_tol", "s", d.event_time_tol, 0, kInf, false, false,
-       "width of the bracket that locates a guard crossing"},
-      {"event_max_iter", "1", double(d.event_max_iter), 1, 10000, true, true,
-       "toms748 iterations per crossing", {}, true},
-      {"max_steps", "1", double(d.max_steps), 1, 1e9, true, true,
-       "accepted steps per simulation", {}, true},
-      {"max_events", "1", double(d.max_events), 1, 1e9, true, true,
-       "guard events per simulation", {}, true},
-      {"t_max", "s", d.t_max, 0, kInf, false, false, "simulated time cap per simulation"},
+      ParamSpec::Real("rtol", "1", "relative error tolerance per step")
+          .Default(d.rtol)
+          .Above(0)
+          .Below(1),
+      ParamSpec::Real("atol", "1", "absolute error tolerance per step").Default(d.atol).Above(0),
+      ParamSpec::Real("initial_step", "s", "first trial step").Default(d.initial_step).Above(0),
+      ParamSpec::Real("max_step", "s", "largest step (0 = unlimited)")
+          .Default(d.max_step)
+          .AtLeast(0),
+      ParamSpec::Real("event_time_tol", "s", "width of the bracket that locates a guard crossing")
+          .Default(d.event_time_tol)
+          .Above(0),
+      ParamSpec::Real("event_max_iter", "1", "toms748 iterations per crossing")
+          .Default(double(d.event_max_iter))
+          .AtLeast(1)
+          .AtMost(10000)
+          .Integer(),
+      ParamSpec::Real("max_steps", "1", "accepted steps per simulation")
+          .Default(double(d.max_steps))
+          .AtLeast(1)
+          .AtMost(1e9)
+          .Integer(),
+      ParamSpec::Real("max_events", "1", "guard events per simulation")
+          .Default(double(d.max_events))
+          .AtLeast(1)
+          .AtMost(1e9)
+          .Integer(),
+      ParamSpec::Real("t_max", "s", "simulated time cap per simulation").Default(d.t_max).Above(0),
   };
   return t;
 }

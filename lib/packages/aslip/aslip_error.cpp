@@ -5,8 +5,8 @@
 #include <ctime>
 #include <limits>
 
-#include "common/errors.hpp"
 #include "analyses/loop_history.hpp"
+#include "common/errors.hpp"
 #include "packages/aslip/aslip.hpp"
 
 namespace hopstab::analyses {
@@ -40,16 +40,26 @@ double Median(std::vector<double> v) {
 
 const ParamTable& AslipErrorOptions::Table() {
   static const ParamTable t = {
-      {"samples", "1", 1000, 1, 1e8, true, true, "random initial conditions per point", {}, true},
-      {"y_min", "m", 1.0, 0, kInf, false, false, "lowest initial apex height"},
-      {"y_max", "m", 2.5, 0, kInf, false, false, "highest initial apex height"},
-      {"xdot_min", "m/s", 0.5, 0, kInf, false, false, "lowest initial apex speed"},
-      {"xdot_max", "m/s", 3.0, 0, kInf, false, false, "highest initial apex speed"},
-      {"theta_min", "rad", 90 * kPi / 180, 0, kPi, true, true, "lowest touch-down angle"},
-      {"theta_max", "rad", 150 * kPi / 180, 0, kPi, true, true, "highest touch-down angle"},
-      {"l_c_min", "m", -0.05, -kInf, kInf, true, true, "lowest l_c1, l_c2"},
-      {"l_c_max", "m", 0.05, -kInf, kInf, true, true, "highest l_c1, l_c2"},
-      {"tau", "s", 1.0, 0, kInf, false, false, "time scale of PE_xdot, eq. (13)"},
+      ParamSpec::Real("samples", "1", "random initial conditions per point")
+          .Default(1000)
+          .AtLeast(1)
+          .AtMost(1e8)
+          .Integer(),
+      ParamSpec::Real("y_min", "m", "lowest initial apex height").Default(1.0).Above(0),
+      ParamSpec::Real("y_max", "m", "highest initial apex height").Default(2.5).Above(0),
+      ParamSpec::Real("xdot_min", "m/s", "lowest initial apex speed").Default(0.5).Above(0),
+      ParamSpec::Real("xdot_max", "m/s", "highest initial apex speed").Default(3.0).Above(0),
+      ParamSpec::Real("theta_min", "rad", "lowest touch-down angle")
+          .Default(90 * kPi / 180)
+          .AtLeast(0)
+          .AtMost(kPi),
+      ParamSpec::Real("theta_max", "rad", "highest touch-down angle")
+          .Default(150 * kPi / 180)
+          .AtLeast(0)
+          .AtMost(kPi),
+      ParamSpec::Real("l_c_min", "m", "lowest l_c1, l_c2").Default(-0.05).AtMost(kInf),
+      ParamSpec::Real("l_c_max", "m", "highest l_c1, l_c2").Default(0.05).AtMost(kInf),
+      ParamSpec::Real("tau", "s", "time scale of PE_xdot, eq. (13)").Default(1.0).Above(0),
   };
   return t;
 }
@@ -130,9 +140,7 @@ Status AslipErrorAnalysis::Compute(const PointContext& ctx, const PointOutput& o
       ++n_fail_app;
       continue;
     }
-    const double e[3] = {100.0 *
-                             std::fabs(rn[i].step_length - ra[i].step_length) /
-                             l0,
+    const double e[3] = {100.0 * std::fabs(rn[i].step_length - ra[i].step_length) / l0,
                          100.0 * std::fabs(rn[i].next[0] - ra[i].next[0]) / l0,
                          100.0 * std::fabs(rn[i].next[1] - ra[i].next[1]) * o_.tau / l0};
     const bool sat = rn[i].extras[models::AslipModel::kSaturated] > 0;

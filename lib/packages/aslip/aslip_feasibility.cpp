@@ -16,13 +16,33 @@ using models::AslipModel;
 
 const ParamTable& AslipFeasibilityOptions::Table() {
   static const ParamTable t = {
-      {"l_nl_max", "m", 0.05, 0, kInf, false, true, "allocation of |l_nl| (Fig. 7a: 0.05 l0)"},
-      {"v_nl_max", "m/s", 0.5, 0, kInf, false, true, "allocation of |v_nl| (Fig. 7a: 0.5 l0/tau)"},
-      {"theta_lo", "rad", 90.5 * kPi / 180, 0, kPi, false, false, "scan start for theta_td"},
-      {"theta_hi", "rad", 170 * kPi / 180, 0, kPi, false, false, "scan end for theta_td"},
-      {"scan", "1", 80, 2, 1e6, true, true, "scan intervals over [theta_lo, theta_hi]", {}, true},
-      {"theta_tol", "rad", 1e-10, 0, kInf, false, false, "bisection bracket tolerance"},
-      {"max_iter", "1", 80, 1, 1e6, true, true, "bisection iteration cap", {}, true},
+      ParamSpec::Real("l_nl_max", "m", "allocation of |l_nl| (Fig. 7a: 0.05 l0)")
+          .Default(0.05)
+          .Above(0)
+          .AtMost(kInf),
+      ParamSpec::Real("v_nl_max", "m/s", "allocation of |v_nl| (Fig. 7a: 0.5 l0/tau)")
+          .Default(0.5)
+          .Above(0)
+          .AtMost(kInf),
+      ParamSpec::Real("theta_lo", "rad", "scan start for theta_td")
+          .Default(90.5 * kPi / 180)
+          .Above(0)
+          .Below(kPi),
+      ParamSpec::Real("theta_hi", "rad", "scan end for theta_td")
+          .Default(170 * kPi / 180)
+          .Above(0)
+          .Below(kPi),
+      ParamSpec::Real("scan", "1", "scan intervals over [theta_lo, theta_hi]")
+          .Default(80)
+          .AtLeast(2)
+          .AtMost(1e6)
+          .Integer(),
+      ParamSpec::Real("theta_tol", "rad", "bisection bracket tolerance").Default(1e-10).Above(0),
+      ParamSpec::Real("max_iter", "1", "bisection iteration cap")
+          .Default(80)
+          .AtLeast(1)
+          .AtMost(1e6)
+          .Integer(),
   };
   return t;
 }

@@ -173,19 +173,15 @@ AnalysisEntry TrajoptAnalysis::Entry() {
           "(moving_mass)",
           [](const models::ModelEntry&) {
             ParamTable t = {
-                {"h_f_first", "m", 0.1, 0, kInf, false, false, "first foot clearance"},
-                {"h_f_last", "m", 0.5, 0, kInf, false, false, "last foot clearance"},
-                {"n_clearances",
-                 "1",
-                 5,
-                 1,
-                 1000,
-                 true,
-                 true,
-                 "clearances, linspace(h_f_first, h_f_last, n); fixes the field shapes (not a "
-                 "grid axis)",
-                 {},
-                 true},
+                ParamSpec::Real("h_f_first", "m", "first foot clearance").Default(0.1).Above(0),
+                ParamSpec::Real("h_f_last", "m", "last foot clearance").Default(0.5).Above(0),
+                ParamSpec::Real("n_clearances", "1",
+                                "clearances, linspace(h_f_first, h_f_last, n); fixes the field "
+                                "shapes (not a grid axis)")
+                    .Default(5)
+                    .AtLeast(1)
+                    .AtMost(1000)
+                    .Integer(),
             };
             return WithTrajOpt(t);
           },
@@ -326,12 +322,20 @@ AnalysisEntry TrajoptStabilityAnalysis::Entry() {
       "eigenvalues (moving_mass)",
       [](const models::ModelEntry&) {
         ParamTable t = {
-            {"h_f", "m", 0.3, 0, kInf, false, false, "foot clearance"},
-            {"n_hops", "1", 20, 0, 10000, true, true, "hops of the perturbed history", {}, true},
-            {"perturb_z", "m", 0.005, -kInf, kInf, true, true,
-             "apex height perturbation of the history"},
-            {"fallback_residual", "1", 0.01, 0, kInf, true, false,
-             "if Newton stalls, linearise at the optimiser's apex if its drift is below this"},
+            ParamSpec::Real("h_f", "m", "foot clearance").Default(0.3).Above(0),
+            ParamSpec::Real("n_hops", "1", "hops of the perturbed history")
+                .Default(20)
+                .AtLeast(0)
+                .AtMost(10000)
+                .Integer(),
+            ParamSpec::Real("perturb_z", "m", "apex height perturbation of the history")
+                .Default(0.005)
+                .AtMost(kInf),
+            ParamSpec::Real(
+                "fallback_residual", "1",
+                "if Newton stalls, linearise at the optimiser's apex if its drift is below this")
+                .Default(0.01)
+                .AtLeast(0),
         };
         t = WithTrajOpt(t);
         for (const ParamSpec& p : poincare::NewtonOptions::Table()) t.push_back(p);

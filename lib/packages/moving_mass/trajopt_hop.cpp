@@ -22,57 +22,54 @@ bool MoverFree(int d) { return d == MovingMass::kD2 || d == MovingMass::kD3; }
 const ParamTable& TrajOptOptions::Table() {
   static const TrajOptOptions d;
   static const ParamTable t = {
-      {"n_flight",
-       "1",
-       double(d.n_flight),
-       2,
-       1000,
-       true,
-       true,
-       "Hermite-Simpson segments per flight phase",
-       {},
-       true},
-      {"n_stance",
-       "1",
-       double(d.n_stance),
-       2,
-       1000,
-       true,
-       true,
-       "Hermite-Simpson segments per ground phase",
-       {},
-       true},
-      {"ipopt_tol", "1", d.tol, 0, 1, false, false, "IPOPT tol (scaled NLP error)"},
-      {"ipopt_max_iter", "1", double(d.max_iter), 1, 1e6, true, true, "IPOPT max_iter", {}, true},
-      {"u_scale", "N", d.u_scale, 0, kInf, false, false, "force scaling of the NLP variables"},
-      {"t_phase_min", "s", d.t_phase_min, 0, kInf, false, false, "shortest phase"},
-      {"t_phase_max", "s", d.t_phase_max, 0, kInf, false, false, "longest phase"},
-      {"exact_hessian",
-       "1",
-       double(d.exact_hessian),
-       0,
-       1,
-       true,
-       true,
-       "1: exact Hessian of the Lagrangian; 0: limited-memory quasi-Newton",
-       {},
-       true},
-      {"ipopt_print_level",
-       "1",
-       double(d.print_level),
-       0,
-       12,
-       true,
-       true,
-       "IPOPT print_level",
-       {},
-       true},
-      {"y_margin", "m", d.y_margin, 0, kInf, true, false,
-       "the optimal hop keeps the mover this far from the ends of its stroke"},
-      {"delta_margin", "m", d.delta_margin, 0, kInf, true, false,
-       "the optimal hop keeps the lower spring this far from its solid length"},
-      {"y_guess_frac", "1", d.y_guess_frac, 0, 1, false, false,
-       "single spring cold start: mover at this fraction of its stroke"},
+      ParamSpec::Real("n_flight", "1", "Hermite-Simpson segments per flight phase")
+          .Default(double(d.n_flight))
+          .AtLeast(2)
+          .AtMost(1000)
+          .Integer(),
+      ParamSpec::Real("n_stance", "1", "Hermite-Simpson segments per ground phase")
+          .Default(double(d.n_stance))
+          .AtLeast(2)
+          .AtMost(1000)
+          .Integer(),
+      ParamSpec::Real("ipopt_tol", "1", "IPOPT tol (scaled NLP error)")
+          .Default(d.tol)
+          .Above(0)
+          .Below(1),
+      ParamSpec::Real("ipopt_max_iter", "1", "IPOPT max_iter")
+          .Default(double(d.max_iter))
+          .AtLeast(1)
+          .AtMost(1e6)
+          .Integer(),
+      ParamSpec::Real("u_scale", "N", "force scaling of the NLP variables")
+          .Default(d.u_scale)
+          .Above(0),
+      ParamSpec::Real("t_phase_min", "s", "shortest phase").Default(d.t_phase_min).Above(0),
+      ParamSpec::Real("t_phase_max", "s", "longest phase").Default(d.t_phase_max).Above(0),
+      ParamSpec::Real("exact_hessian", "1",
+                      "1: exact Hessian of the Lagrangian; 0: limited-memory quasi-Newton")
+          .Default(double(d.exact_hessian))
+          .AtLeast(0)
+          .AtMost(1)
+          .Integer(),
+      ParamSpec::Real("ipopt_print_level", "1", "IPOPT print_level")
+          .Default(double(d.print_level))
+          .AtLeast(0)
+          .AtMost(12)
+          .Integer(),
+      ParamSpec::Real("y_margin", "m",
+                      "the optimal hop keeps the mover this far from the ends of its stroke")
+          .Default(d.y_margin)
+          .AtLeast(0),
+      ParamSpec::Real("delta_margin", "m",
+                      "the optimal hop keeps the lower spring this far from its solid length")
+          .Default(d.delta_margin)
+          .AtLeast(0),
+      ParamSpec::Real("y_guess_frac", "1",
+                      "single spring cold start: mover at this fraction of its stroke")
+          .Default(d.y_guess_frac)
+          .Above(0)
+          .Below(1),
   };
   return t;
 }
