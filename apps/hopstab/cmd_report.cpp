@@ -43,13 +43,15 @@ fs::path FindScript(std::string* searched) {
 
 int Report(const std::vector<std::string>& args) {
   if (args.empty() || args[0] == "--help" || args[0] == "-h")
-    throw ConfigError("", "", "usage: hopstab report DIR [-o FILE.html] [--manifest FILE.toml] "
-                              "[--no-figures]");
+    throw ConfigError("", "",
+                      "usage: hopstab report DIR [-o FILE.html] [--manifest FILE.toml] "
+                      "[--no-figures]");
   std::string searched;
   const fs::path script = FindScript(&searched);
   if (script.empty())
-    throw ConfigError("", "", "report: scripts/report.py not found (looked in " + searched +
-                                  "); set HOPSTAB_SCRIPTS_DIR to the scripts folder");
+    throw ConfigError("", "",
+                      "report: scripts/report.py not found (looked in " + searched +
+                          "); set HOPSTAB_SCRIPTS_DIR to the scripts folder");
   const char* py_env = std::getenv("HOPSTAB_PYTHON");
   // Debian's python3 has h5py, numpy and matplotlib (scripts/setup.sh); a pyenv shim may not.
   const std::string python = py_env ? py_env : "/usr/bin/python3";

@@ -51,9 +51,8 @@ int Dispatch(const std::vector<std::string>& args) {
     return kExitOk;
   }
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
-      {"run", Run},   {"validate", Validate}, {"inspect", Inspect},
-      {"list", List}, {"status", Status},     {"merge", Merge},
-      {"report", Report},
+      {"run", Run},       {"validate", Validate}, {"inspect", Inspect}, {"list", List},
+      {"status", Status}, {"merge", Merge},       {"report", Report},
   };
   auto it = commands.find(args[0]);
   if (it == commands.end()) {
