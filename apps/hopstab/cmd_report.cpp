@@ -42,7 +42,7 @@ fs::path FindScript(std::string* searched) {
 }  // namespace
 
 int Report(const std::vector<std::string>& args) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h")
+  if (args.empty())  // --help goes to report.py, which prints the whole usage
     throw ConfigError("", "",
                       "usage: hopstab report DIR [-o FILE.html] [--manifest FILE.toml] "
                       "[--no-figures]");
