@@ -75,8 +75,15 @@ def draw(h5file, out_png):
             axs[0, p].set_yscale("symlog", linthresh=0.1)
             axs[0, p].set_ylabel("PE [%]")
             n = steps.reshape(-1)[p]
-            axs[0, p].set_title(f"status {int(st.reshape(-1)[p])}, steps to recover "
-                                f"{'-' if not np.isfinite(n) else int(n)}")
+            # What distinguishes the panels: the point's grid values, then its outcome.
+            idx = np.unravel_index(p, st.shape) if st.shape else ()
+            cart = hh.grid_mode(f) == "cartesian"
+            lab = ", ".join(f"{a['name']}={hh.axis_value_text(a, idx[d if cart else 0])}"
+                            for d, a in enumerate(hh.grid_axes(f)) if len(a["values"]) > 1)
+            code = int(st.reshape(-1)[p])
+            outcome = (f"recovered in {int(n)} steps" if np.isfinite(n) else "not recovered") \
+                if code == 0 else f"failed: {hh.reason_names(f).get(code, code)}"
+            axs[0, p].set_title((lab + "\n" if lab else "") + outcome, fontsize=9)
             axs[1, p].set_xlabel("apex k")
             axs[1, p].set_ylabel("apex state (from the current ground)")
             for a in axs[:, p]:

@@ -27,6 +27,10 @@ _sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
 import hopstab_h5 as hh  # noqa: E402
 
 
+def _unit(u):
+    return "" if u in ("", "1") else " " + u
+
+
 def _show(values, unit):
     return (np.degrees(values), "deg") if unit == "rad" else (values, unit)
 
@@ -54,14 +58,15 @@ def draw(h5file, out_png):
         xs, xu = _show(xv, xunit)
         others = axes[:-1]
         for idx in itertools.product(*[range(len(v)) for _, v, _ in others]):
-            lab = ", ".join("%s=%g" % (k.split(".")[-1], _show(v[i], u)[0]) for (k, v, u), i
+            lab = ", ".join("%s=%g%s" % (k.split(".")[-1], _show(v[i], u)[0], _unit(_show(v[i], u)[1]))
+                            for (k, v, u), i
                             in zip(others, idx))
             y = dshow[idx]
             line, = ax.plot(xs, y, ".-", label=lab or None)
             c = capped[idx] == 1
             if c.any():
                 ax.plot(xs[c], y[c], "^", color=line.get_color())
-        ax.set_xlabel("%s [%s]" % (xkey.split(".")[-1], xu))
+        ax.set_xlabel(xkey.split(".")[-1] + (" [%s]" % xu if xu not in ("", "1") else ""))
         if others:
             ax.legend(fontsize=8)
     name = _s(f.attrs.get("job_name", ""))
