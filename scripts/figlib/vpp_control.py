@@ -52,10 +52,17 @@ def draw(h5file, out_png):
             ax.set_ylabel(kx)
             fig.colorbar(pc, ax=ax)
         elif len(axes) == 1:
-            kx, vx = axes[0]
-            ax.plot(vx, z, ".-")
+            a = hh.grid_axes(f)[0]  # values and label in the job's written unit
+            ax.plot(a["values"], z, ".-")
             ax.axhline(1, color="r", lw=0.7, ls="--")
-            ax.set_xlabel(kx)
+            bad = st != 0
+            if bad.any():  # no value to draw: marked along the bottom edge
+                ax.plot(a["values"][bad], np.full(bad.sum(), 0.03), "x", color="0.35",
+                        transform=ax.get_xaxis_transform(), clip_on=False,
+                        label="failed: " + ", ".join(sorted({hh.reason_names(f).get(int(c), str(c))
+                                                            for c in st[bad]})))
+                ax.legend(fontsize=7)
+            ax.set_xlabel(a["label"])
         else:
             ax.bar([0], [float(np.ravel(z)[0])])
         ax.set_title(title, fontsize=9)

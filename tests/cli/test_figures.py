@@ -210,7 +210,7 @@ class FigureModulesTest(TempDirTest):
         self.assertShows(self.render("trajopt_stability", "moving_mass_stability"), "lambda")
 
     def test_vpp_control(self):
-        self.assertShows(self.render("vpp_control", "tslip_vpp_control"), "r_vpp")
+        self.assertShows(self.render("vpp_control", "tslip_vpp_control"), "r_vpp [m]")
 
     # ---- the generic drawing ---------------------------------------------------------------
     def test_generic_heat_map_units_and_failures(self):
@@ -332,7 +332,7 @@ class FigureModulesTest(TempDirTest):
                                       ("stability_tslip", "tslip_stability", ["r_VPP [m]"]),
                                       ("robustness", "tslip_robustness", ["mu"]),
                                       ("response", "tslip_response", ["[deg]"]),
-                                      ("vpp_control", "tslip_vpp_control", ["r_vpp"]),
+                                      ("vpp_control", "tslip_vpp_control", ["r_vpp [m]"]),
                                       ("foothold", "control_foothold", ["horizon N"]),
                                       ("aslip_error", "aslip_error", ["PE_x [%]"])):
             new = self.path(smoke + "_x.h5")

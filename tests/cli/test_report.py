@@ -105,6 +105,11 @@ class ReportTest(TempDirTest):
             st[...] = a
             f["provenance"].attrs["state"] = "stopped"
         write(part + ".progress", "state = stopped\nrate_points_per_second = 2\ntotal = 33\n")
+        # A run that stopped on an error (state "error", points left pending).
+        failed = os.path.join(d, "failed.h5")
+        shutil.copy(part, failed)
+        with h5py.File(failed, "r+") as f:
+            f["provenance"].attrs["state"] = "error"
         write(os.path.join(d, "foreign.h5"), "not a result\n")
         cls.manifest = write(os.path.join(d, "reproduction.toml"), MANIFEST)
 
@@ -124,7 +129,8 @@ class ReportTest(TempDirTest):
     def test_cards_index_and_states(self):
         out, page = self.make()
         cards = re.findall(r'<div class="card"', page)
-        self.assertEqual(len(cards), 6)  # 4 result files + shard + foreign
+        self.assertEqual(len(cards), 7)  # 5 result files + shard + foreign
+        self.assertIn('<span class="state failed">failed', page)
         for job in ("smoke_slip_stability", "smoke_slip_random", "smoke_tslip_robustness"):
             self.assertIn(job, page)
         # Index: papers in order (Alpha before Zeta), figures in natural order.
@@ -147,6 +153,19 @@ class ReportTest(TempDirTest):
         self.assertIn('src="report_files/shards_s2.png"', page)
         for src in re.findall(r'<img src="([^"]+)"', page):
             self.assertTrue(os.path.getsize(os.path.join(self.dir, src)) > 5000, src)
+
+    def test_running_file(self):
+        # A run holds the output's lock (as hopstab run does): the card says running.
+        import fcntl
+        lock = os.path.join(self.res, "tslip_robustness.h5.lock")
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            _, page = self.make("--no-figures")
+        finally:
+            os.close(fd)
+            os.remove(lock)
+        self.assertIn('<span class="state partial">running', page)
 
     def test_missing_or_broken_manifest_only_drops_comparisons(self):
         _, page = self.make(manifest=self.path("none.toml"))
@@ -184,7 +203,7 @@ class ReportTest(TempDirTest):
     def test_page_loads_in_chromium(self):
         out, page = self.make()
         n_img = len(re.findall(r"<img ", page))
-        self.assertEqual(n_img, 5)  # every readable file has a figure
+        self.assertEqual(n_img, 6)  # every readable file has a figure
         url = "file://" + os.path.abspath(out)
         r = chromium(["--enable-logging=stderr", "--v=0", "--dump-dom", url])
         self.assertEqual(r.returncode, 0, r.stderr[-2000:])
