@@ -48,7 +48,8 @@ def open_result(path):
     try:
         f = h5py.File(path, "r")
     except OSError as e:
-        raise BadFile(f"{path}: not an HDF5 file ({e.__class__.__name__})") from None
+        why = str(e).splitlines()[0] if str(e) else e.__class__.__name__
+        raise BadFile(f"{path}: not an HDF5 file, or not readable ({why})") from None
     fmt = f.attrs.get("format", b"")
     fmt = fmt.decode() if isinstance(fmt, bytes) else str(fmt)
     if fmt != "hopstab-result" or "results" not in f or "status" not in f["results"]:
