@@ -8,7 +8,8 @@ module's fits() refuses the grid):
 - two: heat maps, failed points filled by reason, with a legend;
 - three or more: small multiples over the third (and fourth) axis with one colour scale per
   field across the panels;
-- zip and random grids: scatter plots over the first two varying axes, never lines.
+- zip and random grids: scatter plots over the first two varying axes, never lines (up to
+  MAX_LISTED points: one labelled column per point instead).
 
 lambda-like fields (lambda_max, *_lmax) use a logarithmic diverging scale centred on 1 (blue
 stable, red unstable) and the lambda = 1 contour where neighbouring computed points straddle 1.
