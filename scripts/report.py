@@ -8,7 +8,8 @@ One card per result file below DIR: job name, model, analysis, grid, point count
 run state (complete; partial with pending points and an ETA from the last run's rate; failed),
 its figure (scripts/figures.py), a link to the file, and the paper comparison entries of the
 reproduction manifest that use it. An index at the top lists the files by paper and figure.
-Figures go to DIR/report_files/. Written by `hopstab report DIR`.
+Figures go to DIR/report_files/. Written by `hopstab report DIR`. With scripts/repro_manifest.py
+(issue 14) importable, each comparison also shows ours, evaluated on the file, and its check.
 
 The manifest (docs/CONTRACTS.md, issue 14) is read defensively: an entry belongs to a file when
 one of its quantities' runs (q.NAME.run, [runs.NAME] -> RESULTS/NAME.h5) or its job names it;
@@ -131,6 +132,31 @@ def figure_of(entry):
     return str(entry.get("figure") or entry.get("where") or "")
 
 
+def ours_of(manifest_path, folder):
+    """A function entry -> (ours text, check state) that evaluates an entry's quantities on the
+    result files in a folder with scripts/repro_manifest.py (issue 14's only manifest reader),
+    or None when that module is missing or rejects the manifest: the cards then show the paper
+    side only. The check state is 'holds', 'fails', 'error: ...' or ''."""
+    try:
+        import repro_manifest as rm
+        m = rm.load(manifest_path)
+    except Exception:  # noqa: BLE001  (missing module, invalid manifest: no 'ours' column)
+        return None
+    evaluators = {}
+
+    def ours(entry, result_dir):
+        ev = evaluators.setdefault(result_dir, rm.Evaluator(m, result_dir))
+        try:
+            out = rm.evaluate(ev, entry, REPO)
+        except Exception as e:  # noqa: BLE001  (one entry's trouble stays in its row)
+            return "", f"error: {e.__class__.__name__}: {e}"
+        if out.error:
+            return out.ours, f"error: {out.error}"
+        return out.ours, {True: "holds", False: "fails", None: ""}[out.passed]
+
+    return ours
+
+
 # ---- one result file ---------------------------------------------------------------------
 
 def _lock_held(path):
@@ -249,6 +275,7 @@ td, th { border-bottom: 1px solid #ddd; padding: 0.25em 0.6em; text-align: left;
 .verdict-reproduced { color: #176117; } .verdict-not_reproduced { color: #a11; }
 .verdict-explained { color: #8a5a00; } .verdict-not_implemented { color: #666; }
 .note { color: #8a5a00; }
+.check-holds { color: #176117; } .check-fails, .check-error { color: #a11; }
 code { font-size: 0.9em; }
 """
 
@@ -270,7 +297,7 @@ window.addEventListener("load", function () {
 </script>"""
 
 
-def card(d, out_dir, comps, folder):
+def card(d, out_dir, comps, folder, ours=None):
     anchor = "f-" + re.sub(r"[^A-Za-z0-9_-]", "_", os.path.relpath(d["path"], folder))
     href = os.path.relpath(d["path"], out_dir)
     h = [f'<div class="card" id="{esc(anchor)}">']
@@ -297,7 +324,9 @@ def card(d, out_dir, comps, folder):
     h.append(f'<table><tr><th>outcome</th><th>points</th></tr>{rows}</table>')
     if comps:
         h.append("<p><b>Paper comparison</b> (reproduction manifest)</p><table>"
-                 "<tr><th>paper</th><th>where</th><th>result</th><th>paper value</th><th>verdict</th></tr>")
+                 "<tr><th>paper</th><th>where</th><th>result</th><th>paper value</th>"
+                 + ("<th>ours (this file)</th><th>check</th>" if ours else "")
+                 + "<th>verdict</th></tr>")
         for e, ptitle in comps:
             v = e.get("verdict", {}) if isinstance(e.get("verdict"), dict) else {}
             status = str(v.get("status", ""))
@@ -305,8 +334,12 @@ def card(d, out_dir, comps, folder):
             if "paper_value" in e and "paper_text" in e:
                 pv = f"{e['paper_value']} ({e['paper_text']})"
             expl = v.get("explanation", "")
+            extra = ""
+            if ours:
+                text, check = ours(e, os.path.dirname(d["path"]))
+                extra = f'<td>{esc(text)}</td><td class="check-{esc(check.split(":")[0])}">{esc(check)}</td>'
             h.append(f'<tr><td>{esc(ptitle)}</td><td>{esc(figure_of(e))}</td><td>{esc(e.get("result", e.get("id", "")))}</td>'
-                     f'<td>{esc(pv)}</td><td class="verdict-{esc(status)}" title="{esc(expl)}">{esc(status)}</td></tr>')
+                     f'<td>{esc(pv)}</td>{extra}<td class="verdict-{esc(status)}" title="{esc(expl)}">{esc(status)}</td></tr>')
         h.append("</table>")
     if d.get("figure"):
         h.append(f'<div class="fig"><a href="{esc(d["figure"])}"><img src="{esc(d["figure"])}" '
@@ -344,6 +377,7 @@ def write_report(folder, out, manifest, figures_on=True):
     files = find_results(folder)
     descs = [describe(p) for p in files]
     entries, runs, papers, note = load_manifest(manifest)
+    ours = ours_of(manifest, folder) if entries else None
     fig_dir = os.path.join(out_dir, "report_files")
     if figures_on:
         os.makedirs(fig_dir, exist_ok=True)
@@ -359,7 +393,7 @@ def write_report(folder, out, manifest, figures_on=True):
                 comps.append((e, paper_title(e, papers)))
                 used.add(i)
         comps.sort(key=lambda c: (c[1], natural_key(figure_of(c[0]))))
-        anchor, html_card = card(d, out_dir, comps, folder)
+        anchor, html_card = card(d, out_dir, comps, folder, ours)
         d["anchor"] = anchor
         if comps:
             for e, pt in comps:
