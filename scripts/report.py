@@ -425,6 +425,8 @@ def write_report(folder, out, manifest, figures_on=True):
                         f'<td><a href="#{esc(d["anchor"])}">{esc(os.path.relpath(d["path"], folder))}</a></td>'
                         f'<td><span class="state {cls}">{esc(text.split(":")[0])}</span></td></tr>')
         page.append("</table>")
+    else:
+        page.append('<p class="meta">No file here is a run of a reproduction manifest entry.</p>')
     others = [d for d in descs if not any(r[3] is d for r in index_rows)]
     if others:
         page.append("<p><b>Files without paper entries</b></p><table><tr><th>job</th><th>model</th>"
