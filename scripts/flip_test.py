@@ -63,7 +63,7 @@ def main():
                 args = [a.binary, cmd, p] if cmd != "run" else [a.binary, "run", a.job, "--quiet", "--output", p]
                 want = 4 if cmd == "run" else 3
                 try:
-                    r = subprocess.run(args, capture_output=True, text=True, timeout=a.timeout, cwd=tmp)
+                    r = subprocess.run(args, capture_output=True, text=True, errors="replace", timeout=a.timeout, cwd=tmp)
                 except subprocess.TimeoutExpired:
                     stats[cmd]["hang"] += 1
                     continue

@@ -19,62 +19,12 @@ import glob
 import os
 import random
 import shutil
-import struct
 import subprocess
 import threading
 import unittest
-import zlib
 
-from hopstab_cli import SLIP_MAP_JOB, TempDirTest, binary_available, compare, run, write
-
-SEAL_BYTES = 512
-HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
-
-
-def seal(path):
-    """(Re)writes the seal of `path` as docs/SCHEMA.md specifies it: the first 512 bytes hold
-    'hopstab-seal 1\\nbytes N\\ncrc32 XXXXXXXX\\n' NUL-padded, the CRC-32 (zlib) covers the whole
-    file with the 8 digits read as '0'."""
-    with open(path, "r+b") as f:
-        data = bytearray(f.read())
-        assert data[SEAL_BYTES:SEAL_BYTES + 8] == HDF5_SIGNATURE, "no user block"
-        head = b"hopstab-seal 1\nbytes %d\ncrc32 00000000\n" % len(data)
-        data[:SEAL_BYTES] = head + b"\0" * (SEAL_BYTES - len(head))
-        crc = zlib.crc32(bytes(data)) & 0xFFFFFFFF
-        head = b"hopstab-seal 1\nbytes %d\ncrc32 %08x\n" % (len(data), crc)
-        f.seek(0)
-        f.write(head)
-
-
-def read_bytes(path):
-    with open(path, "rb") as f:
-        return f.read()
-
-
-def unseal(path, out):
-    """Writes `path` without its user block, as hopstab wrote files before seals: the HDF5
-    superblock (version 0) then sits at offset 0, so its base address (bytes 24-31) becomes 0
-    and its end-of-file address (bytes 40-47) the new length."""
-    b = bytearray(read_bytes(path)[SEAL_BYTES:])
-    assert b[:8] == HDF5_SIGNATURE and b[8] == 0, "not a version-0 superblock"
-    b[24:32] = struct.pack("<Q", 0)
-    b[40:48] = struct.pack("<Q", len(b))
-    write(out, bytes(b), "wb")
-    return out
-
-
-def check_seal(path):
-    with open(path, "rb") as f:
-        data = bytearray(f.read())
-    text = data[:SEAL_BYTES].rstrip(b"\0").decode()
-    lines = text.split("\n")
-    assert lines[0] == "hopstab-seal 1", text
-    assert lines[1] == "bytes %d" % len(data), text
-    want = int(lines[2].split()[1], 16)
-    at = data.index(b"crc32 ") + 6
-    data[at:at + 8] = b"00000000"
-    return (zlib.crc32(bytes(data)) & 0xFFFFFFFF) == want
-
+from hopstab_cli import (HDF5_SIGNATURE, SEAL_BYTES, SLIP_MAP_JOB, TempDirTest, binary_available, check_seal,
+                         compare, read_bytes, run, seal, unseal, write)
 
 @unittest.skipUnless(binary_available(), "hopstab binary not built")
 class DamagedFiles(TempDirTest):

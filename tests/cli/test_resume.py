@@ -14,6 +14,7 @@
   shard is reported and nothing is written.
 """
 
+import glob
 import importlib.machinery
 import importlib.util
 import os
@@ -30,7 +31,7 @@ import unittest
 import h5py
 import numpy as np
 
-from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, popen, run,
+from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, popen, run, seal,
                          snapshot, status_counts)
 
 
@@ -291,6 +292,7 @@ class ResumeTest(TempDirTest):
                     for i in ok_idx:
                         a[tuple(i)] = -12345.0
                     d[...] = a
+        seal(out)  # the edit is a test fixture, not damage
         self.assertNotEqual(compare(self.map_ref, out), [])
         r = run(["run", SMOKE_MAP, "--quiet", "--output", out])
         self.assertRegex(r.stdout, r"\b0 computed now\b", "a plain resume recomputed failures")
@@ -339,7 +341,7 @@ class ResumeTest(TempDirTest):
         s = run(["status", out])
         self.assertEqual(s.returncode, 0, s.stderr)
         self.assertRegex(s.stdout, r"\bpending\b")
-        self.assertFalse(os.path.exists(out + ".tmp"), "a partial snapshot was left behind")
+        self.assertEqual(glob.glob(out + ".tmp*"), [], "a partial snapshot was left behind")
         grow()
         r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out] +
                 [a for s in extra_sets for a in ("--set", s)])
@@ -458,7 +460,7 @@ class ResumeTest(TempDirTest):
                 self.assertNotEqual(r.returncode, 0, "merge accepted %s shards" % name)
                 self.assertIn(r.returncode, (2, 4), r.stderr)
                 self.assertFalse(os.path.exists(out), "merge wrote a file")
-                self.assertFalse(os.path.exists(out + ".tmp"))
+                self.assertEqual(glob.glob(out + ".tmp*"), [])
                 self.assertTrue(r.stderr.strip(), "no message")
                 if name == "missing":
                     self.assertRegex(r.stderr, r"(?i)gap.*shard 2")
@@ -476,6 +478,7 @@ class ResumeTest(TempDirTest):
             for i in mine[:5]:
                 s[tuple(i)] = PENDING
             st[...] = s
+        seal(part)  # the edit is a test fixture, not damage
         out = self.path("m_partial.h5")
         r = run(["merge", out, files[0], part, files[2]])
         self.assertNotEqual(r.returncode, 0)
