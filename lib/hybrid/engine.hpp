@@ -20,6 +20,15 @@
 //   // used at every step end and after resets, so shared work is done once per point.
 //   void GuardValues(int domain, double t, const State& x, double* v) const;
 //
+//   // An upper bound of NumGuards over all domains, if known at compile time: checked
+//   // against the engine's guard buffers (kMaxGuards) by a static_assert.
+//   static constexpr int kGuardCount;
+//
+// The guard buffers are fixed arrays of kMaxGuards entries (no allocation per call), so a
+// domain with more guards is refused: at compile time through kGuardCount, otherwise when the
+// engine enters the domain (std::length_error naming the domain and the count; the runner
+// turns it into the point's internal_error, it never overruns the buffers).
+//
 // Integration uses Boost.Odeint's Dormand-Prince 5(4) dense-output stepper; each crossing is
 // located on the stepper's own dense output with Boost.Math's toms748 (PERFORMANCE_FACTS.md:
 // a cubic Hermite interpolant is 85x less accurate).
@@ -44,6 +53,8 @@
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <utility>
 
@@ -89,6 +100,9 @@ struct NoObserver {
   void Event(int, int, double, const State&) {}
 };
 
+// Capacity of the engine's per-domain guard buffers (see the header comment).
+inline constexpr int kMaxGuards = 16;
+
 namespace detail {
 inline bool BeforeSide(GuardDirection d, double g) {
   return d == GuardDirection::kRising ? g < 0.0 : g > 0.0;
@@ -103,6 +117,21 @@ template <class System>
 struct HasGuardValues<System, std::void_t<decltype(std::declval<const System&>().GuardValues(
                                   0, 0.0, std::declval<const typename System::State&>(),
                                   static_cast<double*>(nullptr)))>> : std::true_type {};
+// Does System declare a compile-time guard count (static constexpr int kGuardCount)?
+template <class System, class = void>
+struct HasGuardCount : std::false_type {};
+template <class System>
+struct HasGuardCount<System, std::void_t<decltype(System::kGuardCount)>> : std::true_type {};
+// NumGuards(domain), checked against the buffers: a broken contract of the model, so thrown.
+template <class System>
+int CheckedNumGuards(const System& sys, int domain) {
+  const int ng = sys.NumGuards(domain);
+  if (ng < 0 || ng > kMaxGuards)
+    throw std::length_error("hybrid engine: domain " + std::to_string(domain) + " declares " +
+                            std::to_string(ng) + " guards; the engine holds 0 to " +
+                            std::to_string(kMaxGuards) + " (raise hybrid::kMaxGuards)");
+  return ng;
+}
 template <size_t N>
 bool AllFinite(const std::array<double, N>& x) {
   for (double v : x)
@@ -118,7 +147,9 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
                                  Observer&& obs = Observer{}) {
   namespace odeint = boost::numeric::odeint;
   using State = typename System::State;
-  constexpr int kMaxGuards = 16;
+  if constexpr (detail::HasGuardCount<System>::value)
+    static_assert(System::kGuardCount >= 0 && System::kGuardCount <= kMaxGuards,
+                  "System::kGuardCount exceeds the engine's guard buffers (hybrid::kMaxGuards)");
   constexpr int kArmSamples = 8;  // dense-output samples per step for an unarmed guard
 
   SimResult<System::kDim> res;
@@ -142,8 +173,10 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
   std::array<bool, kMaxGuards> armed{};
   // The batch of guard values at one point (kBatch only).
   [[maybe_unused]] std::conditional_t<kBatch, std::array<double, kMaxGuards>, char> gnow;
+  // Guards of the current domain, counted (and checked) when the domain is entered.
+  int ng = 0;
   auto arm = [&](double t, const State& x) -> bool {
-    const int ng = sys.NumGuards(cur);
+    ng = detail::CheckedNumGuards(sys, cur);
     if constexpr (kBatch) sys.GuardValues(cur, t, x, gnow.data());
     for (int g = 0; g < ng; ++g) {
       if constexpr (kBatch) {
@@ -182,7 +215,6 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     if (!detail::AllFinite(xb)) return finish(Outcome::kNonFinite, -1, tb, xb);
 
     // Find the earliest armed guard that crossed within [ta, tb].
-    const int ng = sys.NumGuards(cur);
     int first = -1;
     double t_first = tb;
     if constexpr (kBatch) sys.GuardValues(cur, tb, xb, gnow.data());
@@ -270,7 +302,8 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     // Restart no larger than the initial step: the step size before the event says nothing
     // about the dynamics after the reset (and a huge first step could hide a guard that
     // leaves zero and comes back within it).
-    dt = std::max(std::min(stepper.current_time_step(), opt.initial_step), 1e3 * opt.event_time_tol);
+    dt =
+        std::max(std::min(stepper.current_time_step(), opt.initial_step), 1e3 * opt.event_time_tol);
     stepper.initialize(xe, t_first, dt);
   }
 }

@@ -1,10 +1,10 @@
 // The hybrid engine against closed forms, and the event cases where other tools break.
+#include "hybrid/engine.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
-
-#include "hybrid/engine.hpp"
 
 namespace hopstab::hybrid {
 namespace {
@@ -129,7 +129,9 @@ struct TwoGuards {
   void Flow(int, double, const State&, State& d) const { d[0] = 1.0; }
   int NumGuards(int) const { return 2; }
   GuardDirection Direction(int, int) const { return GuardDirection::kRising; }
-  double GuardValue(int, int g, double, const State& x) const { return x[0] - (g == 0 ? 0.30 : 0.35); }
+  double GuardValue(int, int g, double, const State& x) const {
+    return x[0] - (g == 0 ? 0.30 : 0.35);
+  }
   Jump OnGuard(int, int g, double, State&) const {
     return g == 0 ? Jump::Continue(0) : Jump::Stop(Outcome::kSectionReached);
   }
@@ -181,7 +183,9 @@ struct NanGuard {
   void Flow(int, double, const State&, State& d) const { d[0] = 1.0; }
   int NumGuards(int) const { return 1; }
   GuardDirection Direction(int, int) const { return GuardDirection::kRising; }
-  double GuardValue(int, int, double, const State& x) const { return x[0] < 0.5 ? x[0] - 1 : std::nan(""); }
+  double GuardValue(int, int, double, const State& x) const {
+    return x[0] < 0.5 ? x[0] - 1 : std::nan("");
+  }
   Jump OnGuard(int, int, double, State&) const { return Jump::Stop(Outcome::kSectionReached); }
 };
 
@@ -234,5 +238,73 @@ TEST(Engine, GuardLeavingZeroAndRecrossingInOneStepIsFound) {
   EXPECT_EQ(r.steps, 1);
   EXPECT_NEAR(r.t, 2 * v0 / b.g, 1e-12);
 }
+// Ballistic fall with `n0` guards in domain 0 and `n1` in domain 1: guard k of a domain is
+// y - h_k with h_k = 1 - 0.05 (k + 1) (falling), so in a fall from y = 1.2 guard 0 fires
+// first; domain 0's guard 0 resets into domain 1, where the last guard (lowest) stops.
+struct ManyGuards {
+  static constexpr int kDim = 2;
+  using State = std::array<double, 2>;
+  int n0 = 1, n1 = 1;
+  void Flow(int, double, const State& x, State& d) const {
+    d[0] = x[1];
+    d[1] = -9.81;
+  }
+  int NumGuards(int domain) const { return domain == 0 ? n0 : n1; }
+  GuardDirection Direction(int, int) const { return GuardDirection::kFalling; }
+  double GuardValue(int domain, int g, double, const State& x) const {
+    // In domain 1 only the last guard is live (the others sit far below the floor).
+    if (domain == 1 && g != n1 - 1) return x[0] + 100.0;
+    return x[0] - (1.0 - 0.05 * (g + 1));
+  }
+  Jump OnGuard(int domain, int, double, State&) const {
+    return domain == 0 ? Jump::Continue(1) : Jump::Stop(Outcome::kSectionReached);
+  }
+};
+
+TEST(Engine, GuardCountAtTheBufferLimitWorks) {
+  ManyGuards s;
+  s.n0 = 1;
+  s.n1 = kMaxGuards;  // every buffer slot in use; the last slot's guard ends the fall
+  auto r = Simulate(s, 0, 0.0, {1.2, 0.0}, IntegratorOptions{});
+  ASSERT_EQ(r.outcome, Outcome::kSectionReached);
+  EXPECT_EQ(r.guard, kMaxGuards - 1);
+  EXPECT_NEAR(r.x[0], 1.0 - 0.05 * kMaxGuards, 1e-9);  // y = h of the last guard
+}
+
+TEST(Engine, MoreGuardsThanTheBuffersHoldAreRefused) {
+  ManyGuards s;
+  s.n0 = kMaxGuards + 1;  // refused on entry, before any buffer is touched
+  try {
+    Simulate(s, 0, 0.0, {1.2, 0.0}, IntegratorOptions{});
+    FAIL() << "a domain with " << s.n0 << " guards was accepted";
+  } catch (const std::length_error& e) {
+    EXPECT_NE(std::string(e.what()).find("domain 0 declares 17 guards"), std::string::npos)
+        << e.what();
+  }
+  // A domain entered later (after a reset) is checked when it is entered.
+  s.n0 = 1;
+  s.n1 = kMaxGuards + 1;
+  EXPECT_THROW(Simulate(s, 0, 0.0, {1.2, 0.0}, IntegratorOptions{}), std::length_error);
+  s.n1 = -1;
+  EXPECT_THROW(Simulate(s, 0, 0.0, {1.2, 0.0}, IntegratorOptions{}), std::length_error);
+}
+
+// A system that declares its guard count at compile time is checked by a static_assert
+// (a count above kMaxGuards does not compile); the trait that finds the declaration:
+struct DeclaresCount : ManyGuards {
+  static constexpr int kGuardCount = 2;
+};
+static_assert(detail::HasGuardCount<DeclaresCount>::value);
+static_assert(!detail::HasGuardCount<ManyGuards>::value);
+
+TEST(Engine, DeclaredGuardCountWithinTheBuffersRuns) {
+  DeclaresCount s;
+  s.n0 = 1;
+  s.n1 = 2;
+  auto r = Simulate(s, 0, 0.0, {1.2, 0.0}, IntegratorOptions{});
+  ASSERT_EQ(r.outcome, Outcome::kSectionReached);
+  EXPECT_NEAR(r.x[0], 0.9, 1e-9);
+}
+
 }  // namespace
 }  // namespace hopstab::hybrid
