@@ -1,12 +1,12 @@
 #!/usr/bin/python3
-"""Compare two hopstab result files bit for bit, provenance excepted.
+"""Compare two hopstab result files bit for bit, provenance and timings excepted.
 
 usage: h5compare.py A.h5 B.h5 [--ignore PATH ...] [--quiet] [--max-diffs N]
 
 Exit status 0 iff the two files hold the same tree of groups and datasets, and every
 dataset (dtype, shape, raw bytes) and every attribute (name, dtype, shape, value) is
 identical, except for everything at or below /provenance (timestamps, wall times, threads,
-host, command). Floating-point values are compared by their bit patterns, so NaN == NaN
+host, command) and /timings (run-dependent fields: timings, CPU times). Floating-point values are compared by their bit patterns, so NaN == NaN
 when the patterns agree, and -0.0 != 0.0. Object references (the DIMENSION_LIST /
 REFERENCE_LIST attributes of HDF5 dimension scales) are compared by the path of the object
 they point to, not by file address, since addresses are not part of the file's meaning.
@@ -22,6 +22,7 @@ import h5py
 import numpy as np
 
 PROVENANCE = "/provenance"
+TIMINGS = "/timings"  # run-dependent fields: not part of a result's identity either
 
 
 def _ignored(path, ignore):
@@ -135,7 +136,7 @@ def _kind(obj):
     return type(obj).__name__
 
 
-def compare(path_a, path_b, ignore=(PROVENANCE,)):
+def compare(path_a, path_b, ignore=(PROVENANCE, TIMINGS)):
     """Returns the list of differences (empty when equal)."""
     diffs = []
     with h5py.File(path_a, "r") as fa, h5py.File(path_b, "r") as fb:
@@ -174,12 +175,12 @@ def main(argv=None):
     ap.add_argument("a")
     ap.add_argument("b")
     ap.add_argument("--ignore", action="append", default=[],
-                    help="another group/dataset path to skip (besides /provenance)")
+                    help="another group/dataset path to skip (besides /provenance, /timings)")
     ap.add_argument("--quiet", action="store_true", help="print nothing, just set the exit status")
     ap.add_argument("--max-diffs", type=int, default=50, help="print at most this many differences")
     args = ap.parse_args(argv)
     try:
-        diffs = compare(args.a, args.b, ignore=[PROVENANCE] + args.ignore)
+        diffs = compare(args.a, args.b, ignore=[PROVENANCE, TIMINGS] + args.ignore)
     except (OSError, KeyError) as e:
         print("h5compare: %s" % e, file=sys.stderr)
         return 2
@@ -190,10 +191,11 @@ def main(argv=None):
             if len(diffs) > args.max_diffs:
                 print("... and %d more differences" % (len(diffs) - args.max_diffs))
             print("h5compare: %s and %s differ (%d differences outside %s)" %
-                  (args.a, args.b, len(diffs), PROVENANCE))
+                  (args.a, args.b, len(diffs), "/provenance and /timings"))
         return 1
     if not args.quiet:
-        print("h5compare: %s and %s are identical outside %s" % (args.a, args.b, PROVENANCE))
+        print("h5compare: %s and %s are identical outside /provenance and /timings" %
+              (args.a, args.b))
     return 0
 
 

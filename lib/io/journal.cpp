@@ -4,8 +4,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -43,7 +45,8 @@ bool DecodeHeader(const char* b, JournalHeader* h) {
 }
 
 // Replays records from an open fd; returns the offset after the last valid one.
-long long Replay(int fd, const JournalHeader& h, const std::function<void(const JournalRecord&)>& fn) {
+long long Replay(int fd, const JournalHeader& h,
+                 const std::function<void(const JournalRecord&)>& fn) {
   const size_t rs = 8 + 4 + 8 * size_t(h.payload) + 4;
   std::vector<char> buf(rs * 4096);
   long long off = kHeaderSize;
@@ -182,6 +185,64 @@ void Journal::Truncate() {
     throw RuntimeFailure(Errno("cannot truncate journal", path_));
   end_ = kHeaderSize;
   Sync();
+}
+
+std::uint64_t Journal::records() const {
+  return fd_ < 0 ? 0 : std::uint64_t(end_ - static_cast<long long>(kHeaderSize)) / record_size_;
+}
+
+namespace {
+// Copies bytes [from, to) of `src` to the end of `dst`.
+bool CopyRange(int src, int dst, long long from, long long to) {
+  std::vector<char> buf(1 << 20);
+  while (from < to) {
+    const size_t want = size_t(std::min<long long>(to - from, (long long)buf.size()));
+    const ssize_t n = pread(src, buf.data(), want, from);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    for (ssize_t done = 0; done < n;) {
+      const ssize_t w = ::write(dst, buf.data() + done, size_t(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) return false;
+      done += w;
+    }
+    from += n;
+  }
+  return true;
+}
+}  // namespace
+
+void Journal::DropBefore(std::uint64_t first, std::mutex& append_mu) {
+  if (fd_ < 0) return;
+  long long start, mid;
+  {
+    std::lock_guard<std::mutex> g(append_mu);
+    first = std::min(first, records());
+    start = static_cast<long long>(kHeaderSize + first * record_size_);
+    mid = end_;
+  }
+  const std::string tmp = path_ + ".tmp";
+  const int out = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0) throw RuntimeFailure(Errno("cannot create", tmp));
+  auto fail = [&](const std::string& what) {
+    const std::string why = Errno(what, tmp);
+    ::close(out);
+    std::remove(tmp.c_str());
+    throw RuntimeFailure(why + " (journal " + path_ + " unchanged)");
+  };
+  // Records appended before `mid` are complete and never rewritten: copy them unlocked.
+  const std::vector<char> h = EncodeHeader(header_);
+  if (::write(out, h.data(), h.size()) != ssize_t(h.size())) fail("cannot write journal header to");
+  if (!CopyRange(fd_, out, start, mid)) fail("cannot copy journal records to");
+  if (fdatasync(out) != 0) fail("cannot sync");
+  std::lock_guard<std::mutex> g(append_mu);
+  const long long end = end_;
+  if (!CopyRange(fd_, out, mid, end)) fail("cannot copy journal records to");
+  if (std::rename(tmp.c_str(), path_.c_str()) != 0) fail("cannot rename journal");
+  ::close(fd_);
+  fd_ = out;
+  end_ = static_cast<long long>(kHeaderSize) + (end - start);
+  if (lseek(fd_, end_, SEEK_SET) < 0) throw RuntimeFailure(Errno("cannot seek journal", path_));
 }
 
 void Journal::Close() {

@@ -11,15 +11,16 @@
 
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
 namespace hopstab::io {
 
 struct JournalHeader {
-  std::string job_hash;        // 16 hex digits
-  std::uint32_t payload = 0;   // doubles per record
-  std::uint64_t points = 0;    // grid size
+  std::string job_hash;       // 16 hex digits
+  std::uint32_t payload = 0;  // doubles per record
+  std::uint64_t points = 0;   // grid size
 };
 
 struct JournalRecord {
@@ -48,6 +49,15 @@ class Journal {
   void Sync();  // fsync
   // Empties the journal (after a snapshot holds its records).
   void Truncate();
+  // Records in the file (those appended and not truncated or dropped). Under the append lock.
+  std::uint64_t records() const;
+  // Replaces the journal by one that holds only its records from `first` on, for a snapshot
+  // that holds those before while appends go on: the records present on entry are copied to
+  // PATH.tmp and fsync'd without `append_mu` (the mutex callers hold around Append), then,
+  // holding it, the few appended meanwhile are copied and PATH.tmp is renamed over PATH. A
+  // kill at any moment leaves the old journal (a superset) or the new one. Throws
+  // RuntimeFailure (the journal is then unchanged).
+  void DropBefore(std::uint64_t first, std::mutex& append_mu);
   void Close();  // closes without fsync
   std::uint64_t records_written() const { return written_; }
   size_t record_size() const { return record_size_; }

@@ -7,6 +7,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,9 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <memory>
+#include <stdexcept>
 
 #include "common/errors.hpp"
 #include "common/status.hpp"
@@ -161,6 +165,33 @@ std::vector<std::string> LinkNames(hid_t group) {
   return names;
 }
 
+// A grid axis stored as a [point] variable in a field group (zip / random grids).
+bool IsAxisName(const ResultLayout& L, const std::string& name) {
+  for (const AxisLayout& ax : L.axes)
+    if (ax.name == name) return true;
+  return false;
+}
+
+// The name and labels of the dimension scale last attached to dimension `dim` of `d` (the
+// group's own coordinate; /grid scales come first). Empty if none.
+void ReadTrailingDim(hid_t d, unsigned dim, std::string* name, std::vector<std::string>* labels) {
+  hid_t last = -1;
+  auto visit = [](hid_t, unsigned, hid_t scale, void* out) -> herr_t {
+    hid_t* l = static_cast<hid_t*>(out);
+    if (*l >= 0) H5Oclose(*l);
+    *l = H5Oopen(scale, ".", H5P_DEFAULT);  // the iteration closes `scale` after the call
+    return 0;
+  };
+  if (H5DSiterate_scales(d, dim, nullptr, visit, &last) < 0 || last < 0) return;
+  Id scale(last, H5Oclose);
+  char buf[512] = {0};
+  if (H5Iget_name(scale, buf, sizeof buf) > 0) {
+    const std::string path = buf;
+    *name = path.substr(path.rfind('/') + 1);
+  }
+  *labels = ReadStringListAttr(scale, "labels");
+}
+
 hid_t CreateGroup(hid_t parent, const char* name) {
   // Track creation order so readers list axes and fields in the order they were written.
   Id gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
@@ -193,6 +224,84 @@ void Fsync(const std::string& path) {
 }
 
 void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P);
+
+// The coordinates of one field group (/results or /timings), written into the group itself:
+// the grid's dimension scales (cartesian: one per axis, with its values; zip / random: the
+// scale `point` = 0..n-1 and each axis as a [point] variable named in every field's
+// `coordinates` attribute, the CF way xarray reads), and one 0..n-1 scale per trailing
+// dimension of the group's fields (with the dimension's `labels` where it has them).
+class GroupCoordinates {
+ public:
+  GroupCoordinates(hid_t group, const ResultLayout& L,
+                   const std::vector<const FieldLayout*>& fields) {
+    const bool cartesian = L.grid_mode == "cartesian" && !L.axes.empty();
+    if (L.shape.empty()) return;
+    if (cartesian) {
+      for (const AxisLayout& ax : L.axes) grid_.push_back(Axis(group, ax, -1));
+    } else {
+      const hid_t point = IndexScale(group, "point", L.points(), {});
+      StringAttr(point, "doc", "grid point index (a zip or random grid has one dimension)");
+      grid_.push_back(point);
+      for (const AxisLayout& ax : L.axes) {
+        Axis(group, ax, point);
+        coordinates_ += (coordinates_.empty() ? "" : " ") + ax.name;
+      }
+    }
+    for (const FieldLayout* fl : fields)
+      for (size_t k = 0; k < fl->shape.size(); ++k) {
+        const std::string name = TrailingDimName(*fl, k);
+        if (trailing_.count(name)) continue;
+        const std::vector<std::string> none;
+        const auto& labels = k < fl->labels.size() ? fl->labels[k] : none;
+        trailing_[name] = IndexScale(group, name, fl->shape[k], labels);
+      }
+  }
+  // Attaches the group's scales to a field (null: the status dataset, grid dims only).
+  void Attach(hid_t d, const FieldLayout* fl) const {
+    for (size_t i = 0; i < grid_.size(); ++i)
+      Check(H5DSattach_scale(d, grid_[i], unsigned(i)), "attach scale");
+    if (fl)
+      for (size_t k = 0; k < fl->shape.size(); ++k)
+        Check(
+            H5DSattach_scale(d, trailing_.at(TrailingDimName(*fl, k)), unsigned(grid_.size() + k)),
+            "attach scale " + TrailingDimName(*fl, k));
+    if (!coordinates_.empty()) StringAttr(d, "coordinates", coordinates_);
+  }
+
+ private:
+  // A grid axis: its own dimension scale (point < 0) or a variable along `point`.
+  hid_t Axis(hid_t group, const AxisLayout& ax, hid_t point) {
+    const hid_t d = Keep(WriteDataset(group, ax.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                      {hsize_t(ax.values.size())}, ax.values.data(), nullptr));
+    StringAttr(d, "units", ax.units);
+    StringAttr(d, "key", ax.key);
+    if (!ax.labels.empty()) StringListAttr(d, "labels", ax.labels);
+    if (point < 0)
+      Check(H5DSset_scale(d, ax.name.c_str()), "set scale " + ax.name);
+    else
+      Check(H5DSattach_scale(d, point, 0), "attach scale point to " + ax.name);
+    return d;
+  }
+  hid_t IndexScale(hid_t group, const std::string& name, std::uint64_t n,
+                   const std::vector<std::string>& labels) {
+    std::vector<long long> idx(n);
+    for (std::uint64_t i = 0; i < n; ++i) idx[i] = (long long)i;
+    const hid_t d = Keep(WriteDataset(group, name, H5T_STD_I64LE, H5T_NATIVE_LLONG, {hsize_t(n)},
+                                      idx.data(), nullptr));
+    StringAttr(d, "units", "1");
+    if (!labels.empty()) StringListAttr(d, "labels", labels);
+    Check(H5DSset_scale(d, name.c_str()), "set scale " + name);
+    return d;
+  }
+  hid_t Keep(hid_t d) {
+    keep_.emplace_back(new Id(d, H5Dclose));
+    return d;
+  }
+  std::vector<hid_t> grid_;
+  std::map<std::string, hid_t> trailing_;
+  std::string coordinates_;
+  std::vector<std::unique_ptr<Id>> keep_;
+};
 
 // Set when HDF5 could not close a file it was writing (an I/O error during its final flush):
 // the library still holds that file, and its exit-time clean-up would crash on it.
@@ -284,43 +393,66 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
     scale_dim.push_back(L.grid_mode == "cartesian" ? int(a) : 0);
   }
 
-  Id results(CreateGroup(f, "results"), H5Gclose);
-  // Nothing computed yet (a sweep's first snapshot): leave the fields to their NaN fill value.
+  // /results (and /timings for run-dependent fields) carry their own coordinates, so each
+  // opens in xarray as one dataset (docs/CONTRACTS.md "Result files"). The /grid scales are
+  // attached first (h5py readers take dims[d][0]), the group's own last (netCDF readers take
+  // the last scale of a dimension).
   const bool any_computed = AnyComputed(D);
-  auto attach = [&](hid_t d) {
-    for (size_t i = 0; i < scales.size(); ++i)
-      Check(H5DSattach_scale(d, scales[i], unsigned(scale_dim[i])), "attach scale");
+  auto write_fields = [&](hid_t group, bool run_dependent) {
+    std::vector<const FieldLayout*> fields;
+    for (const FieldLayout& fl : L.fields)
+      if (fl.run_dependent == run_dependent) fields.push_back(&fl);
+    const GroupCoordinates coords(group, L, fields);
+    auto attach = [&](hid_t d, const FieldLayout* fl) {
+      for (size_t i = 0; i < scales.size(); ++i)
+        Check(H5DSattach_scale(d, scales[i], unsigned(scale_dim[i])), "attach scale");
+      coords.Attach(d, fl);
+    };
+    if (!run_dependent) {
+      const std::int8_t pending = std::int8_t(Outcome::kPending);
+      hid_t d = WriteDataset(group, "status", H5T_STD_I8LE, H5T_NATIVE_INT8, gshape,
+                             D.status.data(), &pending);
+      Id keep_d(d, H5Dclose);
+      StringAttr(d, "units", "1");
+      StringAttr(d, "doc", "per-point outcome code; see reason_codes / reason_names");
+      std::vector<long long> codes;
+      std::vector<std::string> names, docs;
+      for (Outcome o : AllOutcomes()) {
+        codes.push_back(int(o));
+        names.push_back(OutcomeName(o));
+        docs.push_back(OutcomeDescription(o));
+      }
+      IntListAttr(d, "reason_codes", codes);
+      StringListAttr(d, "reason_names", names);
+      StringListAttr(d, "reason_descriptions", docs);
+      attach(d, nullptr);
+    }
+    for (size_t k = 0; k < L.fields.size(); ++k) {
+      const FieldLayout& fl = L.fields[k];
+      if (fl.run_dependent != run_dependent) continue;
+      std::vector<hsize_t> dims = gshape;
+      for (auto s : fl.shape) dims.push_back(hsize_t(s));
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      // Nothing computed yet (a sweep's first snapshot): leave the fields to their NaN fill.
+      hid_t d = WriteDataset(group, fl.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims,
+                             any_computed ? D.fields[k].data() : nullptr, &nan);
+      Id keep_d(d, H5Dclose);
+      StringAttr(d, "units", fl.units);
+      StringAttr(d, "doc", fl.doc);
+      attach(d, &fl);
+    }
   };
   {
-    const std::int8_t pending = std::int8_t(Outcome::kPending);
-    hid_t d = WriteDataset(results, "status", H5T_STD_I8LE, H5T_NATIVE_INT8, gshape,
-                           D.status.data(), &pending);
-    Id keep_d(d, H5Dclose);
-    StringAttr(d, "units", "1");
-    StringAttr(d, "doc", "per-point outcome code; see reason_codes / reason_names");
-    std::vector<long long> codes;
-    std::vector<std::string> names, docs;
-    for (Outcome o : AllOutcomes()) {
-      codes.push_back(int(o));
-      names.push_back(OutcomeName(o));
-      docs.push_back(OutcomeDescription(o));
-    }
-    IntListAttr(d, "reason_codes", codes);
-    StringListAttr(d, "reason_names", names);
-    StringListAttr(d, "reason_descriptions", docs);
-    attach(d);
+    Id results(CreateGroup(f, "results"), H5Gclose);
+    write_fields(results, false);
   }
-  for (size_t k = 0; k < L.fields.size(); ++k) {
-    const FieldLayout& fl = L.fields[k];
-    std::vector<hsize_t> dims = gshape;
-    for (auto s : fl.shape) dims.push_back(hsize_t(s));
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    hid_t d = WriteDataset(results, fl.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims,
-                           any_computed ? D.fields[k].data() : nullptr, &nan);
-    Id keep_d(d, H5Dclose);
-    StringAttr(d, "units", fl.units);
-    StringAttr(d, "doc", fl.doc);
-    attach(d);
+  bool any_timings = false;
+  for (const FieldLayout& fl : L.fields) any_timings |= fl.run_dependent;
+  if (any_timings) {
+    Id timings(CreateGroup(f, "timings"), H5Gclose);
+    StringAttr(timings, "doc",
+               "run-dependent values (timings, CPU time): not part of the result's identity");
+    write_fields(timings, true);
   }
 
   {
@@ -342,6 +474,50 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
 }
 
 }  // namespace
+
+std::string TrailingDimName(const FieldLayout& f, size_t k) {
+  return k < f.dims.size() && !f.dims[k].empty() ? f.dims[k] : f.name + "_d" + std::to_string(k);
+}
+
+std::string CheckLayout(const ResultLayout& L) {
+  // One meaning per name: xarray merges a group's variables into one dataset, so a dimension
+  // has one length (and labels) in every field, and no field, axis or dimension share a name.
+  std::map<std::string, std::string> what;  // name -> "axis", "field", "dimension <n>"
+  auto claim = [&](const std::string& name, const std::string& kind) -> std::string {
+    auto [it, fresh] = what.emplace(name, kind);
+    if (fresh || it->second == kind) return {};
+    return "'" + name + "' is both " + it->second + " and " + kind;
+  };
+  std::string e = claim("status", "the status dataset");
+  if (L.grid_mode != "cartesian" || L.axes.empty())
+    e = e.empty() ? claim("point", "the point dimension") : e;
+  for (const AxisLayout& ax : L.axes)
+    if (e.empty()) e = claim(ax.name, "a grid axis");
+  for (const FieldLayout& f : L.fields)
+    if (e.empty()) e = claim(f.name, "a field");
+  for (const FieldLayout& f : L.fields) {
+    if (!e.empty()) break;
+    if (!f.dims.empty() && f.dims.size() != f.shape.size())
+      return "field '" + f.name + "' names " + std::to_string(f.dims.size()) +
+             " dimensions for a shape of " + std::to_string(f.shape.size());
+    if (!f.labels.empty() && f.labels.size() != f.shape.size())
+      return "field '" + f.name + "' has labels for " + std::to_string(f.labels.size()) +
+             " of its " + std::to_string(f.shape.size()) + " dimensions";
+    for (size_t k = 0; k < f.shape.size() && e.empty(); ++k) {
+      std::string kind = "dimension of length " + std::to_string(f.shape[k]);
+      if (k < f.labels.size() && !f.labels[k].empty()) {
+        if (f.labels[k].size() != f.shape[k])
+          return "field '" + f.name + "' dimension " + std::to_string(k) + ": " +
+                 std::to_string(f.labels[k].size()) + " labels for length " +
+                 std::to_string(f.shape[k]);
+        kind += " labelled";
+        for (const std::string& l : f.labels[k]) kind += " " + l;
+      }
+      e = claim(TrailingDimName(f, k), kind);
+    }
+  }
+  return e;
+}
 
 std::string Hdf5Version() {
   unsigned maj, min, rel;
@@ -370,7 +546,25 @@ std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, cons
     text += ax.spec.size() + ax.key.size() + ax.units.size() + ax.written_unit.size();
     for (const std::string& l : ax.labels) text += l.size() + 16;
   }
-  for (const FieldLayout& fl : L.fields) text += fl.doc.size() + fl.units.size() + fl.name.size();
+  // The coordinates of /results (and /timings): the axes again, the point scale of a zip or
+  // random grid, a 0..n-1 scale per trailing dimension, a `coordinates` attribute per field.
+  const std::uint64_t groups =
+      1 + std::any_of(L.fields.begin(), L.fields.end(),
+                      [](const FieldLayout& f) { return f.run_dependent; });
+  objects += groups * (2 + L.axes.size());
+  for (const AxisLayout& ax : L.axes) raw += groups * 8 * ax.values.size();
+  if (L.grid_mode != "cartesian" || L.axes.empty()) raw += groups * 8 * L.points();
+  for (const FieldLayout& fl : L.fields) {
+    text += fl.doc.size() + fl.units.size() + fl.name.size();
+    for (size_t k = 0; k < fl.shape.size(); ++k) {
+      raw += 8 * fl.shape[k];
+      objects += 1;
+      text += TrailingDimName(fl, k).size();
+      if (k < fl.labels.size())
+        for (const std::string& l : fl.labels[k]) text += l.size() + 16;
+    }
+    for (const AxisLayout& ax : L.axes) text += ax.name.size() + 1;
+  }
   for (const auto& [group, values] : L.options) objects += 1 + values.size() / 4;
   for (const auto& [k, v] : P.text) text += k.size() + v.size();
   return raw + 2 * text + 2048 * objects + 32768;
@@ -378,6 +572,8 @@ std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, cons
 
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
                      const Provenance& prov) {
+  if (const std::string bad = CheckLayout(layout); !bad.empty())
+    throw std::logic_error("result layout of " + layout.analysis + ": " + bad);
   const std::string tmp = path + ".tmp";
   const std::string dir = fs::absolute(path).parent_path().string();
   // A full disk is found here, before HDF5 writes anything: HDF5 itself does not recover
@@ -479,24 +675,39 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
     H5Sget_simple_extent_dims(sts, gdims.data(), nullptr);
     L->shape.assign(gdims.begin(), gdims.end());
     L->fields.clear();
-    for (const std::string& n : LinkNames(results)) {
-      if (n == "status") continue;
-      Id d(H5Dopen2(results, n.c_str(), H5P_DEFAULT), H5Dclose);
-      FieldLayout fl;
-      fl.name = n;
-      fl.units = ReadStringAttr(d, "units");
-      fl.doc = ReadStringAttr(d, "doc");
-      Id sp(H5Dget_space(d), H5Sclose);
-      const int r = H5Sget_simple_extent_ndims(sp);
-      std::vector<hsize_t> dims(r);
-      H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
-      for (int i = rank; i < r; ++i) fl.shape.push_back(dims[i]);
-      L->fields.push_back(fl);
-      if (with_data && D) {
-        D->fields.emplace_back(L->points() * fl.size());
-        Check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->fields.back().data()),
+    auto read_fields = [&](hid_t group, bool run_dependent) {
+      for (const std::string& n : LinkNames(group)) {
+        if (n == "status" || IsAxisName(*L, n)) continue;
+        Id d(H5Dopen2(group, n.c_str(), H5P_DEFAULT), H5Dclose);
+        if (H5DSis_scale(d) > 0) continue;  // a coordinate (grid axis or trailing dimension)
+        FieldLayout fl;
+        fl.name = n;
+        fl.units = ReadStringAttr(d, "units");
+        fl.doc = ReadStringAttr(d, "doc");
+        fl.run_dependent = run_dependent;
+        Id sp(H5Dget_space(d), H5Sclose);
+        const int r = H5Sget_simple_extent_ndims(sp);
+        std::vector<hsize_t> dims(r);
+        H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
+        for (int i = rank; i < r; ++i) {
+          fl.shape.push_back(dims[i]);
+          fl.dims.emplace_back();
+          fl.labels.emplace_back();
+          ReadTrailingDim(d, unsigned(i), &fl.dims.back(), &fl.labels.back());
+        }
+        L->fields.push_back(fl);
+        if (with_data && D) {
+          D->fields.emplace_back(L->points() * fl.size());
+          Check(
+              H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, D->fields.back().data()),
               n);
+        }
       }
+    };
+    read_fields(results, false);
+    if (H5Lexists(f, "timings", H5P_DEFAULT) > 0) {
+      Id timings(H5Gopen2(f, "timings", H5P_DEFAULT), H5Gclose);
+      read_fields(timings, true);
     }
     if (with_data && D) {
       D->status.resize(L->points());

@@ -25,7 +25,7 @@ struct AxisLayout {
 
 struct FieldLayout {
   std::string name, units, doc;
-  std::vector<std::uint64_t> shape;  // per point
+  std::vector<std::uint64_t> shape;              // per point
   std::vector<std::string> dims;                 // names of the trailing dimensions
   std::vector<std::vector<std::string>> labels;  // per trailing dimension, or empty
   bool run_dependent = false;                    // stored under /timings (docs/CONTRACTS.md)
@@ -47,7 +47,7 @@ struct ResultLayout {
   std::string grid_mode;             // cartesian | zip | random
   std::vector<std::uint64_t> shape;  // grid shape
   std::vector<AxisLayout> axes;
-  std::vector<FieldLayout> fields;
+  std::vector<FieldLayout> fields;  // run-dependent ones last (their order in the file)
   // /options/<group> attributes (integrator, analysis, model parameter values used).
   std::map<std::string, std::map<std::string, double>> options;
   // Sharding: shard_index in 1..shard_count, or 0 / 0 for a whole-grid file.
@@ -75,6 +75,14 @@ struct Provenance {
   std::map<std::string, std::string> text;
   std::map<std::string, double> numbers;
 };
+
+// The name of trailing dimension k of a field: its `dims[k]`, or <field>_d<k> when unnamed.
+std::string TrailingDimName(const FieldLayout& f, size_t k);
+
+// Why a layout cannot be written as one xarray dataset per group (a name used for two things,
+// a dimension name with two lengths or label sets, dims / labels not matching the shape), or
+// "" if it can. WriteResultFile refuses such a layout (std::logic_error).
+std::string CheckLayout(const ResultLayout& layout);
 
 // Writes PATH.tmp (HDF5's POSIX driver, straight from the arrays), fsyncs it and renames it
 // to PATH. Throws RuntimeFailure on I/O errors, including too little free space for

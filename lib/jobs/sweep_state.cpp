@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <stdexcept>
 
 #include "common/errors.hpp"
 #include "common/status.hpp"
@@ -44,19 +45,30 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
   }
   auto probe = MakeModel(job, job.model_params);
   auto analysis = job.analysis->make(job.analysis_params, *probe, job.file);
-  for (const analyses::FieldSpec& f : analysis->Fields()) {
-    io::FieldLayout fl;
-    fl.name = f.name;
-    fl.units = f.units;
-    fl.doc = f.doc;
-    for (size_t d : f.shape) fl.shape.push_back(d);
-    L.fields.push_back(fl);
-  }
+  // Fields as declared, the run-dependent ones (stored under /timings) last: that is their
+  // order in the file, so the payload order is the same in the journal, in memory and on
+  // disk (RunJob reorders each point's payload from the analysis' order).
+  for (const bool run_dependent : {false, true})
+    for (const analyses::FieldSpec& f : analysis->Fields()) {
+      if (f.run_dependent != run_dependent) continue;
+      io::FieldLayout fl;
+      fl.name = f.name;
+      fl.units = f.units;
+      fl.doc = f.doc;
+      for (size_t d : f.shape) fl.shape.push_back(d);
+      fl.dims = f.dims;
+      fl.labels = f.labels;
+      fl.run_dependent = f.run_dependent;
+      L.fields.push_back(fl);
+    }
   L.options["model"] = job.model_params.values();
   L.options["analysis"] = job.analysis_params.values();
   L.options["integrator"] = job.integrator_params.values();
   L.shard_index = shard_index;
   L.shard_count = shard_count;
+  // An analysis whose fields cannot form one dataset is a programming error, not a bad job.
+  if (const std::string bad = io::CheckLayout(L); !bad.empty())
+    throw std::logic_error("analysis " + L.analysis + " on model " + L.model + ": " + bad);
   return L;
 }
 

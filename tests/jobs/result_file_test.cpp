@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
 #include "common/status.hpp"
@@ -15,6 +17,17 @@
 namespace hopstab::io {
 namespace {
 namespace fs = std::filesystem;
+
+// A field without dims, labels or the run-dependent flag.
+FieldLayout Field(std::string name, std::string units, std::string doc,
+                  std::vector<std::uint64_t> shape) {
+  FieldLayout f;
+  f.name = std::move(name);
+  f.units = std::move(units);
+  f.doc = std::move(doc);
+  f.shape = std::move(shape);
+  return f;
+}
 
 // A cartesian n x m grid with `fields` scalar fields and one 3-vector field.
 ResultLayout MakeLayout(std::uint64_t n, std::uint64_t m, int fields) {
@@ -36,8 +49,8 @@ ResultLayout MakeLayout(std::uint64_t n, std::uint64_t m, int fields) {
     L.axes.push_back(ax);
   }
   for (int k = 0; k < fields; ++k)
-    L.fields.push_back({"field_" + std::to_string(k), "m/s", "a scalar field", {}});
-  L.fields.push_back({"vector", "1", "a 3-vector per point", {3}});
+    L.fields.push_back(Field("field_" + std::to_string(k), "m/s", "a scalar field", {}));
+  L.fields.push_back(Field("vector", "1", "a 3-vector per point", {3}));
   L.options["integrator"] = {{"rtol", 1e-8}, {"atol", 1e-8}, {"max_steps", 1e5}};
   return L;
 }
@@ -105,6 +118,82 @@ INSTANTIATE_TEST_SUITE_P(Layouts, Estimate,
                          ::testing::Values(Case{1, 1, 1, true}, Case{10, 10, 2, false},
                                            Case{60, 50, 14, true}, Case{200, 200, 14, true},
                                            Case{30, 40, 40, true}, Case{300, 300, 1, false}));
+
+// The xarray layout (docs/CONTRACTS.md "Result files"): named and unnamed trailing dims,
+// labels and a run-dependent field survive a write + read (what merge and resume rely on),
+// the run-dependent field is stored under /timings, and the file's field order is the
+// layout's.
+TEST(ResultFile, DimsLabelsAndTimingsRoundTrip) {
+  ResultLayout L = MakeLayout(4, 3, 1);
+  L.grid_mode = "cartesian";
+  L.fields[1].dims = {"state"};
+  L.fields[1].labels = {{"y", "xdot", "x"}};
+  FieldLayout jac = Field("jacobian", "1", "rows and columns", {3, 3});
+  jac.dims = {"state", "state_col"};
+  jac.labels = {{"y", "xdot", "x"}, {}};
+  L.fields.push_back(jac);
+  FieldLayout cpu = Field("cpu_time", "s", "thread CPU time", {});
+  cpu.run_dependent = true;
+  L.fields.push_back(cpu);
+  FieldLayout hist = Field("hist", "m", "unnamed trailing dimension", {2});  // -> hist_d0
+  hist.run_dependent = true;
+  L.fields.push_back(hist);
+  ASSERT_EQ(CheckLayout(L), "");
+  ResultData D = jobs::EmptyData(L);
+  std::vector<double> payload(L.payload());
+  for (size_t k = 0; k < payload.size(); ++k) payload[k] = 0.25 * double(k);
+  jobs::ApplyRecord(L, 5, std::int32_t(Outcome::kOk), payload.data(), &D);
+  const std::string path =
+      (fs::temp_directory_path() / ("hopstab_dims_" + std::to_string(getpid()) + ".h5")).string();
+  WriteResultFile(path, L, D, MakeProvenance());
+  EXPECT_LE(fs::file_size(path), EstimateFileBytes(L, D, MakeProvenance()));
+  ResultLayout L2;
+  ResultData D2;
+  ReadResultFile(path, &L2, &D2, nullptr);
+  ASSERT_EQ(L2.fields.size(), L.fields.size());
+  for (size_t k = 0; k < L.fields.size(); ++k) {
+    const FieldLayout &a = L.fields[k], &b = L2.fields[k];
+    EXPECT_EQ(b.name, a.name);
+    EXPECT_EQ(b.shape, a.shape) << a.name;
+    EXPECT_EQ(b.run_dependent, a.run_dependent) << a.name;
+    for (size_t d = 0; d < a.shape.size(); ++d) {
+      EXPECT_EQ(b.dims[d], TrailingDimName(a, d)) << a.name;
+      const std::vector<std::string> none;
+      EXPECT_EQ(b.labels[d], d < a.labels.size() ? a.labels[d] : none) << a.name;
+    }
+    // Bit for bit (NaN where nothing was computed).
+    ASSERT_EQ(D2.fields[k].size(), D.fields[k].size()) << a.name;
+    EXPECT_EQ(std::memcmp(D2.fields[k].data(), D.fields[k].data(), 8 * D.fields[k].size()), 0)
+        << a.name;
+  }
+  EXPECT_EQ(L2.fields[4].dims[0], "hist_d0");
+  EXPECT_EQ(D2.status, D.status);
+  fs::remove(path);
+}
+
+TEST(ResultFile, LayoutsThatCannotBeOneDatasetAreRefused) {
+  ResultLayout L = MakeLayout(2, 2, 1);
+  L.fields[1].dims = {"axis0"};  // a trailing dimension named like a grid axis
+  EXPECT_NE(CheckLayout(L).find("'axis0' is both a grid axis and dimension"), std::string::npos)
+      << CheckLayout(L);
+  L.fields[1].dims = {"eig"};
+  FieldLayout other = Field("other", "1", "", {4});
+  other.dims = {"eig"};  // same name, another length
+  L.fields.push_back(other);
+  EXPECT_NE(CheckLayout(L).find("'eig' is both"), std::string::npos) << CheckLayout(L);
+  L.fields.back().dims = {"field_0"};  // a dimension named like a field
+  EXPECT_NE(CheckLayout(L).find("'field_0' is both a field and dimension"), std::string::npos)
+      << CheckLayout(L);
+  L.fields.back().dims = {"a", "b"};  // two names for one dimension
+  EXPECT_NE(CheckLayout(L).find("names 2 dimensions for a shape of 1"), std::string::npos);
+  L.fields.back().dims = {};
+  L.fields.back().labels = {{"only", "three", "labels"}};
+  EXPECT_NE(CheckLayout(L).find("3 labels for length 4"), std::string::npos) << CheckLayout(L);
+  const std::string path =
+      (fs::temp_directory_path() / ("hopstab_bad_" + std::to_string(getpid()) + ".h5")).string();
+  EXPECT_THROW(WriteResultFile(path, L, jobs::EmptyData(L), MakeProvenance()), std::logic_error);
+  EXPECT_FALSE(fs::exists(path));
+}
 
 }  // namespace
 }  // namespace hopstab::io

@@ -1,0 +1,245 @@
+#include "jobs/store.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "common/errors.hpp"
+#include "jobs/job_spec.hpp"
+#include "jobs/sweep_state.hpp"
+
+namespace hopstab::jobs {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The output's folder must exist (created if we can) and really be writable (access() says
+// yes to root on read-only or virtual file systems): an output conflict, exit 4.
+void CheckWritableFolder(const std::string& output, const std::string& job_file) {
+  const fs::path dir = fs::absolute(output).parent_path();
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string probe = (dir / (".hopstab-write-test." + std::to_string(getpid()))).string();
+  bool writable = false;
+  if (std::FILE* pf = fs::is_directory(dir) ? std::fopen(probe.c_str(), "w") : nullptr) {
+    const bool put = std::fputc('x', pf) != EOF;
+    writable = (std::fclose(pf) == 0) && put;
+    std::remove(probe.c_str());
+  }
+  if (!writable)
+    throw OutputConflict(job_file + ": job.output: output directory " + dir.string() +
+                         " is not writable (choose another --output or [job] output)");
+}
+
+// The arrays of a file read back, in `to`'s field order (matched by name): a file written by
+// another hopstab version may order or shape its fields differently for the same job.
+io::ResultData AlignFields(const io::ResultLayout& to, const io::ResultLayout& from,
+                           io::ResultData data, const std::string& output) {
+  io::ResultData out;
+  out.status = std::move(data.status);
+  for (const io::FieldLayout& f : to.fields) {
+    size_t k = 0;
+    while (k < from.fields.size() && from.fields[k].name != f.name) ++k;
+    if (k == from.fields.size() || from.fields[k].size() != f.size())
+      throw OutputConflict(output + " holds this job from another hopstab version (field " +
+                           f.name + (k == from.fields.size() ? " missing" : " has another shape") +
+                           "); run again with --restart to recompute it");
+    out.fields.push_back(std::move(data.fields[k]));
+  }
+  if (from.fields.size() != to.fields.size())
+    throw OutputConflict(output + " holds this job from another hopstab version (" +
+                         std::to_string(from.fields.size()) + " fields, this version " +
+                         std::to_string(to.fields.size()) + "); run again with --restart");
+  return out;
+}
+
+}  // namespace
+
+ResultStore::~ResultStore() { StopThread(); }
+
+void ResultStore::Open(const std::string& output, const io::ResultLayout& layout,
+                       const StoreOptions& opt, ProvenanceFn provenance) {
+  const OutputPaths paths(output);
+  output_ = output;
+  journal_path_ = paths.journal;
+  layout_ = layout;
+  opt_ = opt;
+  provenance_ = std::move(provenance);
+  CheckWritableFolder(output, opt.job_file);
+  try {
+    lock_.Acquire(output);
+  } catch (const RuntimeFailure& e) {
+    throw OutputConflict(opt.job_file + ": job.output: cannot lock " + output + " (" + e.what() +
+                         ")");
+  }
+
+  // What a previous run of this job left: its snapshot, then the journal on top.
+  data_ = EmptyData(layout);
+  if (fs::exists(paths.h5)) {
+    if (!io::IsHdf5File(paths.h5))
+      throw OutputConflict(output + " exists and is not an HDF5 file; refusing to overwrite it");
+    io::ResultLayout old;
+    io::ResultData old_data;
+    try {
+      io::ReadResultFile(paths.h5, &old, &old_data, &previous_, !opt.restart);
+    } catch (const RuntimeFailure& e) {
+      throw OutputConflict(output + " exists but cannot be read as a hopstab result (" + e.what() +
+                           "); refusing to overwrite it");
+    }
+    if (old.job_hash != layout.job_hash) {
+      std::ostringstream m;
+      m << output << " holds a different job (hash " << old.job_hash << ", this job "
+        << layout.job_hash << "); nothing written. Differences (- file, + this job):";
+      for (const std::string& d : DiffCanonical(old.canonical, layout.canonical)) m << "\n  " << d;
+      throw OutputConflict(m.str());
+    }
+    if (old.shard_index != layout.shard_index || old.shard_count != layout.shard_count)
+      throw OutputConflict(output + " holds shard " + std::to_string(old.shard_index) + "/" +
+                           std::to_string(old.shard_count) + " of this job, not " +
+                           std::to_string(layout.shard_index) + "/" +
+                           std::to_string(layout.shard_count));
+    if (!opt.restart) data_ = AlignFields(layout, old, std::move(old_data), output);
+  }
+  if (opt.restart) {
+    std::error_code ec;
+    fs::remove(paths.journal, ec);
+    previous_ = {};
+  }
+  // Snapshot first (a journal never exists without a snapshot beside it), then the journal.
+  if (!fs::exists(paths.h5) || opt.restart)
+    io::WriteResultFile(paths.h5, layout, data_, provenance_("running"));
+  const io::JournalHeader jh{layout.job_hash, std::uint32_t(layout.payload()), layout.points()};
+  journal_.Open(paths.journal, jh, [&](const io::JournalRecord& r) {
+    ApplyRecord(layout_, r.index, r.status, r.payload, &data_);
+    ++replayed_;
+  });
+}
+
+void ResultStore::Start() {
+  thread_stop_ = false;
+  thread_ = std::thread([this] { Background(); });
+}
+
+void ResultStore::Commit(FinishedPoints& p) {
+  if (p.empty()) return;
+  if (failed()) {
+    p.clear();
+    return;
+  }
+  const size_t n = layout_.payload();
+  // Encoding needs no lock (it reads only the record size).
+  p.scratch.clear();
+  for (size_t k = 0; k < p.size(); ++k)
+    journal_.Encode(p.index[k], p.status[k], p.payload.data() + k * n, &p.scratch);
+  {
+    std::shared_lock<std::shared_mutex> g(data_mu_);
+    for (size_t k = 0; k < p.size(); ++k)
+      ApplyRecord(layout_, p.index[k], p.status[k], p.payload.data() + k * n, &data_);
+  }
+  {
+    std::lock_guard<std::mutex> j(journal_mu_);
+    if (!failed()) {
+      try {
+        journal_.Append(p.scratch);
+        appended_.fetch_add(p.size());
+      } catch (const std::exception& e) {
+        Fail(e.what());
+      }
+    }
+  }
+  p.clear();
+}
+
+void ResultStore::Background() {
+  using Seconds = std::chrono::duration<double>;
+  const auto sync_every =
+      std::chrono::duration_cast<Clock::duration>(Seconds(opt_.journal_sync_seconds));
+  const auto snap_every =
+      std::chrono::duration_cast<Clock::duration>(Seconds(opt_.snapshot_seconds));
+  auto next_sync = Clock::now() + sync_every, next_snap = Clock::now() + snap_every;
+  while (true) {
+    {
+      std::unique_lock<std::mutex> g(thread_mu_);
+      thread_cv_.wait_until(g, std::min(next_sync, next_snap), [&] { return thread_stop_; });
+      if (thread_stop_) return;
+    }
+    try {
+      const auto now = Clock::now();
+      if (now >= next_sync) {
+        // fsync runs beside the appends (no lock); skipped when nothing new was appended.
+        const std::uint64_t a = appended_.load();
+        if (a != synced_.load()) {
+          journal_.Sync();
+          synced_.store(a);
+        }
+        next_sync = now + sync_every;
+      }
+      if (now >= next_snap) {
+        Snapshot();
+        next_snap = now + snap_every;
+      }
+    } catch (const std::exception& e) {
+      Fail(e.what());
+      return;
+    }
+  }
+}
+
+void ResultStore::Snapshot() {
+  std::uint64_t in_copy;
+  {
+    // Both locks, in order, only for the copy (the arrays' bytes: ~5 ms for 18 MB here).
+    std::lock_guard<std::mutex> j(journal_mu_);
+    std::unique_lock<std::shared_mutex> d(data_mu_);
+    copy_.status = data_.status;
+    copy_.fields.resize(data_.fields.size());
+    for (size_t k = 0; k < data_.fields.size(); ++k) copy_.fields[k] = data_.fields[k];
+    in_copy = journal_.records();
+  }
+  io::WriteResultFile(output_, layout_, copy_, provenance_("running"));
+  journal_.DropBefore(in_copy, journal_mu_);  // the snapshot now holds those records
+  snapshots_.fetch_add(1);
+}
+
+void ResultStore::Fail(const std::string& why) {
+  std::lock_guard<std::mutex> g(error_mu_);
+  if (error_.empty()) error_ = why;
+  failed_.store(true);
+}
+
+std::string ResultStore::error() const {
+  std::lock_guard<std::mutex> g(error_mu_);
+  return error_;
+}
+
+void ResultStore::StopThread() {
+  if (!thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> g(thread_mu_);
+    thread_stop_ = true;
+  }
+  thread_cv_.notify_all();
+  thread_.join();
+}
+
+void ResultStore::Finish(const std::string& state, bool complete) {
+  StopThread();  // waits for a snapshot in progress
+  copy_ = {};
+  // The snapshot is durable (fsync'd, renamed, directory fsync'd) before the journal is
+  // dropped, so the journal needs no fsync of its own here.
+  io::WriteResultFile(output_, layout_, data_, provenance_(state));
+  if (complete) {
+    journal_.Close();
+    std::error_code ec;
+    fs::remove(journal_path_, ec);
+  } else {
+    journal_.Truncate();
+    journal_.Close();
+  }
+}
+
+}  // namespace hopstab::jobs

@@ -1,0 +1,105 @@
+// The result store of one run (docs/ARCHITECTURE.md, "Crash safety"): the output lock, what
+// a previous run left (snapshot + journal replay), the in-memory result arrays, the journal
+// of finished points, and the HDF5 snapshots at the start, every snapshot_seconds and at the
+// end.
+//
+// Workers call Commit() concurrently: the points are scattered into the arrays under a shared
+// lock (points are disjoint), then their records are appended to the journal under its
+// mutex. An interval snapshot, on the store's own thread, takes both exclusively only to
+// copy the arrays and note how many records the journal holds (P); it writes the HDF5 file
+// from the copy with no lock held, then drops the journal's first P records (the copy holds
+// them; Journal::DropBefore). Scatter before append means the copy holds every journalled
+// point (and perhaps a few whose records come after P: replaying them again is harmless), so
+// a snapshot never misses a journalled point while the workers never wait for HDF5.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <shared_mutex>
+#include <string>
+#include <thread>
+
+#include "io/journal.hpp"
+#include "io/lock.hpp"
+#include "io/result_file.hpp"
+#include "jobs/sweep.hpp"
+
+namespace hopstab::jobs {
+
+struct StoreOptions {
+  bool restart = false;               // discard what a previous run of the job left
+  double journal_sync_seconds = 1.0;  // fsync the journal at most this often
+  double snapshot_seconds = 60.0;     // interval snapshots (measured from the last one's start)
+  std::string job_file;               // for messages ("JOB: job.output: ...")
+};
+
+// Provenance of a snapshot in `state` (running | stopped | error | complete); called from
+// the store's thread too, so it must be thread-safe.
+using ProvenanceFn = std::function<io::Provenance(const std::string& state)>;
+
+class ResultStore {
+ public:
+  ResultStore() = default;
+  ~ResultStore();  // stops the store's thread (no final snapshot: call Finish for that)
+  ResultStore(const ResultStore&) = delete;
+  ResultStore& operator=(const ResultStore&) = delete;
+
+  // Locks `output`, loads the snapshot of a previous run of this job and replays its journal
+  // on top (unless restart), writes the first snapshot if there is none (a journal never
+  // exists without one) and opens the journal. Throws OutputConflict (locked by another run,
+  // another job or shard, not a hopstab file) or RuntimeFailure (I/O).
+  void Open(const std::string& output, const io::ResultLayout& layout, const StoreOptions& opt,
+            ProvenanceFn provenance);
+
+  // The arrays; read them only while no Commit can run (before Start, after Finish).
+  const io::ResultData& data() const { return data_; }
+  const io::Provenance& previous() const { return previous_; }  // of the file loaded
+  std::uint64_t replayed() const { return replayed_; }          // journal records applied
+
+  // Starts the store's thread: journal fsync and interval snapshots.
+  void Start();
+  // Thread-safe. Stores finished points (arrays, then journal); after an I/O failure drops
+  // them (the run stops: see failed()).
+  void Commit(FinishedPoints& points);
+  bool failed() const { return failed_.load(std::memory_order_relaxed); }
+  std::string error() const;
+  std::uint64_t interval_snapshots() const { return snapshots_.load(); }
+
+  // Stops the store's thread, writes the final snapshot in `state`, then deletes the journal
+  // if `complete`, else empties it. Throws RuntimeFailure (the journal is then kept).
+  void Finish(const std::string& state, bool complete);
+
+ private:
+  void Background();
+  void Snapshot();
+  void Fail(const std::string& why);
+  void StopThread();
+
+  std::string output_, journal_path_;
+  io::ResultLayout layout_;
+  StoreOptions opt_;
+  ProvenanceFn provenance_;
+  io::OutputLock lock_;
+  io::Journal journal_;
+  io::ResultData data_;  // under data_mu_ while the sweep runs
+  io::ResultData copy_;  // the interval snapshot's copy (store thread only)
+  io::Provenance previous_;
+  std::uint64_t replayed_ = 0;
+
+  std::shared_mutex data_mu_;  // shared: scatter; exclusive: snapshot copy
+  std::mutex journal_mu_;      // Append; lock order journal_mu_ -> data_mu_
+  std::atomic<std::uint64_t> appended_{0}, synced_{0}, snapshots_{0};
+  std::atomic<bool> failed_{false};
+  mutable std::mutex error_mu_;
+  std::string error_;
+
+  std::thread thread_;
+  std::mutex thread_mu_;
+  std::condition_variable thread_cv_;
+  bool thread_stop_ = false;
+};
+
+}  // namespace hopstab::jobs

@@ -1,0 +1,108 @@
+#include "jobs/sweep.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+namespace hopstab::jobs {
+namespace {
+using Clock = std::chrono::steady_clock;
+
+// One worker thread's state.
+struct Worker {
+  std::unique_ptr<PointEvaluator> eval;
+  std::vector<double> payload;
+  FinishedPoints done;
+  Clock::time_point buffer_start;
+};
+}  // namespace
+
+PointList PointList::Strided(std::uint64_t first, std::uint64_t stride, std::uint64_t npoints) {
+  PointList p;
+  p.first_ = first;
+  p.stride_ = stride;
+  p.count_ = npoints > first ? (npoints - first + stride - 1) / stride : 0;
+  return p;
+}
+
+PointList PointList::Listed(std::vector<std::uint64_t> list) {
+  PointList p;
+  p.count_ = list.size();
+  p.list_ = std::move(list);
+  return p;
+}
+
+std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOptions& opt,
+                       const SweepCallbacks& cb) {
+  std::atomic<std::uint64_t> evaluated{0};
+  tbb::enumerable_thread_specific<Worker> workers([&] {
+    Worker w;
+    w.eval = cb.make_evaluator();
+    w.payload.assign(payload_size, 0.0);
+    return w;
+  });
+  auto hand_over = [&](Worker& w) {
+    if (w.done.empty()) return;
+    evaluated.fetch_add(w.done.size());
+    cb.on_finished(w.done);
+    w.done.clear();
+  };
+  const auto flush_after = std::chrono::duration<double>(opt.flush_seconds);
+
+  std::atomic<bool> finished{false};
+  std::mutex done_mu;
+  std::condition_variable done_cv;
+  std::thread runner([&] {
+    tbb::task_arena arena(opt.threads);
+    arena.execute([&] {
+      tbb::parallel_for(
+          tbb::blocked_range<size_t>(0, todo.size(), size_t(opt.chunk)),
+          [&](const tbb::blocked_range<size_t>& r) {
+            Worker& w = workers.local();
+            w.buffer_start = Clock::now();
+            for (size_t k = r.begin(); k != r.end(); ++k) {
+              if (cb.stop()) break;
+              const std::uint64_t index = todo[k];
+              const Outcome o = w.eval->Evaluate(index, w.payload.data());
+              w.done.index.push_back(index);
+              w.done.status.push_back(std::int32_t(o));
+              w.done.payload.insert(w.done.payload.end(), w.payload.begin(), w.payload.end());
+              // Expensive points are handed over one by one, so a kill loses little work.
+              if (Clock::now() - w.buffer_start > flush_after) {
+                hand_over(w);
+                w.buffer_start = Clock::now();
+              }
+            }
+            hand_over(w);
+          },
+          tbb::simple_partitioner());
+    });
+    {
+      std::lock_guard<std::mutex> g(done_mu);
+      finished.store(true);
+    }
+    done_cv.notify_all();
+  });
+
+  const auto tick =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt.tick_seconds));
+  while (!finished.load()) {
+    {
+      std::unique_lock<std::mutex> g(done_mu);
+      done_cv.wait_for(g, tick, [&] { return finished.load(); });
+    }
+    if (!finished.load() && cb.on_tick) cb.on_tick();
+  }
+  runner.join();
+  return evaluated.load();
+}
+
+}  // namespace hopstab::jobs

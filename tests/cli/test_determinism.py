@@ -1,0 +1,78 @@
+"""Same job, same result bytes (issue 12, docs/CONTRACTS.md "Determinism"): every smoke job
+run on 1 and on 2 threads, as 2 shards merged, and SIGKILLed mid-run then resumed gives files
+identical outside /provenance and /timings: every group, dataset (dtype, shape, raw bytes)
+and attribute of /, /results, /grid, /job and /options (scripts/h5compare.py).
+
+The kill is a real SIGKILL, sent by the run itself once half its points are stored
+(HOPSTAB_TEST_KILL_AFTER_POINTS: the smoke sweeps last milliseconds, too short to time a kill
+from outside), with interval snapshots every millisecond and one point per chunk so the
+killed run leaves both a snapshot holding points and a journal."""
+
+import glob
+import os
+import signal
+import unittest
+
+import h5py
+
+from hopstab_cli import SOURCE_DIR, TempDirTest, binary_available, run
+import h5compare
+
+SMOKE_JOBS = sorted(glob.glob(os.path.join(SOURCE_DIR, "jobs", "smoke", "*.ini")))
+IGNORE = ("/provenance", "/timings")
+
+
+def points(path):
+    with h5py.File(path, "r") as f:
+        return int(f["results/status"].size)
+
+
+@unittest.skipUnless(binary_available(), "hopstab binary not built")
+class DeterminismTest(TempDirTest):
+
+    def run_ok(self, args, env=None):
+        r = run(args, timeout=300, env=env)
+        self.assertEqual(r.returncode, 0, "%s: %s" % (" ".join(map(str, args)), r.stderr))
+        return r
+
+    def same(self, a, b, what):
+        diffs = h5compare.compare(a, b, ignore=IGNORE)
+        self.assertEqual(diffs, [], "%s differs from the 2-thread run: %s" % (what, diffs[:5]))
+
+    def test_threads_shards_and_kill_resume_give_identical_files(self):
+        self.assertTrue(SMOKE_JOBS)
+        for job in SMOKE_JOBS:
+            name = os.path.basename(job)[:-4]
+            with self.subTest(job=name):
+                ref = self.path(name + ".t2.h5")
+                self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", ref])
+                t1 = self.path(name + ".t1.h5")
+                self.run_ok(["run", job, "--threads", 1, "--quiet", "--output", t1])
+                self.same(t1, ref, "1 thread")
+
+                shards = []
+                for i in (1, 2):
+                    s = self.path("%s.shard%d.h5" % (name, i))
+                    self.run_ok(["run", job, "--threads", 1, "--quiet", "--shard", "%d/2" % i,
+                                 "--output", s])
+                    shards.append(s)
+                merged = self.path(name + ".merged.h5")
+                self.run_ok(["merge", merged] + shards)
+                self.same(merged, ref, "2 shards merged")
+
+                n = points(ref)
+                killed = self.path(name + ".killed.h5")
+                env = dict(os.environ, HOPSTAB_TEST_KILL_AFTER_POINTS=str(max(1, n // 2)))
+                knobs = ["--set", "job.snapshot_seconds=0.001", "--set", "job.chunk=1"]
+                r = run(["run", job, "--threads", 2, "--quiet", "--output", killed] + knobs,
+                        timeout=300, env=env)
+                self.assertEqual(r.returncode, -signal.SIGKILL, "the run was not killed: " +
+                                 r.stdout + r.stderr)
+                if n > 1:
+                    self.assertTrue(os.path.exists(killed + ".journal"), "no journal left")
+                r = self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", killed])
+                self.same(killed, ref, "killed + resumed")
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,288 @@
+// The result store on its own (no job, no analysis): lock, first snapshot, commit -> journal,
+// replay on reopen, final snapshot and journal removal, refusal of another job's file, and
+// crash safety under interval snapshots: a child process commits points while the store's
+// thread snapshots every few milliseconds, is SIGKILLed at a random moment, and every point
+// it had committed must be in the snapshot + journal with its exact payload.
+#include "jobs/store.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "common/errors.hpp"
+#include "common/status.hpp"
+#include "jobs/sweep_state.hpp"
+
+namespace hopstab::jobs {
+namespace {
+namespace fs = std::filesystem;
+
+// A field without dims, labels or the run-dependent flag.
+io::FieldLayout Field(std::string name, std::string units, std::string doc,
+                      std::vector<std::uint64_t> shape) {
+  io::FieldLayout f;
+  f.name = std::move(name);
+  f.units = std::move(units);
+  f.doc = std::move(doc);
+  f.shape = std::move(shape);
+  return f;
+}
+
+// n points on one axis; fields: "a" (scalar) and "b" (3 per point).
+io::ResultLayout MakeLayout(std::uint64_t n, const std::string& hash = "0123456789abcdef") {
+  io::ResultLayout L;
+  L.job_name = "store_test";
+  L.analysis = "map";
+  L.model = "slip";
+  L.job_hash = hash;
+  L.canonical = "job.name = store_test\n";
+  L.grid_mode = "cartesian";
+  L.shape = {n};
+  io::AxisLayout ax;
+  ax.name = "x";
+  ax.key = "analysis.x";
+  ax.units = "m";
+  for (std::uint64_t i = 0; i < n; ++i) ax.values.push_back(double(i));
+  L.axes.push_back(ax);
+  L.fields.push_back(Field("a", "m", "scalar", {}));
+  L.fields.push_back(Field("b", "1", "vector", {3}));
+  return L;
+}
+
+// The payload of point i: a = i + 0.5, b = (i, -i, 1 / (i + 1)); independent of the store.
+void Payload(std::uint64_t i, double* p) {
+  p[0] = double(i) + 0.5;
+  p[1] = double(i);
+  p[2] = -double(i);
+  p[3] = 1.0 / double(i + 1);
+}
+
+io::Provenance Prov(const std::string& state) {
+  io::Provenance p;
+  p.text["state"] = state;
+  return p;
+}
+
+void Add(FinishedPoints& f, std::uint64_t i, Outcome o = Outcome::kOk) {
+  double p[4];
+  Payload(i, p);
+  f.index.push_back(i);
+  f.status.push_back(std::int32_t(o));
+  f.payload.insert(f.payload.end(), p, p + 4);
+}
+
+// Checks point i of loaded data: committed -> ok with the exact payload.
+::testing::AssertionResult Holds(const io::ResultData& D, std::uint64_t i) {
+  double p[4];
+  Payload(i, p);
+  if (D.status[i] != std::int8_t(Outcome::kOk))
+    return ::testing::AssertionFailure() << "point " << i << " status " << int(D.status[i]);
+  if (D.fields[0][i] != p[0] || D.fields[1][3 * i] != p[1] || D.fields[1][3 * i + 1] != p[2] ||
+      D.fields[1][3 * i + 2] != p[3])
+    return ::testing::AssertionFailure() << "point " << i << " payload differs";
+  return ::testing::AssertionSuccess();
+}
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("hopstab_store_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    out_ = (dir_ / "out.h5").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  std::string out_;
+};
+
+TEST_F(StoreTest, CommitsAreJournalledReplayedAndFinished) {
+  const auto L = MakeLayout(50);
+  StoreOptions o;
+  o.job_file = "store_test.ini";
+  {
+    ResultStore s;
+    s.Open(out_, L, o, Prov);
+    // The first snapshot exists before any point (a journal never exists without one).
+    ASSERT_TRUE(fs::exists(out_));
+    ASSERT_TRUE(fs::exists(out_ + ".journal"));
+    // The output is locked while the store is open.
+    ResultStore other;
+    EXPECT_THROW(other.Open(out_, L, o, Prov), OutputConflict);
+    s.Start();
+    FinishedPoints f;
+    for (std::uint64_t i = 0; i < 50; i += 2) Add(f, i);
+    s.Commit(f);
+    EXPECT_TRUE(f.empty());
+    EXPECT_FALSE(s.failed());
+    // Destroyed without Finish: what a kill leaves (snapshot all pending + the journal).
+  }
+  {
+    io::ResultLayout L2;
+    io::ResultData D;
+    ASSERT_TRUE(LoadSweep(out_, &L2, &D, nullptr, nullptr));
+    for (std::uint64_t i = 0; i < 50; ++i) {
+      if (i % 2 == 0)
+        EXPECT_TRUE(Holds(D, i));
+      else
+        EXPECT_EQ(D.status[i], std::int8_t(Outcome::kPending)) << i;
+    }
+  }
+  {
+    ResultStore s;
+    s.Open(out_, L, o, Prov);
+    EXPECT_EQ(s.replayed(), 25u);
+    EXPECT_TRUE(Holds(s.data(), 10));
+    s.Start();
+    FinishedPoints f;
+    for (std::uint64_t i = 1; i < 50; i += 2) Add(f, i);
+    s.Commit(f);
+    s.Finish("complete", true);
+  }
+  // Complete: no journal, and the snapshot alone holds every point.
+  EXPECT_FALSE(fs::exists(out_ + ".journal"));
+  io::ResultLayout L3;
+  io::ResultData D;
+  io::Provenance P;
+  io::ReadResultFile(out_, &L3, &D, &P, true);
+  EXPECT_EQ(P.text["state"], "complete");
+  for (std::uint64_t i = 0; i < 50; ++i) EXPECT_TRUE(Holds(D, i));
+  // Another job's file is refused, and left as it was.
+  ResultStore s;
+  EXPECT_THROW(s.Open(out_, MakeLayout(50, "fedcba9876543210"), o, Prov), OutputConflict);
+}
+
+TEST_F(StoreTest, IncompleteFinishEmptiesTheJournal) {
+  const auto L = MakeLayout(20);
+  ResultStore s;
+  s.Open(out_, L, StoreOptions{}, Prov);
+  s.Start();
+  FinishedPoints f;
+  Add(f, 3);
+  s.Commit(f);
+  s.Finish("stopped", false);
+  EXPECT_EQ(fs::file_size(out_ + ".journal"), 64u);  // the header alone
+  io::ResultLayout L2;
+  io::ResultData D;
+  ASSERT_TRUE(LoadSweep(out_, &L2, &D, nullptr, nullptr));
+  EXPECT_TRUE(Holds(D, 3));
+  EXPECT_EQ(D.status[4], std::int8_t(Outcome::kPending));
+}
+
+TEST_F(StoreTest, IntervalSnapshotsDropJournalledRecordsButNeverAPoint) {
+  // Points committed one by one from two threads while snapshots run every 5 ms.
+  const std::uint64_t n = 4000;
+  const auto L = MakeLayout(n);
+  StoreOptions o;
+  o.snapshot_seconds = 0.005;
+  o.journal_sync_seconds = 0.002;
+  ResultStore s;
+  s.Open(out_, L, o, Prov);
+  s.Start();
+  auto work = [&](std::uint64_t first) {
+    FinishedPoints f;
+    for (std::uint64_t i = first; i < n; i += 2) {
+      Add(f, i);
+      s.Commit(f);
+      if (i % 64 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  };
+  std::thread t0(work, 0), t1(work, 1);
+  t0.join();
+  t1.join();
+  EXPECT_FALSE(s.failed()) << s.error();
+  EXPECT_GT(s.interval_snapshots(), 0u);
+  // Before the final snapshot: the last interval snapshot + the journal hold every point, and
+  // the journal was shortened (it holds fewer records than were committed).
+  io::ResultLayout L2;
+  io::ResultData D;
+  std::uint64_t in_journal = 0;
+  ASSERT_TRUE(LoadSweep(out_, &L2, &D, nullptr, &in_journal));
+  for (std::uint64_t i = 0; i < n; ++i) ASSERT_TRUE(Holds(D, i));
+  EXPECT_LT(in_journal, n);
+  s.Finish("complete", true);
+}
+
+TEST_F(StoreTest, SigkillDuringIntervalSnapshotsLosesNoCommittedPoint) {
+  const std::uint64_t n = 50000;  // 2 MB of arrays: each snapshot takes a while to write
+  const auto L = MakeLayout(n);
+  std::mt19937 rng(12345);
+  bool snapshot_seen = false;
+  int kills = 0;
+  for (int round = 0; round < 6; ++round) {
+    fs::remove(out_);
+    fs::remove(out_ + ".journal");
+    int pipefd[2];
+    ASSERT_EQ(pipe(pipefd), 0);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {  // child: commit points, report each batch once Commit returned
+      close(pipefd[0]);
+      StoreOptions o;
+      o.snapshot_seconds = 0.01;
+      o.journal_sync_seconds = 0.005;
+      ResultStore s;
+      s.Open(out_, L, o, Prov);
+      s.Start();
+      FinishedPoints f;
+      for (std::uint64_t i = 0; i < n; ++i) {
+        Add(f, (i * 7919) % n);  // scattered over the grid
+        if (f.size() == 64 || i + 1 == n) {
+          std::vector<std::uint64_t> idx = f.index;
+          s.Commit(f);
+          if (write(pipefd[1], idx.data(), idx.size() * 8) < 0) _exit(3);
+          usleep(300);  // ~0.3 s in all, so the kill lands mid-run
+        }
+      }
+      s.Finish("complete", true);
+      _exit(0);
+    }
+    close(pipefd[1]);
+    std::this_thread::sleep_for(std::chrono::milliseconds(80 + rng() % 250));
+    kill(pid, SIGKILL);
+    std::vector<std::uint64_t> committed;
+    std::uint64_t buf[512];
+    ssize_t got;
+    std::vector<char> bytes;
+    while ((got = read(pipefd[0], buf, sizeof buf)) > 0)
+      bytes.insert(bytes.end(), reinterpret_cast<char*>(buf), reinterpret_cast<char*>(buf) + got);
+    close(pipefd[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const bool killed = WIFSIGNALED(status);
+    kills += killed;
+    committed.resize(bytes.size() / 8);
+    std::memcpy(committed.data(), bytes.data(), committed.size() * 8);
+    if (!fs::exists(out_)) {  // killed before the first snapshot: nothing may be committed
+      ASSERT_TRUE(committed.empty()) << "round " << round;
+      continue;
+    }
+    io::ResultLayout L2;
+    io::ResultData D;
+    ASSERT_TRUE(LoadSweep(out_, &L2, &D, nullptr, nullptr)) << "round " << round;
+    for (std::uint64_t i : committed) ASSERT_TRUE(Holds(D, i)) << "round " << round;
+    // Nothing beyond what was computed, and no point with a wrong payload.
+    for (std::uint64_t i = 0; i < n; ++i)
+      if (D.status[i] == std::int8_t(Outcome::kOk)) {
+        ASSERT_TRUE(Holds(D, i));
+      }
+    // Did an interval snapshot hold points (the snapshot alone, without the journal)?
+    io::ResultData S;
+    io::ReadResultFile(out_, &L2, &S, nullptr, true);
+    if (killed)
+      for (std::int8_t st : S.status) snapshot_seen |= st == std::int8_t(Outcome::kOk);
+  }
+  EXPECT_GE(kills, 3) << "the child finished before most kills: nothing was tested";
+  EXPECT_TRUE(snapshot_seen) << "no kill came after an interval snapshot: the test saw none";
+}
+
+}  // namespace
+}  // namespace hopstab::jobs
