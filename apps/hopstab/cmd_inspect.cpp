@@ -84,8 +84,9 @@ int Inspect(const std::vector<std::string>& args) {
   std::cout << "datasets:\n  /results/status "
             << "[grid] int8 outcome codes\n";
   for (const io::FieldLayout& f : L.fields) {
-    std::cout << "  /results/" << f.name << " [grid";
-    for (auto s : f.shape) std::cout << ", " << s;
+    std::cout << (f.run_dependent ? "  /timings/" : "  /results/") << f.name << " [grid";
+    for (size_t k = 0; k < f.shape.size(); ++k)
+      std::cout << ", " << io::TrailingDimName(f, k) << " " << f.shape[k];
     std::cout << "] " << f.units << "  " << f.doc << "\n";
   }
   PrintCounts(D, std::cout);
