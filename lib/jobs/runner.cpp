@@ -190,7 +190,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   const std::uint64_t kill_after = kill_env ? std::strtoull(kill_env, nullptr, 10) : 0;
   cb.on_finished = [&](FinishedPoints& p) {
     const size_t n = p.size();
-    store.Commit(p);
+    if (!store.Commit(p)) return;
     if (done_count.fetch_add(n) + n >= kill_after && kill_after) raise(SIGKILL);
   };
   cb.stop = [&] { return store.failed() || g_stop_signal.load(std::memory_order_relaxed) != 0; };

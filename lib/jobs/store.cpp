@@ -124,11 +124,11 @@ void ResultStore::Start() {
   thread_ = std::thread([this] { Background(); });
 }
 
-void ResultStore::Commit(FinishedPoints& p) {
-  if (p.empty()) return;
+bool ResultStore::Commit(FinishedPoints& p) {
+  if (p.empty()) return true;
   if (failed()) {
     p.clear();
-    return;
+    return false;
   }
   const size_t n = layout_.payload();
   // Encoding needs no lock (it reads only the record size).
@@ -140,18 +140,21 @@ void ResultStore::Commit(FinishedPoints& p) {
     for (size_t k = 0; k < p.size(); ++k)
       ApplyRecord(layout_, p.index[k], p.status[k], p.payload.data() + k * n, &data_);
   }
+  bool stored = false;
   {
     std::lock_guard<std::mutex> j(journal_mu_);
     if (!failed()) {
       try {
         journal_.Append(p.scratch);
         appended_.fetch_add(p.size());
+        stored = true;
       } catch (const std::exception& e) {
         Fail(e.what());
       }
     }
   }
   p.clear();
+  return stored;
 }
 
 void ResultStore::Background() {

@@ -61,9 +61,9 @@ class ResultStore {
 
   // Starts the store's thread: journal fsync and interval snapshots.
   void Start();
-  // Thread-safe. Stores finished points (arrays, then journal); after an I/O failure drops
-  // them (the run stops: see failed()).
-  void Commit(FinishedPoints& points);
+  // Thread-safe. Stores finished points (arrays, then journal) and empties `points`; after
+  // an I/O failure drops them (the run stops: see failed()) and returns false.
+  bool Commit(FinishedPoints& points);
   bool failed() const { return failed_.load(std::memory_order_relaxed); }
   std::string error() const;
   std::uint64_t interval_snapshots() const { return snapshots_.load(); }

@@ -44,7 +44,7 @@ def draw(h5file, out_png):
         npts = st.size
         # One row per section-state component (error_<c>: y, xdot for the SLIPs; y, phi, xdot,
         # phidot for the TSLIP), then J.
-        comps = sorted((k[6:] for k in r.keys() if k.startswith("error_")),
+        comps = sorted((k[6:] for k in hh.field_names(r) if k.startswith("error_")),
                        key=lambda c: (c != "y", c))
         Jf = J.reshape(npts, -1)
         nv = r["n_valid"][()].reshape(npts)

@@ -52,5 +52,15 @@ def title(f, what):
     return f"{_s(f.attrs['job_name'])}: {what}\n{fixed_parameters(f)}"
 
 
+def field_names(group):
+    """The fields of /results (or /timings): its datasets minus the group's own coordinates
+    (dimension scales, and the axes of a zip or random grid), docs/SCHEMA.md."""
+    import h5py
+    coords = set()
+    for d in group.values():
+        coords.update(_s(d.attrs.get("coordinates", "")).split())
+    return [n for n, d in group.items() if n not in coords and not h5py.h5ds.is_scale(d.id)]
+
+
 def status(f):
     return f["results"]["status"][()]

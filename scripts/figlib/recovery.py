@@ -54,7 +54,7 @@ def draw(h5file, out_png):
                      fontsize=8)
     else:
         npts = st.size
-        comps = [k[3:] for k in r.keys() if k.startswith("pe_")]
+        comps = [k[3:] for k in hh.field_names(r) if k.startswith("pe_")]
         nv = r["n_valid"][()].reshape(npts)
         fig, axs = plt.subplots(2, npts, figsize=(5 * npts, 6), squeeze=False)
         for p in range(npts):

@@ -15,6 +15,7 @@ def _s(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+import hopstab_h5 as hh  # noqa: E402
 from hopstab_h5 import open_file as _open  # noqa: E402
 
 
@@ -44,7 +45,7 @@ def _point_labels(f, npts):
 def draw(h5file, out_png):
     f = _open(h5file)
     res = f["results"]
-    comps = [k[5:] for k in res.keys() if k.startswith("hist_") and k != "hist_t"]
+    comps = [k[5:] for k in hh.field_names(res) if k.startswith("hist_") and k != "hist_t"]
     order = [c for c in ("phi", "xdot") if c in comps] + [c for c in comps if c not in ("phi", "xdot")]
     gshape = res["n_valid_time"].shape
     npts = int(np.prod(gshape)) if gshape else 1

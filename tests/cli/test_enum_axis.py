@@ -50,7 +50,8 @@ class EnumeratedAxisTest(TempDirTest):
             self.assertEqual(list(ax[()]), [0.0, 1.0])
             self.assertEqual([s.decode() if isinstance(s, bytes) else s
                               for s in ax.attrs["labels"]], ["numerical", "approximate"])
-            fields = {k: f["results"][k][()] for k in f["results"]}
+            fields = {k: f["results"][k][()] for k in f["results"]
+                      if not h5py.h5ds.is_scale(f["results"][k].id)}  # not the coordinates
         self.assertEqual(fields["status"].shape, (5, 2))
         for i, choice in enumerate(["numerical", "approximate"]):
             single = write(self.path(choice + ".ini"), job("stance = " + choice))

@@ -285,7 +285,7 @@ class ResumeTest(TempDirTest):
                 s[tuple(i)] = 8  # no_convergence
             st[...] = s
             for n in f["results"]:
-                if n != "status":
+                if n != "status" and not h5py.h5ds.is_scale(f["results"][n].id):
                     d = f["results"][n]
                     a = d[()]
                     for i in ok_idx:

@@ -136,6 +136,8 @@ class SmokeJobsTest(TempDirTest):
             self.assertEqual(res["status"].shape, shape)
             for n in res:
                 d = res[n]
+                if h5py.h5ds.is_scale(d.id) or n in keys.values():
+                    continue  # the group's coordinates (tests/cli/test_xarray.py checks them)
                 self.assertEqual(d.shape[:len(shape)], shape, "/results/%s shape" % n)
                 self.assertIn("units", d.attrs, "/results/%s has no units" % n)
                 for dim in range(len(shape)):
