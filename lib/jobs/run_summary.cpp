@@ -54,6 +54,7 @@ std::string SummaryLine(const RunFigures& f) {
     << (f.threads > 1 ? "s" : "") << "; set-up " << std::setprecision(2) << f.setup_seconds
     << " s, final write " << f.final_write_seconds << " s)";
   if (f.replayed) s << ", " << f.replayed << " recovered from the journal";
+  if (f.snapshots) s << ", " << f.snapshots << " interval snapshot" << (f.snapshots > 1 ? "s" : "");
   s << " -> " << f.output;
   return s.str();
 }

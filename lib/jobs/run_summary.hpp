@@ -16,6 +16,7 @@ struct RunFigures {
   std::uint64_t owned = 0;              // points this run (or shard) owns
   std::uint64_t computed = 0;           // points computed by this run
   std::uint64_t replayed = 0;           // journal records recovered at the start
+  std::uint64_t snapshots = 0;          // interval snapshots written during the sweep
   int threads = 1;
   double elapsed = 0;        // start to the end of the sweep [s]
   double sweep_seconds = 0;  // first point to the last one handed to the store [s]

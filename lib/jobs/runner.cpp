@@ -239,6 +239,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   fig.counts = CountStatus(store.data());
   fig.owned = owned.size();
   fig.replayed = store.replayed();
+  fig.snapshots = store.interval_snapshots();
   fig.threads = threads;
   fig.elapsed = Seconds(t_start, t_swept);
   fig.setup_seconds = Seconds(t_start, t_sweep);
