@@ -12,6 +12,7 @@ PACKAGES=(
   python3 python3-h5py python3-matplotlib python3-numpy
   clang libclang-rt-14-dev
   chromium
+  python3-xarray python3-h5netcdf  # tests/cli/test_xarray.py: result files open in xarray
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -50,7 +50,7 @@ struct ResultLayout {
   std::string grid_mode;             // cartesian | zip | random
   std::vector<std::uint64_t> shape;  // grid shape
   std::vector<AxisLayout> axes;
-  std::vector<FieldLayout> fields;
+  std::vector<FieldLayout> fields;  // run-dependent ones last (their order in the file)
   // /options/<group> attributes (integrator, analysis, model parameter values used).
   std::map<std::string, std::map<std::string, double>> options;
   // Sharding: shard_index in 1..shard_count, or 0 / 0 for a whole-grid file.
@@ -78,6 +78,14 @@ struct Provenance {
   std::map<std::string, std::string> text;
   std::map<std::string, double> numbers;
 };
+
+// The name of trailing dimension k of a field: its `dims[k]`, or <field>_d<k> when unnamed.
+std::string TrailingDimName(const FieldLayout& f, size_t k);
+
+// Why a layout cannot be written as one xarray dataset per group (a name used for two things,
+// a dimension name with two lengths or label sets, dims / labels not matching the shape), or
+// "" if it can. WriteResultFile refuses such a layout (std::logic_error).
+std::string CheckLayout(const ResultLayout& layout);
 
 // Writes a new temporary PATH.tmp.<host>.<pid>.<random> (created with O_EXCL, so never
 // another writer's file nor a planted symlink's target; HDF5's POSIX driver, straight from the

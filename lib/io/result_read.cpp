@@ -448,32 +448,68 @@ bool ReadChecked(const std::string& path, ResultLayout* L, ResultData* D, Proven
   L->fields.clear();
   if (D) *D = ResultData{};
   std::vector<std::unique_ptr<Id>> field_ids;
+  std::vector<std::string> field_paths;
   std::uint64_t bytes = points;  // status
-  for (const std::string& n : r.LinkNames(results, "/results")) {
-    if (n == "status") continue;
-    const std::string name = "/results/" + n;
-    auto d = std::make_unique<Id>(r.OpenDataset(results, "/results/", n), H5Dclose);
-    // Dimension scales of the trailing dimensions live beside the fields (docs/CONTRACTS.md).
-    const htri_t scale = H5DSis_scale(*d);
-    if (scale < 0) r.Fail("cannot read " + name);
-    if (scale > 0) continue;
-    const std::vector<hsize_t> dims = r.Extent(*d, name, H5T_FLOAT);
-    if (dims.size() < L->shape.size() ||
-        !std::equal(L->shape.begin(), L->shape.end(), dims.begin()))
-      r.Fail(name + " has shape " + Join({dims.begin(), dims.end()}) +
-             ", its leading dimensions must be the grid's " + Join(L->shape));
-    FieldLayout fl;
-    fl.name = n;
-    fl.units = r.String(*d, name, "units");
-    fl.doc = r.String(*d, name, "doc");
-    fl.shape.assign(dims.begin() + std::ptrdiff_t(L->shape.size()), dims.end());
-    const std::uint64_t per_point = r.Count(fl.shape, name);
-    if (per_point > std::numeric_limits<std::uint64_t>::max() / 8 / points)
-      r.Fail(name + " declares more than 2^64 bytes");
-    bytes += 8 * points * per_point;
-    if (bytes < 8 * points * per_point) r.Fail(name + " declares more than 2^64 bytes");
-    L->fields.push_back(std::move(fl));
-    field_ids.push_back(std::move(d));
+  // Fields of /results and the run-dependent ones of /timings (docs/SCHEMA.md). Dimension
+  // scales (grid coordinates, trailing dimensions) and a zip / random grid's [point] axis
+  // variables live beside the fields and are not fields.
+  auto scan = [&](hid_t group, const std::string& gname, bool run_dependent) {
+    for (const std::string& n : r.LinkNames(group, "/" + gname)) {
+      if (n == "status") continue;
+      bool axis = false;
+      for (const AxisLayout& ax : L->axes) axis = axis || ax.name == n;
+      if (axis) continue;
+      const std::string name = "/" + gname + "/" + n;
+      auto d = std::make_unique<Id>(r.OpenDataset(group, "/" + gname + "/", n), H5Dclose);
+      const htri_t scale = H5DSis_scale(*d);
+      if (scale < 0) r.Fail("cannot read " + name);
+      if (scale > 0) continue;
+      const std::vector<hsize_t> dims = r.Extent(*d, name, H5T_FLOAT);
+      if (dims.size() < L->shape.size() ||
+          !std::equal(L->shape.begin(), L->shape.end(), dims.begin()))
+        r.Fail(name + " has shape " + Join({dims.begin(), dims.end()}) +
+               ", its leading dimensions must be the grid's " + Join(L->shape));
+      FieldLayout fl;
+      fl.name = n;
+      fl.units = r.String(*d, name, "units");
+      fl.doc = r.String(*d, name, "doc");
+      fl.run_dependent = run_dependent;
+      fl.shape.assign(dims.begin() + std::ptrdiff_t(L->shape.size()), dims.end());
+      // Trailing dimension names and labels: the scale last attached to each (the group's
+      // own coordinate), so a merge or resume writes them as the run did.
+      for (size_t i = L->shape.size(); i < dims.size(); ++i) {
+        fl.dims.emplace_back();
+        fl.labels.emplace_back();
+        hid_t last = -1;
+        auto visit = [](hid_t, unsigned, hid_t sc, void* out) -> herr_t {
+          hid_t* l = static_cast<hid_t*>(out);
+          if (*l >= 0) H5Oclose(*l);
+          *l = H5Oopen(sc, ".", H5P_DEFAULT);  // the iteration closes `sc` after the call
+          return 0;
+        };
+        if (H5DSiterate_scales(*d, unsigned(i), nullptr, visit, &last) < 0 || last < 0) continue;
+        Id sc(last, H5Oclose);
+        char buf[512] = {0};
+        if (H5Iget_name(sc, buf, sizeof buf - 1) > 0) {
+          const std::string path = buf;
+          fl.dims.back() = path.substr(path.rfind('/') + 1);
+        }
+        fl.labels.back() = r.StringList(sc, name + " dimension " + std::to_string(i), "labels");
+      }
+      const std::uint64_t per_point = r.Count(fl.shape, name);
+      if (per_point > std::numeric_limits<std::uint64_t>::max() / 8 / points)
+        r.Fail(name + " declares more than 2^64 bytes");
+      bytes += 8 * points * per_point;
+      if (bytes < 8 * points * per_point) r.Fail(name + " declares more than 2^64 bytes");
+      L->fields.push_back(std::move(fl));
+      field_ids.push_back(std::move(d));
+      field_paths.push_back(name);
+    }
+  };
+  scan(results, "results", false);
+  if (r.Child(f, "/", "timings", H5O_TYPE_GROUP, false)) {
+    Id timings(r.OpenGroup(f, "/", "timings"), H5Gclose);
+    scan(timings, "timings", true);
   }
   if (with_data && D) {
     // Refuse what cannot be held rather than let the kernel kill us half-way through filling
@@ -488,11 +524,10 @@ bool ReadChecked(const std::string& path, ResultLayout* L, ResultData* D, Proven
          "cannot read", "/results/status");
     D->fields.resize(L->fields.size());
     for (size_t k = 0; k < L->fields.size(); ++k) {
-      const std::string name = "/results/" + L->fields[k].name;
-      r.Allocate(&D->fields[k], points * L->fields[k].size(), name);
+      r.Allocate(&D->fields[k], points * L->fields[k].size(), field_paths[k]);
       r.Ok(H5Dread(*field_ids[k], H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
                    D->fields[k].data()),
-           "cannot read", name);
+           "cannot read", field_paths[k]);
     }
   }
   field_ids.clear();

@@ -86,12 +86,6 @@ def status_counts(f):
     return sorted(rows, key=lambda r: (r[0] != OK, r[0] < 0, -r[2], r[0]))
 
 
-def field_names(f):
-    """Per-point result fields (not status, not dimension scales), in file order."""
-    r = f["results"]
-    return [n for n in r if n != "status" and not _is_scale(r[n]) and hasattr(r[n], "shape")]
-
-
 def field(f, name):
     """(values as float in the shown unit, unit shown, doc): rad -> deg; NaN where the point is
     not ok."""
@@ -201,6 +195,20 @@ def title(f, what, width_inches=None, fontsize=9):
     fixed = fixed_parameters(f)
     text = head + ("\n" + fixed if fixed else "")
     return wrap(text, width_inches or 6.5, fontsize if width_inches else 8)
+
+
+def field_names(obj):
+    """The per-point fields of a file's /results (or of a /results or /timings group), in file
+    order: its datasets minus status and the group's own coordinates (dimension scales, and
+    the axes of a zip or random grid), docs/SCHEMA.md."""
+    import h5py
+    group = obj["results"] if isinstance(obj, h5py.File) else obj
+    coords = set()
+    for d in group.values():
+        coords.update(_s(d.attrs.get("coordinates", "")).split())
+    return [n for n, d in group.items()
+            if n != "status" and n not in coords and isinstance(d, h5py.Dataset)
+            and not h5py.h5ds.is_scale(d.id)]
 
 
 def status(f):

@@ -15,6 +15,7 @@ def _s(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+import hopstab_h5 as hh  # noqa: E402
 from hopstab_h5 import open_file as _open  # noqa: E402
 import os as _os  # noqa: E402
 import sys as _sys  # noqa: E402
