@@ -1,0 +1,21 @@
+# TEMPORARY stand-alone build of the sea_leg package and its tests, until main has the package
+# shape (issue 12); then the package joins hopstab_packages and this file goes.
+#   cmake -S lib/packages/sea_leg/dev -B build-sea && cmake --build build-sea -j2
+cmake_minimum_required(VERSION 3.20)
+project(sea_leg_dev CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Boost REQUIRED)
+find_package(GTest REQUIRED)
+set(root ${CMAKE_CURRENT_SOURCE_DIR}/../../../..)
+file(GLOB pkg_srcs CONFIGURE_DEPENDS ${root}/lib/packages/sea_leg/*.cpp)
+add_library(sea_leg_dev STATIC ${pkg_srcs} ${root}/lib/common/status.cpp)
+target_include_directories(sea_leg_dev PUBLIC ${root}/lib)
+target_link_libraries(sea_leg_dev PUBLIC Eigen3::Eigen Boost::boost)
+target_compile_options(sea_leg_dev PUBLIC -Wall -Wextra -fno-tree-vectorize)
+file(GLOB test_srcs CONFIGURE_DEPENDS ${root}/tests/sea_leg/*_test.cpp)
+if(test_srcs)
+  add_executable(test_sea_leg_dev ${test_srcs})
+  target_link_libraries(test_sea_leg_dev PRIVATE sea_leg_dev GTest::gtest_main)
+endif()
