@@ -273,6 +273,10 @@ hybrid::Jump SeaLegSystem::OnGuard(int domain, int guard, double t, State& x) co
       return hybrid::Jump::Stop(Outcome::kActuatorLimit);
     case kSample:
       ctx_->Sample(t, x);
+      // A stop time on the sample grid crosses in the same step as the sample, within the
+      // event tolerance; the sample wins and the stop guard, already past zero after the
+      // restart, would never arm (engine semantics). So the sample also checks it.
+      if (t >= ctx_->t_stop) return hybrid::Jump::Stop(Outcome::kSectionReached);
       return hybrid::Jump::Continue(domain);
     default:
       return hybrid::Jump::Stop(Outcome::kInternalError);
