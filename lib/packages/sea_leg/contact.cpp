@@ -5,7 +5,10 @@
 namespace hopstab::sea_leg {
 
 StickSolution SolveStick(const Mat3& M, const Vec3& f, const ContactKinematics& k) {
-  const Mat3 Minv = M.inverse();
+  return SolveStickInv(M.inverse(), f, k);
+}
+
+StickSolution SolveStickInv(const Mat3& Minv, const Vec3& f, const ContactKinematics& k) {
   const Eigen::Matrix2d A = k.W.transpose() * Minv * k.W;
   StickSolution s;
   s.lambda = -A.inverse() * (k.W.transpose() * Minv * f + k.bias);
@@ -14,7 +17,11 @@ StickSolution SolveStick(const Mat3& M, const Vec3& f, const ContactKinematics& 
 }
 
 SlipSolution SolveSlip(const Mat3& M, const Vec3& f, const ContactKinematics& k, int s, double mu) {
-  const Mat3 Minv = M.inverse();
+  return SolveSlipInv(M.inverse(), f, k, s, mu);
+}
+
+SlipSolution SolveSlipInv(const Mat3& Minv, const Vec3& f, const ContactKinematics& k, int s,
+                          double mu) {
   const Vec3 wn = k.W.col(0);
   const Vec3 v = wn - double(s) * mu * k.W.col(1);
   SlipSolution r;

@@ -34,6 +34,8 @@ struct StickSolution {
   Vec3 qdd;
 };
 StickSolution SolveStick(const Mat3& M, const Vec3& f, const ContactKinematics& k);
+// The same with M^-1 given (the flow computes it once per evaluation).
+StickSolution SolveStickInv(const Mat3& Minv, const Vec3& f, const ContactKinematics& k);
 
 // Slip domain with slip direction s (+1: foot moving +x): the foot stays on the ground
 // (w_N^T q'' + bias_N = 0) and the friction force is lambda_T = -s mu lambda_N.
@@ -43,6 +45,8 @@ struct SlipSolution {
   Vec3 qdd;
 };
 SlipSolution SolveSlip(const Mat3& M, const Vec3& f, const ContactKinematics& k, int s, double mu);
+SlipSolution SolveSlipInv(const Mat3& Minv, const Vec3& f, const ContactKinematics& k, int s,
+                          double mu);
 
 // Plastic impact at touch-down, eq. (11).
 struct ImpactSolution {

@@ -53,19 +53,63 @@ void SeaLegParams::Validate() const {
 
 SeaLeg::SeaLeg(const SeaLegParams& p) : p_(p) { p_.Validate(); }
 
+void SeaLeg::Evaluate(const State& x, Terms* t) const {
+  const double a = x[kGh], b = x[kGk], ad = x[kGhd], bd = x[kGkd];
+  const double sa = std::sin(a), ca = std::cos(a);
+  const double sab = std::sin(a - b), cab = std::cos(a - b);
+  const double cb = ca * cab + sa * sab;  // cos(b) = cos(a - (a - b))
+  const double w = ad - bd;               // shank angular velocity
+  const double mt = p_.m_t, ms = p_.m_s, ct = p_.c_t, cs = p_.c_s, lt = p_.l_t, ls = p_.l_s;
+  // M = m_b e_y e_y^T + sum_i (m_i J_i^T J_i + I_i r_i r_i^T) written out (J_t, J_s the
+  // Jacobians of the thigh and shank centres; tests/sea_leg checks it against the segments'
+  // kinetic energy).
+  Mat3& M = t->M;
+  M(0, 0) = p_.m_b + mt + ms;
+  M(0, 1) = M(1, 0) = mt * ct * sa + ms * (lt * sa + cs * sab);
+  M(0, 2) = M(2, 0) = -ms * cs * sab;
+  M(1, 1) = mt * ct * ct + p_.i_t + p_.i_s + ms * (lt * lt + cs * cs + 2 * lt * cs * cb);
+  M(1, 2) = M(2, 1) = -p_.i_s - ms * (lt * cs * cb + cs * cs);
+  M(2, 2) = p_.i_s + ms * cs * cs;
+  // f = sum_i J_i^T (m_i g_vec - m_i J_i' q'): gravity and centripetal terms per centre.
+  const double fty = -mt * p_.g - mt * ct * ca * ad * ad;  // thigh, y (x part cancels)
+  const double fsx = ms * (lt * sa * ad * ad + cs * sab * w * w);
+  const double fsy = -ms * p_.g - ms * (lt * ca * ad * ad + cs * cab * w * w);
+  t->f[0] = -p_.m_b * p_.g + fty + fsy;
+  t->f[1] = -mt * p_.g * ct * sa + (lt * ca + cs * cab) * fsx + (lt * sa + cs * sab) * fsy;
+  t->f[2] = -cs * cab * fsx - cs * sab * fsy;
+  const double dh = a - x[kPhiH], dhd = ad - x[kOmH];
+  const double dk = b - x[kPhiK], dkd = bd - x[kOmK];
+  t->tau_h = HipTorque(dh, dhd);
+  // Knee law of params.hpp with one exponential: tanh(z) and sech(z)^2 from e = exp(-2|z|).
+  const double z = dk / p_.knee_delta0;
+  const double e = std::exp(-2.0 * std::fabs(z));
+  const double th = std::copysign((1.0 - e) / (1.0 + e), z);
+  const double sech2 = 4.0 * e / ((1.0 + e) * (1.0 + e));
+  t->d_k = p_.knee_d_loaded + (p_.knee_d_unloaded - p_.knee_d_loaded) * sech2;
+  t->tau_k = p_.knee_c * dk + p_.knee_preload * th + t->d_k * dkd;
+  t->f[1] -= t->tau_h;
+  t->f[2] -= t->tau_k;
+  ContactKinematics& k = t->ck;
+  k.foot = Vec2(lt * sa + ls * sab, x[kY] - lt * ca - ls * cab);
+  // Columns: w_N = d y_fp / dq, w_T = d x_fp / dq (eq. 2 is w_T^T q').
+  k.W << 1, 0, lt * sa + ls * sab, lt * ca + ls * cab, -ls * sab, -ls * cab;
+  k.foot_vel = Vec2(lt * ca * ad + ls * cab * w, x[kYd] + lt * sa * ad + ls * sab * w);
+  k.bias = Vec2(lt * ca * ad * ad + ls * cab * w * w, -lt * sa * ad * ad - ls * sab * w * w);
+}
+
+double SeaLeg::FootSpeedX(const State& x) const {
+  const double a = x[kGh], b = x[kGk];
+  return p_.l_t * std::cos(a) * x[kGhd] + p_.l_s * std::cos(a - b) * (x[kGhd] - x[kGkd]);
+}
+
 Mat3 SeaLeg::Mass(const Vec3& q) const {
-  const double sa = std::sin(q[1]), ca = std::cos(q[1]);
-  const double sab = std::sin(q[1] - q[2]), cab = std::cos(q[1] - q[2]);
-  Eigen::Matrix<double, 2, 3> jt, js;
-  jt << 0, p_.c_t * ca, 0, 1, p_.c_t * sa, 0;
-  js << 0, p_.l_t * ca + p_.c_s * cab, -p_.c_s * cab, 1, p_.l_t * sa + p_.c_s * sab, -p_.c_s * sab;
-  Mat3 m = p_.m_t * jt.transpose() * jt + p_.m_s * js.transpose() * js;
-  m(0, 0) += p_.m_b;
-  m(1, 1) += p_.i_t + p_.i_s;  // thigh angle gamma_H; shank angle gamma_H - gamma_K
-  m(2, 2) += p_.i_s;
-  m(1, 2) -= p_.i_s;
-  m(2, 1) -= p_.i_s;
-  return m;
+  State x{};
+  x[kY] = q[0];
+  x[kGh] = q[1];
+  x[kGk] = q[2];
+  Terms t;
+  Evaluate(x, &t);
+  return t.M;
 }
 
 double SeaLeg::HipTorque(double delta, double delta_d) const {
@@ -96,38 +140,20 @@ double SeaLeg::MotorAccel(double phi, double omega, double phi_cmd, double omega
 }
 
 Vec3 SeaLeg::FreeForce(const State& x) const {
-  const double a = x[kGh], b = x[kGk], ad = x[kGhd], bd = x[kGkd];
-  const double sa = std::sin(a), ca = std::cos(a);
-  const double sab = std::sin(a - b), cab = std::cos(a - b);
-  const double w = ad - bd;
-  // Accelerations of the centres of mass at q'' = 0 (J_i' q').
-  const Vec2 bt(-p_.c_t * sa * ad * ad, p_.c_t * ca * ad * ad);
-  const Vec2 bs(-p_.l_t * sa * ad * ad - p_.c_s * sab * w * w,
-                p_.l_t * ca * ad * ad + p_.c_s * cab * w * w);
-  Eigen::Matrix<double, 2, 3> jt, js;
-  jt << 0, p_.c_t * ca, 0, 1, p_.c_t * sa, 0;
-  js << 0, p_.l_t * ca + p_.c_s * cab, -p_.c_s * cab, 1, p_.l_t * sa + p_.c_s * sab, -p_.c_s * sab;
-  const Vec2 grav_t(0.0, -p_.m_t * p_.g), grav_s(0.0, -p_.m_s * p_.g);
-  Vec3 f = jt.transpose() * (grav_t - p_.m_t * bt) + js.transpose() * (grav_s - p_.m_s * bs);
-  f[0] -= p_.m_b * p_.g;
-  f[1] -= HipTorque(a - x[kPhiH], ad - x[kOmH]);
-  f[2] -= KneeTorque(b - x[kPhiK], bd - x[kOmK]);
-  return f;
+  Terms t;
+  Evaluate(x, &t);
+  return t.f;
 }
 
 ContactKinematics SeaLeg::Contact(const Vec3& q, const Vec3& qd) const {
-  const double a = q[1], b = q[2], ad = qd[1], bd = qd[2];
-  const double sa = std::sin(a), ca = std::cos(a);
-  const double sab = std::sin(a - b), cab = std::cos(a - b);
-  const double w = ad - bd;
-  ContactKinematics k;
-  k.foot = Vec2(p_.l_t * sa + p_.l_s * sab, q[0] - p_.l_t * ca - p_.l_s * cab);
-  // Columns: w_N = d y_fp / dq, w_T = d x_fp / dq (eq. 2 is w_T^T q').
-  k.W << 1, 0, p_.l_t * sa + p_.l_s * sab, p_.l_t * ca + p_.l_s * cab, -p_.l_s * sab, -p_.l_s * cab;
-  k.foot_vel = Vec2(k.W.col(1).dot(qd), k.W.col(0).dot(qd));
-  k.bias = Vec2(p_.l_t * ca * ad * ad + p_.l_s * cab * w * w,
-                -p_.l_t * sa * ad * ad - p_.l_s * sab * w * w);
-  return k;
+  State x{};
+  for (int i = 0; i < 3; ++i) {
+    x[kY + i] = q[i];
+    x[kYd + i] = qd[i];
+  }
+  Terms t;
+  Evaluate(x, &t);
+  return t.ck;
 }
 
 double SeaLeg::Kinetic(const State& x) const {

@@ -62,11 +62,21 @@ struct ContactKinematics {
   Vec2 bias;      // [w_N'^T q', w_T'^T q']: foot acceleration at q'' = 0 [m/s^2]
 };
 
+// Everything the flow needs at one state, computed with one set of sines and cosines.
+struct Terms {
+  Mat3 M;
+  Vec3 f;  // FreeForce
+  ContactKinematics ck;
+  double tau_h = 0, tau_k = 0;  // spring torques (eq. 1) [N m]
+  double d_k = 0;               // knee damping coefficient at this deflection [N m s/rad]
+};
+
 class SeaLeg {
  public:
   explicit SeaLeg(const SeaLegParams& p);
   const SeaLegParams& params() const { return p_; }
 
+  void Evaluate(const State& x, Terms* t) const;
   Mat3 Mass(const Vec3& q) const;
   // f(q, q', motors) of the header (Coriolis/centripetal, gravity and springs).
   Vec3 FreeForce(const State& x) const;
@@ -92,6 +102,7 @@ class SeaLeg {
   // Foot position [x, y] and the leg length (hip to foot) of a pose.
   Vec2 Foot(double y, double gh, double gk) const;
   double FootBelowHip(double gh, double gk) const;  // y - y_fp [m]
+  double FootSpeedX(const State& x) const;          // x_fp' (eq. 2) [m/s]
 
  private:
   SeaLegParams p_;

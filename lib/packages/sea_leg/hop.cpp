@@ -9,10 +9,7 @@ struct HopObserver {
   const HopSampler& sampler;
   double peak = 0.0;
   void See(int d, double t, const State& x) {
-    if (d == kSlipPos || d == kSlipNeg || d == kStick) {
-      const ContactKinematics k = leg.Contact(SeaLeg::Q(x), SeaLeg::Qd(x));
-      peak = std::max(peak, std::fabs(k.foot_vel[0]));
-    }
+    if (d == kSlipPos || d == kSlipNeg) peak = std::max(peak, std::fabs(leg.FootSpeedX(x)));
     if (sampler) sampler(d, t, x);
   }
   void Step(int d, double t, const State& x) { See(d, t, x); }

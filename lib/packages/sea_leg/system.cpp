@@ -73,52 +73,45 @@ hybrid::GuardDirection SeaLegSystem::Direction(int domain, int guard) const {
 
 Vec2 SeaLegSystem::ContactForce(int domain, const State& x) const {
   if (domain == kFlight) return Vec2::Zero();
-  const Vec3 q = SeaLeg::Q(x);
-  const ContactKinematics ck = leg_.Contact(q, SeaLeg::Qd(x));
-  const Mat3 M = leg_.Mass(q);
-  const Vec3 f = leg_.FreeForce(x);
-  if (domain == kStick) return SolveStick(M, f, ck).lambda;
+  Terms t;
+  leg_.Evaluate(x, &t);
+  const Mat3 Minv = t.M.inverse();
+  if (domain == kStick) return SolveStickInv(Minv, t.f, t.ck).lambda;
   const int s = SlipSign(domain);
-  const SlipSolution sl = SolveSlip(M, f, ck, s, leg_.params().mu);
+  const SlipSolution sl = SolveSlipInv(Minv, t.f, t.ck, s, leg_.params().mu);
   return Vec2(sl.lambda_n, -s * leg_.params().mu * sl.lambda_n);
 }
 
 void SeaLegSystem::Flow(int domain, double, const State& x, State& dx) const {
   const SeaLegParams& p = leg_.params();
-  const Vec3 q = SeaLeg::Q(x), qd = SeaLeg::Qd(x);
-  const Mat3 M = leg_.Mass(q);
-  const Vec3 f = leg_.FreeForce(x);
+  Terms t;
+  leg_.Evaluate(x, &t);
+  const Mat3 Minv = t.M.inverse();
   Vec3 qdd;
   double fric_power = 0.0;
   if (domain == kFlight) {
-    qdd = M.inverse() * f;
+    qdd = Minv * t.f;
+  } else if (domain == kStick) {
+    qdd = SolveStickInv(Minv, t.f, t.ck).qdd;
   } else {
-    const ContactKinematics ck = leg_.Contact(q, qd);
-    if (domain == kStick) {
-      qdd = SolveStick(M, f, ck).qdd;
-    } else {
-      const SlipSolution sl = SolveSlip(M, f, ck, SlipSign(domain), p.mu);
-      qdd = sl.qdd;
-      fric_power = p.mu * sl.lambda_n * std::fabs(ck.foot_vel[0]);
-    }
+    const SlipSolution sl = SolveSlipInv(Minv, t.f, t.ck, SlipSign(domain), p.mu);
+    qdd = sl.qdd;
+    fric_power = p.mu * sl.lambda_n * std::fabs(t.ck.foot_vel[0]);
   }
   for (int i = 0; i < 3; ++i) {
-    dx[kY + i] = qd[i];
+    dx[kY + i] = x[kYd + i];
     dx[kYd + i] = qdd[i];
   }
-  const double dh = x[kGh] - x[kPhiH], dhd = x[kGhd] - x[kOmH];
-  const double dk = x[kGk] - x[kPhiK], dkd = x[kGkd] - x[kOmK];
-  const double tau_h = leg_.HipTorque(dh, dhd), tau_k = leg_.KneeTorque(dk, dkd);
   dx[kPhiH] = x[kOmH];
   dx[kPhiK] = x[kOmK];
-  dx[kOmH] =
-      leg_.MotorAccel(x[kPhiH], x[kOmH], ctx_->applied.phi[0], ctx_->applied.omega[0], tau_h);
-  dx[kOmK] =
-      leg_.MotorAccel(x[kPhiK], x[kOmK], ctx_->applied.phi[1], ctx_->applied.omega[1], tau_k);
+  const MotorCommand& c = ctx_->applied;
+  dx[kOmH] = leg_.MotorAccel(x[kPhiH], x[kOmH], c.phi[0], c.omega[0], t.tau_h);
+  dx[kOmK] = leg_.MotorAccel(x[kPhiK], x[kOmK], c.phi[1], c.omega[1], t.tau_k);
   if (p.track_energy) {
-    // The spring element pushes the rotor with +tau, so the motor does -tau omega on the leg.
-    dx[kWMotor] = -(tau_h * x[kOmH] + tau_k * x[kOmK]);
-    dx[kEDamp] = p.hip_d * dhd * dhd + leg_.KneeDamping(dk) * dkd * dkd;
+    const double dhd = x[kGhd] - x[kOmH], dkd = x[kGkd] - x[kOmK];
+    // The spring element pulls the rotor with +tau, so the motor does -tau omega on the leg.
+    dx[kWMotor] = -(t.tau_h * x[kOmH] + t.tau_k * x[kOmK]);
+    dx[kEDamp] = p.hip_d * dhd * dhd + t.d_k * dkd * dkd;
     dx[kEFric] = fric_power;
   } else {
     dx[kWMotor] = dx[kEDamp] = dx[kEFric] = 0.0;
@@ -128,25 +121,24 @@ void SeaLegSystem::Flow(int domain, double, const State& x, State& dx) const {
 void SeaLegSystem::GuardValues(int domain, double t, const State& x, double* v) const {
   const SeaLegParams& p = leg_.params();
   const int ng = NumGuards(domain);
+  Terms tm;
+  leg_.Evaluate(x, &tm);
+  const Vec2 foot = tm.ck.foot, foot_vel = tm.ck.foot_vel;
   Vec2 lam = Vec2::Zero();
-  Vec2 foot = Vec2::Zero(), foot_vel = Vec2::Zero();
-  bool have_kin = false;
-  auto kin = [&]() {
-    if (have_kin) return;
-    const ContactKinematics ck = leg_.Contact(SeaLeg::Q(x), SeaLeg::Qd(x));
-    foot = ck.foot;
-    foot_vel = ck.foot_vel;
-    have_kin = true;
-  };
-  if (domain != kFlight) lam = ContactForce(domain, x);
+  if (domain == kStick) {
+    lam = SolveStickInv(tm.M.inverse(), tm.f, tm.ck).lambda;
+  } else if (domain != kFlight) {
+    const int s = SlipSign(domain);
+    const double ln = SolveSlipInv(tm.M.inverse(), tm.f, tm.ck, s, p.mu).lambda_n;
+    lam = Vec2(ln, -s * p.mu * ln);
+  }
   for (int g = 0; g < ng; ++g) {
     switch (Kind(domain, g)) {
       case kTouchDown:
-        kin();
         v[g] = foot[1] - p.ground_height;
         break;
       case kApex:
-        v[g] = ctx_->stop_at_apex ? x[kYd] : 1.0;
+        v[g] = ApexValue(x);
         break;
       case kLiftOff:
         v[g] = lam[0];
@@ -158,7 +150,6 @@ void SeaLegSystem::GuardValues(int domain, double t, const State& x, double* v) 
         v[g] = -lam[1] - p.mu * lam[0];
         break;
       case kSlipStop:
-        kin();
         v[g] = foot_vel[0];
         break;
       case kFell:
@@ -180,9 +171,30 @@ void SeaLegSystem::GuardValues(int domain, double t, const State& x, double* v) 
 }
 
 double SeaLegSystem::GuardValue(int domain, int guard, double t, const State& x) const {
-  double v[16];
-  GuardValues(domain, t, x, v);
-  return v[guard];
+  // The cheap guards without the contact solve (toms748 and the arming samples call this).
+  const SeaLegParams& p = leg_.params();
+  switch (Kind(domain, guard)) {
+    case kApex:
+      return ApexValue(x);
+    case kFell:
+      return x[kY] - p.ground_height - p.body_min;
+    case kKneeLimit:
+      return x[kGk] - p.knee_min;
+    case kSample:
+      return ctx_->sampling ? t - ctx_->NextSampleTime(leg_) : -1.0;
+    case kStopTime:
+      return std::isfinite(ctx_->t_stop) ? t - ctx_->t_stop : -1.0;
+    default: {
+      double v[16];
+      GuardValues(domain, t, x, v);
+      return v[guard];
+    }
+  }
+}
+
+double SeaLegSystem::ApexValue(const State& x) const {
+  // Armed only after a lift-off, so the descent from the starting apex never samples it.
+  return ctx_->stop_at_apex && ctx_->log.liftoffs > 0 ? x[kYd] : 1.0;
 }
 
 int SeaLegSystem::ChooseGroundDomain(const State& x) const {

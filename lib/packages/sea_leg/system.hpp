@@ -4,7 +4,7 @@
 // Domains: flight, stick (foot fixed), slip + (foot sliding to +x, friction -mu N), slip -.
 // Guards (each with its declared crossing direction):
 //   flight:  touch-down (y_fp - ground falling)   -> eq. (11) impact, then stick / slip / flight
-//            apex (y' falling, when stop_at_apex)  -> section reached
+//            apex (y' falling, when stop_at_apex, after a lift-off) -> section reached
 //   stick:   lift-off (lambda_N falling)           -> flight
 //            cone (lambda_T - mu lambda_N rising)  -> slip -;  (-lambda_T - mu lambda_N) -> slip +
 //   slip:    lift-off (lambda_N falling)           -> flight
@@ -119,6 +119,7 @@ class SeaLegSystem {
   // slip if it slides faster than slip_speed_tol, else stick if the stick forces are in the
   // cone, else slip the way they point; flight if the normal force would pull.
   int ChooseGroundDomain(const State& x) const;
+  double ApexValue(const State& x) const;
 
  private:
   const SeaLeg& leg_;
