@@ -2,6 +2,7 @@
 
 #include "packages/aslip/package.hpp"
 #include "packages/moving_mass/package.hpp"
+#include "packages/sea_leg/package.hpp"
 #include "packages/slip/package.hpp"
 #include "packages/tslip/package.hpp"
 
@@ -14,6 +15,7 @@ const std::vector<PackageEntry>& Packages() {
       TslipPackage(),
       MovingMassPackage(),
       AslipPackage(),
+      SeaLegPackage(),
   };
   return r;
 }
