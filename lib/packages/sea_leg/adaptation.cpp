@@ -47,6 +47,9 @@ const models::ParamSpecBinder<AdaptationOptions>& AdaptationOptions::Spec() {
     s.Real(&P::converge_tol, "converge_tol", "m", "|slip| below this counts as no slip").Above(0);
     s.Real(&P::settle_tol, "settle_tol", "m", "apex height within this of its final value")
         .Above(0);
+    s.Real(&P::estimate_tol, "estimate_tol", "rad",
+           "largest estimate change (eq. 4) below which the adaptation counts as converged")
+        .Above(0);
     s.Real(&P::terrain, "terrain", "m", "ground height drawn per jump in [-terrain, terrain]")
         .AtLeast(0);
     s.Count(&P::disturb_jump, "disturb_jump", "recorded jump with a disturbed apex (-1: none)")
@@ -75,6 +78,8 @@ AdaptationAnalysis::AdaptationAnalysis(const AdaptationOptions& o) : o_(o) {
   series("step_time", "s", "apex to apex");
   series("stance_time", "s", "first touch-down to last lift-off");
   series("ground", "m", "true ground height of the jump");
+  series("friction_ratio", "1",
+         "largest |lambda_T| / lambda_N while the foot sticks with lambda_N above the weight");
   trace("foot_x", "m", "foot x from its touch-down position, every sample time from touch-down");
   trace("hip_motor", "rad", "hip motor angle phi_H, every sample time from touch-down");
   trace("knee_angle", "rad", "knee angle gamma_K, every sample time from the apex");
@@ -86,6 +91,11 @@ AdaptationAnalysis::AdaptationAnalysis(const AdaptationOptions& o) : o_(o) {
   fields_.push_back({"max_slip_speed",
                      "m/s",
                      "largest peak slip speed before convergence (all jumps if never)",
+                     {}});
+  fields_.push_back({"estimate_jumps",
+                     "1",
+                     "first recorded jump from which the estimate change stays below "
+                     "estimate_tol (NaN: never; Fig. 6a's convergence)",
                      {}});
   fields_.push_back({"total_slip", "m", "sum of |slip| over the recorded jumps", {}});
   fields_.push_back({"settle_jumps",
@@ -118,7 +128,7 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
     x = r.apex;
   }
   const size_t n = static_cast<size_t>(o_.n_jumps), m = static_cast<size_t>(o_.n_trace);
-  std::vector<double> apex(n, kNaN), slip(n, kNaN), vmax(n, kNaN);
+  std::vector<double> apex(n, kNaN), slip(n, kNaN), vmax(n, kNaN), change(n, kNaN);
   int valid = 0;
   Status st;
   for (int j = 0; j < o_.n_jumps; ++j) {
@@ -163,7 +173,9 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
     out["peak_slip_speed"][J] = r.peak_slip_speed;
     out["step_time"][J] = r.step_time;
     out["stance_time"][J] = r.stance_time;
-    out["estimate_change"][J] = o_.adapt ? ctrl.Adapt() : 0.0;
+    change[J] = o_.adapt ? ctrl.Adapt() : 0.0;
+    out["estimate_change"][J] = change[J];
+    out["friction_ratio"][J] = r.peak_friction_ratio;
     x = r.apex;
     ++valid;
   }
@@ -182,6 +194,12 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
     total += std::fabs(slip[j]);
   }
   out["jumps_to_converge"].Set(conv);
+  double est_conv = kNaN;
+  for (size_t j = v; j-- > 0;) {
+    if (!(change[j] < o_.estimate_tol)) break;
+    est_conv = double(j) + 1.0;  // the jump after the last large change
+  }
+  out["estimate_jumps"].Set(est_conv);
   out["max_slip_speed"].Set(v > 0 ? vm : kNaN);
   out["total_slip"].Set(v > 0 ? total : kNaN);
   double settle = kNaN;

@@ -25,6 +25,7 @@ struct AdaptationOptions {
   int pre_adapt = 0;           // unrecorded adaptation jumps first
   double converge_tol = 1e-4;  // |slip| below this counts as no slip [m]
   double settle_tol = 1e-3;    // apex height within this of its final value: settled [m]
+  double estimate_tol = 0.01;  // estimate change below this: adaptation converged [rad]
   double terrain = 0.0;        // ground height amplitude per jump [m]
   int disturb_jump = -1;       // recorded jump whose starting apex is disturbed (-1: none)
   double disturb_dy = 0.0;     // apex height change of that disturbance [m]

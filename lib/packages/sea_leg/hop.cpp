@@ -8,8 +8,17 @@ struct HopObserver {
   const SeaLeg& leg;
   const HopSampler& sampler;
   double peak = 0.0;
+  double ratio = 0.0;
+  double weight = 0.0;  // m_total g [N]
   void See(int d, double t, const State& x) {
     if (d == kSlipPos || d == kSlipNeg) peak = std::max(peak, std::fabs(leg.FootSpeedX(x)));
+    if (d == kStick) {
+      // How much of the friction cone the stance uses (0 for a purely vertical push).
+      Terms tm;
+      leg.Evaluate(x, &tm);
+      const Vec2 lam = SolveStickInv(tm.M.inverse(), tm.f, tm.ck).lambda;
+      if (lam[0] > kLoadedFraction * weight) ratio = std::max(ratio, std::fabs(lam[1]) / lam[0]);
+    }
     if (sampler) sampler(d, t, x);
   }
   void Step(int d, double t, const State& x) { See(d, t, x); }
@@ -32,6 +41,8 @@ HopResult SimulateHop(const SeaLeg& leg, const State& apex, HoppingController* c
   ctx.Start(leg, 0.0, hold, apex);
   SeaLegSystem sys(leg, &ctx);
   HopObserver obs{leg, sampler};
+  const SeaLegParams& lp = leg.params();
+  obs.weight = (lp.m_b + lp.m_t + lp.m_s) * lp.g;
   if (sampler) sampler(kFlight, 0.0, apex);
   const auto sim = hybrid::Simulate(sys, kFlight, 0.0, apex, opt, obs);
   const ContactLog& log = ctx.log;
@@ -43,6 +54,8 @@ HopResult SimulateHop(const SeaLeg& leg, const State& apex, HoppingController* c
   r.slip_phases = log.slip_phases;
   r.impact_loss = log.impact_energy_loss;
   r.peak_slip_speed = std::max(obs.peak, log.peak_slip_speed);
+  r.peak_friction_ratio = obs.ratio;
+  r.painleve_liftoffs = log.painleve_liftoffs;
   if (log.touchdowns > 0) {
     r.td_time = log.t_touchdown;
     r.impact_lambda_n = log.impact.lambda[0];

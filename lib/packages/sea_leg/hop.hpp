@@ -12,6 +12,8 @@
 
 namespace hopstab::sea_leg {
 
+constexpr double kLoadedFraction = 1.0;
+
 struct HopResult {
   Status status;
   State apex{};  // state at the next apex (y' = 0 in flight)
@@ -21,6 +23,10 @@ struct HopResult {
   double stance_time = kNaN;     // first touch-down -> last lift-off [s]
   double slip_distance = kNaN;   // foot x at the last lift-off minus at the first touch-down [m]
   double peak_slip_speed = 0.0;  // max |x_fp'| on the ground (steps, events) [m/s]
+  // max |lambda_T| / lambda_N while sticking and loaded (lambda_N above kLoadedFraction times
+  // the leg's weight: near lift-off lambda_N -> 0 and the ratio says nothing) (steps)
+  double peak_friction_ratio = 0.0;
+  int painleve_liftoffs = 0;  // slips resolved as separation (system.cpp)
   double impact_lambda_n = kNaN, impact_lambda_t = kNaN;  // first touch-down impulse [N s]
   double impact_lambda_t_stick = kNaN;  // eq. (11)'s tangential impulse (sticking) [N s]
   bool sliding_impact = false;

@@ -217,14 +217,29 @@ int SeaLegSystem::ChooseGroundDomain(const State& x) const {
 hybrid::Jump SeaLegSystem::OnGuard(int domain, int guard, double t, State& x) const {
   const SeaLegParams& p = leg_.params();
   ContactLog& log = ctx_->log;
+  // Entering a slip domain: if its normal-force denominator is not positive (a Painleve
+  // configuration: sliding has no consistent normal force), the complementarity problem's
+  // other candidate is separation, valid when the free foot accelerates away from the ground;
+  // take it (a lift-off), else stop with kSingular.
   auto note_slip = [&](int d) {
     if (d == kSlipPos || d == kSlipNeg) {
+      Terms tm;
+      leg_.Evaluate(x, &tm);
+      const Mat3 Minv = tm.M.inverse();
+      const SlipSolution sl = SolveSlipInv(Minv, tm.f, tm.ck, SlipSign(d), p.mu);
+      if (!(sl.denom > 0.0)) {
+        const double foot_ydd = tm.ck.W.col(0).dot(Minv * tm.f) + tm.ck.bias[0];
+        if (foot_ydd > 0.0) {
+          ++log.liftoffs;
+          ++log.painleve_liftoffs;
+          log.t_liftoff = t;
+          log.x_liftoff = tm.ck.foot[0];
+          return int(kFlight);
+        }
+        log.singular = true;
+      }
       ++log.slip_phases;
-      const ContactKinematics ck = leg_.Contact(SeaLeg::Q(x), SeaLeg::Qd(x));
-      log.peak_slip_speed = std::max(log.peak_slip_speed, std::fabs(ck.foot_vel[0]));
-      const Mat3 M = leg_.Mass(SeaLeg::Q(x));
-      const SlipSolution sl = SolveSlip(M, leg_.FreeForce(x), ck, SlipSign(d), p.mu);
-      if (!(sl.denom > 0.0)) log.singular = true;
+      log.peak_slip_speed = std::max(log.peak_slip_speed, std::fabs(tm.ck.foot_vel[0]));
     }
     return d;
   };
@@ -256,13 +271,10 @@ hybrid::Jump SeaLegSystem::OnGuard(int domain, int guard, double t, State& x) co
       return hybrid::Jump::Continue(kFlight);
     }
     case kConeNeg:
-      note_slip(kSlipNeg);
-      return log.singular ? hybrid::Jump::Stop(Outcome::kSingular)
-                          : hybrid::Jump::Continue(kSlipNeg);
-    case kConePos:
-      note_slip(kSlipPos);
-      return log.singular ? hybrid::Jump::Stop(Outcome::kSingular)
-                          : hybrid::Jump::Continue(kSlipPos);
+    case kConePos: {
+      const int d = note_slip(Kind(domain, guard) == kConeNeg ? kSlipNeg : kSlipPos);
+      return log.singular ? hybrid::Jump::Stop(Outcome::kSingular) : hybrid::Jump::Continue(d);
+    }
     case kSlipStop: {
       // At rest: stick if friction can hold the foot, else slide again (ChooseGroundDomain
       // with the tangential velocity taken as exactly zero).

@@ -65,6 +65,7 @@ struct ContactLog {
   double impact_energy_loss = 0.0;                                 // [J], all impacts
   double peak_slip_speed = 0.0;  // max |x_fp'| on the ground seen at steps and events [m/s]
   bool singular = false;         // a slip domain without a positive normal-force denominator
+  int painleve_liftoffs = 0;     // such slips resolved as separation (free foot rising)
 };
 
 struct RunContext {
