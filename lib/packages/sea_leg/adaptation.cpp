@@ -115,26 +115,31 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
   if (ctx.model_params == nullptr || ctx.integrator == nullptr || ctx.model.Name() != "sea_leg")
     return Status::Fail(Outcome::kInvalidPoint, "sea_leg_adaptation needs the sea_leg model");
   const SeaLegModelParams mp = SeaLegModelParams::Spec().Make(*ctx.model_params, "");
+  // This point's options (grid axes over analysis keys apply here; the field shapes, from
+  // n_jumps and n_trace, are the job's).
+  AdaptationOptions o = AdaptationOptions::Spec().Make(ctx.params, "");
+  o.n_jumps = o_.n_jumps;
+  o.n_trace = o_.n_trace;
   const hybrid::IntegratorOptions& opt = *ctx.integrator;
   SeaLegParams lp = mp.leg();
   const double ts = lp.sample_time;
   SeaLeg nominal(lp);
   HoppingController ctrl(nominal, mp.controller(), Estimates::Zero(mp.profile_samples));
   State x = StartApex(nominal, mp.controller(), mp.start_clearance);
-  for (int j = 0; j < o_.pre_adapt; ++j) {
+  for (int j = 0; j < o.pre_adapt; ++j) {
     const HopResult r = SimulateHop(nominal, x, &ctrl, opt);
     if (!r.status.ok()) return Status::Fail(r.status.code, "pre-adaptation: " + r.status.message);
     ctrl.Adapt();
     x = r.apex;
   }
-  const size_t n = static_cast<size_t>(o_.n_jumps), m = static_cast<size_t>(o_.n_trace);
+  const size_t n = static_cast<size_t>(o.n_jumps), m = static_cast<size_t>(o.n_trace);
   std::vector<double> apex(n, kNaN), slip(n, kNaN), vmax(n, kNaN), change(n, kNaN);
   int valid = 0;
   Status st;
-  for (int j = 0; j < o_.n_jumps; ++j) {
+  for (int j = 0; j < o.n_jumps; ++j) {
     lp.ground_height =
-        o_.terrain > 0 ? o_.terrain * (2.0 * Uniform(ctx.seed, ctx.point_index, j) - 1.0) : 0.0;
-    if (j == o_.disturb_jump) x[kY] += o_.disturb_dy;
+        o.terrain > 0 ? o.terrain * (2.0 * Uniform(ctx.seed, ctx.point_index, j) - 1.0) : 0.0;
+    if (j == o.disturb_jump) x[kY] += o.disturb_dy;
     // The controller is built on the nominal leg (it only reads lengths, g, sample time).
     const SeaLeg leg(lp);
     std::vector<double> t, xf, ph, gk, gkd;
@@ -173,7 +178,7 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
     out["peak_slip_speed"][J] = r.peak_slip_speed;
     out["step_time"][J] = r.step_time;
     out["stance_time"][J] = r.stance_time;
-    change[J] = o_.adapt ? ctrl.Adapt() : 0.0;
+    change[J] = o.adapt ? ctrl.Adapt() : 0.0;
     out["estimate_change"][J] = change[J];
     out["friction_ratio"][J] = r.peak_friction_ratio;
     x = r.apex;
@@ -184,7 +189,7 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
   const size_t v = static_cast<size_t>(valid);
   double conv = kNaN;
   for (size_t j = v; j-- > 0;) {
-    if (!(std::fabs(slip[j]) < o_.converge_tol)) break;
+    if (!(std::fabs(slip[j]) < o.converge_tol)) break;
     conv = double(j);
   }
   double vm = 0.0, total = 0.0;
@@ -196,7 +201,7 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
   out["jumps_to_converge"].Set(conv);
   double est_conv = kNaN;
   for (size_t j = v; j-- > 0;) {
-    if (!(change[j] < o_.estimate_tol)) break;
+    if (!(change[j] < o.estimate_tol)) break;
     est_conv = double(j) + 1.0;  // the jump after the last large change
   }
   out["estimate_jumps"].Set(est_conv);
@@ -204,16 +209,16 @@ Status AdaptationAnalysis::Compute(const analyses::PointContext& ctx,
   out["total_slip"].Set(v > 0 ? total : kNaN);
   double settle = kNaN;
   for (size_t j = v; v > 0 && j-- > 0;) {
-    if (!(std::fabs(apex[j] - apex[v - 1]) < o_.settle_tol)) break;
+    if (!(std::fabs(apex[j] - apex[v - 1]) < o.settle_tol)) break;
     settle = double(j);
   }
   out["settle_jumps"].Set(settle);
   double rec = kNaN;
-  if (o_.disturb_jump >= 1 && o_.disturb_jump < valid) {
-    const double ref = apex[static_cast<size_t>(o_.disturb_jump) - 1];
-    for (size_t j = static_cast<size_t>(o_.disturb_jump); j < v; ++j)
-      if (std::fabs(apex[j] - ref) < o_.settle_tol) {
-        rec = double(j - static_cast<size_t>(o_.disturb_jump)) + 1.0;
+  if (o.disturb_jump >= 1 && o.disturb_jump < valid) {
+    const double ref = apex[static_cast<size_t>(o.disturb_jump) - 1];
+    for (size_t j = static_cast<size_t>(o.disturb_jump); j < v; ++j)
+      if (std::fabs(apex[j] - ref) < o.settle_tol) {
+        rec = double(j - static_cast<size_t>(o.disturb_jump)) + 1.0;
         break;
       }
   }
