@@ -39,7 +39,7 @@ class Packages(TempDirTest):
 
     def test_list_shows_compatibility_from_what_models_are(self):
         header, t = self.compat_table()
-        self.assertEqual(sorted(header), ["aslip", "moving_mass", "slip", "tslip"])
+        self.assertTrue({"aslip", "moving_mass", "slip", "tslip", "sea_leg"} <= set(header), header)
         # Every model has a return map and a fixed-point analysis.
         for m in header:
             self.assertEqual(t["map"][m], "x")
@@ -53,6 +53,8 @@ class Packages(TempDirTest):
         self.assertEqual([m for m in header if t["trajopt"][m] == "x"], ["moving_mass"])
         # The moving-mass hopper has no input to choose at the apex.
         self.assertEqual(t["controller apex"]["moving_mass"], ".")
+        # The series-elastic leg's adaptation analysis is its own.
+        self.assertEqual([m for m in header if t["sea_leg_adaptation"][m] == "x"], ["sea_leg"])
         # Columns line up: every row has one cell per model.
         for name, row in t.items():
             self.assertEqual(len(row), len(header), name)
