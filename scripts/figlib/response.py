@@ -20,8 +20,8 @@ from hopstab_h5 import open_file as _open  # noqa: E402
 
 
 def _point_labels(f, npts):
-    """A label per flattened grid point from the dimension scales of /results/status (several
-    scales share dimension 0 in zip and random modes)."""
+    """A label per flattened grid point from the /grid dimension scales of /results/status
+    (several scales share dimension 0 in zip and random modes)."""
     ds = f["results"]["status"]
     shape = ds.shape if ds.shape else (1,)
     labels = []
@@ -30,6 +30,8 @@ def _point_labels(f, npts):
         lab = []
         for d in range(len(ds.dims)):
             for sc in ds.dims[d].values():
+                if not sc.name.startswith("/grid/"):
+                    continue  # /results' own copy of the axes (for xarray), docs/SCHEMA.md
                 key = _s(sc.attrs.get("key", sc.name)).split(".")[-1]
                 if key == "index":
                     continue
