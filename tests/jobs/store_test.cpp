@@ -187,19 +187,28 @@ TEST_F(StoreTest, IntervalSnapshotsDropJournalledRecordsButNeverAPoint) {
   ResultStore s;
   s.Open(out_, L, o, Prov);
   s.Start();
-  auto work = [&](std::uint64_t first) {
+  auto work = [&](std::uint64_t first, std::uint64_t end) {
     FinishedPoints f;
-    for (std::uint64_t i = first; i < n; i += 2) {
+    for (std::uint64_t i = first; i < end; i += 2) {
       Add(f, i);
       s.Commit(f);
       if (i % 64 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
   };
-  std::thread t0(work, 0), t1(work, 1);
+  // First half, then two more completed snapshots (the second of them started after the
+  // first half was stored, so it drops those records), then the second half.
+  std::thread t0(work, 0, n / 2), t1(work, 1, n / 2);
   t0.join();
   t1.join();
+  const std::uint64_t c0 = s.interval_snapshots();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (s.interval_snapshots() < c0 + 2 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::thread t2(work, n / 2, n), t3(work, n / 2 + 1, n);
+  t2.join();
+  t3.join();
   EXPECT_FALSE(s.failed()) << s.error();
-  EXPECT_GT(s.interval_snapshots(), 0u);
+  EXPECT_GE(s.interval_snapshots(), c0 + 2);
   // Before the final snapshot: the last interval snapshot + the journal hold every point, and
   // the journal was shortened (it holds fewer records than were committed).
   io::ResultLayout L2;
@@ -239,14 +248,14 @@ TEST_F(StoreTest, SigkillDuringIntervalSnapshotsLosesNoCommittedPoint) {
           std::vector<std::uint64_t> idx = f.index;
           s.Commit(f);
           if (write(pipefd[1], idx.data(), idx.size() * 8) < 0) _exit(3);
-          usleep(300);  // ~0.3 s in all, so the kill lands mid-run
+          usleep(500);  // >= 0.4 s in all, so the kills land mid-run
         }
       }
       s.Finish("complete", true);
       _exit(0);
     }
     close(pipefd[1]);
-    std::this_thread::sleep_for(std::chrono::milliseconds(80 + rng() % 250));
+    std::this_thread::sleep_for(std::chrono::milliseconds(80 + 50 * round + rng() % 100));
     kill(pid, SIGKILL);
     std::vector<std::uint64_t> committed;
     std::uint64_t buf[512];
