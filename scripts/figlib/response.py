@@ -24,8 +24,8 @@ import hopstab_h5 as hh  # noqa: E402
 
 
 def _point_labels(f, npts):
-    """A label per flattened grid point from the dimension scales of /results/status (several
-    scales share dimension 0 in zip and random modes)."""
+    """A label per flattened grid point from the /grid dimension scales of /results/status
+    (several scales share dimension 0 in zip and random modes)."""
     ds = f["results"]["status"]
     shape = ds.shape if ds.shape else (1,)
     labels = []
