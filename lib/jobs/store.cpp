@@ -77,6 +77,11 @@ void ResultStore::Open(const std::string& output, const io::ResultLayout& layout
                          ")");
   }
 
+  // A run killed while it rewrote the journal leaves its copy (Journal::DropBefore); the
+  // journal itself is whole, so the copy goes.
+  std::error_code ec;
+  fs::remove(paths.journal + ".tmp", ec);
+
   // What a previous run of this job left: its snapshot, then the journal on top.
   data_ = EmptyData(layout);
   if (fs::exists(paths.h5)) {
@@ -105,7 +110,6 @@ void ResultStore::Open(const std::string& output, const io::ResultLayout& layout
     if (!opt.restart) data_ = AlignFields(layout, old, std::move(old_data), output);
   }
   if (opt.restart) {
-    std::error_code ec;
     fs::remove(paths.journal, ec);
     previous_ = {};
   }
