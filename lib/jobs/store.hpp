@@ -11,6 +11,8 @@
 // them; Journal::DropBefore). Scatter before append means the copy holds every journalled
 // point (and perhaps a few whose records come after P: replaying them again is harmless), so
 // a snapshot never misses a journalled point while the workers never wait for HDF5.
+// While the sweep runs, the store's thread is the only one calling HDF5 (the library as
+// linked is not built thread-safe): nothing else may touch HDF5 between Start and Finish.
 #pragma once
 
 #include <atomic>
