@@ -48,6 +48,7 @@ def main():
     ap.add_argument("--seed", type=int, default=18)
     ap.add_argument("--timeout", type=float, default=30)
     a = ap.parse_args()
+    a.job = os.path.abspath(a.job)  # the commands run in a temporary folder
     data = open(a.file, "rb").read()
     tmp = tempfile.mkdtemp(prefix="hopstab-flip-")
     stats = {c: {"crash": 0, "hang": 0, "refused": 0, "silent": 0, "other": 0, "changed": 0}

@@ -535,8 +535,12 @@ void PreReadInChild(const std::string& path, bool with_data, std::uint64_t bytes
   const Reader r(path);
   const double size_mb = double(bytes) / 1e6;
   with_data = with_data && bytes <= kMaxChildDataBytes;
-  // Generous: a clean read goes at hundreds of MB/s; only a hang takes this long.
-  const int timeout_ms = int(std::min(3600.0, 30.0 + size_mb / 10.0) * 1000);
+  // A clean read of a hopstab file's metadata takes milliseconds and its data goes at
+  // hundreds of MB/s; HDF5 looping on a damaged file (seen in 5 of 300 flipped unsealed
+  // files, docs/RELIABILITY.md) never ends. 5 s plus 10 MB/s of what the child reads is
+  // generous even on a loaded machine or a network file system.
+  const double read_mb = with_data ? size_mb : std::min(size_mb, 1.0);
+  const int timeout_ms = int(std::min(3600.0, 5.0 + read_mb / 10.0) * 1000);
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0)
     throw RuntimeFailure("cannot read " + path + ": pipe: " + std::strerror(errno));

@@ -57,7 +57,7 @@ GridMode ParseGridMode(const std::string& file, const std::string& text) {
 }
 
 Axis ParseAxis(const std::string& file, const std::string& key, const std::string& text,
-               GridMode mode) {
+               GridMode mode, std::uint64_t max_values) {
   const std::string where = "grid." + key;
   Axis a;
   a.key = key;
@@ -109,6 +109,11 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
     if (n < 1 || n != std::floor(n) || n > 1e9)
       throw ConfigError(file, where, "malformed '" + a.spec + "': n must be an integer >= 1");
     const auto count = static_cast<std::uint64_t>(n);
+    if (count > max_values)
+      throw ConfigError(file, where, "linspace with n = " + std::to_string(count) +
+                                         " values, more than job.max_points = " +
+                                         std::to_string(max_values));
+    a.values.reserve(count);
     for (std::uint64_t i = 0; i < count; ++i) {
       // a + (b - a) i / (n - 1), with the end points exact.
       const double v = count == 1 ? lo : (i + 1 == count ? hi : lo + (hi - lo) * double(i) / double(count - 1));

@@ -47,9 +47,11 @@ class Grid {
   void Expand();
 };
 
-// Parses one axis spec; throws ConfigError(file, "grid.<key>", ...) when malformed.
+// Parses one axis spec; throws ConfigError(file, "grid.<key>", ...) when malformed, or when
+// it has more than `max_values` values (checked before any is materialised: a
+// linspace(a, b, 1e9) is refused at once, not after 8 GB).
 Axis ParseAxis(const std::string& file, const std::string& key, const std::string& text,
-               GridMode mode);
+               GridMode mode, std::uint64_t max_values = UINT64_MAX);
 GridMode ParseGridMode(const std::string& file, const std::string& text);
 
 // SplitMix64: a counter-based generator, so the i-th random sample does not depend on how

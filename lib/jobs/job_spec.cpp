@@ -232,7 +232,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
       spec = FindParam(section == "model" ? job.model->params : analysis_table, name);
     const bool enumerated = spec && !spec->choices.empty();
     Axis a = enumerated ? ChoiceAxis(*e, *spec, job.grid.mode)
-                        : ParseAxis(e->file, e->key, e->value, job.grid.mode);
+                        : ParseAxis(e->file, e->key, e->value, job.grid.mode, job.max_points);
     if (!spec || a.name == "name")
       throw ConfigError(e->file, "grid." + e->key,
                         "'" + a.section + "." + a.name + "' is not a key of [" + a.section + "]");

@@ -81,6 +81,16 @@ class HostileJobs(TempDirTest):
             "model.gamma = linspace(10, 30, 65536)\nmodel.mass = linspace(70, 90, 65536)\n"))
         self.assert_refused(job, "2^64 points", "2\\^64")
 
+    def test_linspace_memory_bomb_is_refused_before_materialising(self):
+        # linspace(..., 1e9) took 13 GB on main before the max-points error; now it is refused
+        # at once. The time bound is generous for a loaded machine; the point is "not minutes".
+        import time
+        job = write(self.path("job.ini"), SLIP_MAP_JOB.replace(
+            "model.theta_td = linspace(100, 120, 3) deg", "model.theta_td = linspace(100, 120, 1e9) deg"))
+        t0 = time.monotonic()
+        self.assert_refused(job, "linspace 1e9", "max_points")
+        self.assertLess(time.monotonic() - t0, 10)
+
     def test_empty_output(self):
         job = write(self.path("job.ini"), SLIP_MAP_JOB.replace("[job]\n", "[job]\noutput =\n"))
         self.assert_refused(job, "empty output", "job.output")
