@@ -99,7 +99,11 @@ bool LoadSweep(const std::string& path, io::ResultLayout* L, io::ResultData* D,
   if (have_h5 && fs::exists(paths.journal)) {
     io::JournalHeader h;
     io::ReadJournal(paths.journal, &h, [&](const io::JournalRecord& r) {
-      if (h.job_hash != L->job_hash || r.index >= L->points()) return;  // another job's
+      // Another job's, or records of another size than this file's fields (another hopstab's
+      // or a damaged journal): applying one would read past its payload.
+      if (h.job_hash != L->job_hash || h.payload != L->payload() || h.points != L->points() ||
+          r.index >= L->points())
+        return;
       ApplyRecord(*L, r.index, r.status, r.payload, D);
       ++n;
     });

@@ -19,9 +19,11 @@ import glob
 import os
 import random
 import shutil
+import struct
 import subprocess
 import threading
 import unittest
+import zlib
 
 from hopstab_cli import (HDF5_SIGNATURE, SEAL_BYTES, SLIP_MAP_JOB, TempDirTest, binary_available, check_seal,
                          compare, read_bytes, run, seal, unseal, write)
@@ -249,6 +251,30 @@ class DamagedFiles(TempDirTest):
                 outcomes[r.returncode] = outcomes.get(r.returncode, 0) + 1
             os.remove(p)
         print("unsealed flips: exit codes %s" % outcomes)
+
+    def test_journal_of_another_record_size_is_ignored(self):
+        # Same job hash, but records of 1 double where the file's fields need 14: applying a
+        # record read past its payload (inspect / status / merge on main).
+        import h5py
+        out = self.path("j.h5")
+        shutil.copy(self.good, out)
+        with h5py.File(out, "r") as f:
+            job_hash = f.attrs["job_hash"]
+            points = f["results/status"].size
+        job_hash = job_hash.encode() if isinstance(job_hash, str) else bytes(job_hash)
+        head = bytearray(64)
+        head[0:8] = b"HOPJRNL1"
+        head[8:24] = job_hash[:16].ljust(16, b"\0")
+        head[24:28] = struct.pack("<I", 1)
+        head[28:36] = struct.pack("<Q", points)
+        head[60:64] = struct.pack("<I", zlib.crc32(bytes(head[:60])) & 0xFFFFFFFF)
+        rec = struct.pack("<Qi", 0, 0) + struct.pack("<d", 7.0)
+        rec += struct.pack("<I", zlib.crc32(rec) & 0xFFFFFFFF)
+        write(out + ".journal", bytes(head) + rec, "wb")
+        for cmd in ("inspect", "status"):
+            r = run([cmd, out])
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertNotIn("from the journal", r.stdout)
 
     # --- two writers ------------------------------------------------------------------------------
 
