@@ -110,9 +110,9 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
       throw ConfigError(file, where, "malformed '" + a.spec + "': n must be an integer >= 1");
     const auto count = static_cast<std::uint64_t>(n);
     if (count > max_values)
-      throw ConfigError(file, where, "linspace with n = " + std::to_string(count) +
-                                         " values, more than job.max_points = " +
-                                         std::to_string(max_values));
+      throw ConfigError(file, where,
+                        "linspace with n = " + std::to_string(count) +
+                            " values, more than job.max_points = " + std::to_string(max_values));
     a.values.reserve(count);
     for (std::uint64_t i = 0; i < count; ++i) {
       // a + (b - a) i / (n - 1), with the end points exact.
