@@ -44,8 +44,7 @@ bool DecodeHeader(const char* b, JournalHeader* h) {
 }
 
 // Replays records from an open fd; returns the offset after the last valid one.
-long long Replay(int fd, const JournalHeader& h,
-                 const std::function<void(const JournalRecord&)>& fn) {
+long long Replay(int fd, const JournalHeader& h, const std::function<void(const JournalRecord&)>& fn) {
   const size_t rs = 8 + 4 + 8 * size_t(h.payload) + 4;
   std::vector<char> buf(rs * 4096);
   long long off = kHeaderSize;

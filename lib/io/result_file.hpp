@@ -29,7 +29,7 @@ struct AxisLayout {
 struct FieldLayout {
   std::string name, units, doc;
   std::vector<std::uint64_t> shape;  // per point
-  std::vector<std::string> dims;     // names of the trailing dimensions
+  std::vector<std::string> dims;                 // names of the trailing dimensions
   std::vector<std::vector<std::string>> labels;  // per trailing dimension, or empty
   bool run_dependent = false;                    // stored under /timings (docs/CONTRACTS.md)
   std::uint64_t size() const {
