@@ -100,6 +100,8 @@ def to_xarray_layout(src, dst):
     shutil.copy(src, dst)
     with h5py.File(dst, "r+") as f:
         r = f["results"]
+        if any(isinstance(r[n], h5py.Dataset) and h5py.h5ds.is_scale(r[n].id) for n in r):
+            return  # hopstab already writes this layout (the copy is the file itself)
         st = r["status"][()]
         fields = [n for n in r if n != "status"]
         grid = [n for n in f["grid"] if n != "index"]

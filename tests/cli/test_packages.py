@@ -107,6 +107,8 @@ class Packages(TempDirTest):
             for k, d in f["results"].items():
                 if k == "status" or not isinstance(d, h5py.Dataset) or d.dtype.kind != "f":
                     continue
+                if h5py.h5ds.is_scale(d.id):
+                    continue  # a coordinate (the grid axis' copy for xarray)
                 if d.shape[: st.ndim] != st.shape:
                     continue  # a dimension scale
                 self.assertTrue(np.all(np.isnan(d[0])), k)

@@ -68,7 +68,7 @@ def expected_grid(path):
         else:
             lengths.append(len(v.split(",")))
     if mode == "cartesian":
-        shape = tuple(lengths)
+        shape = tuple(lengths) or (1,)  # a job without axes is one point
     else:
         shape = (lengths[0],)
     return mode, shape, axes

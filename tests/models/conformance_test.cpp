@@ -141,8 +141,9 @@ TEST(ModelPackages, NothingOutsideAPackageSeesItsModel) {
                                      target.rfind("package.hpp", 0) == 0;
           EXPECT_TRUE(own || registry_line) << rel << ": " << line;
         }
-        if (rel.rfind("lib/io/", 0) != 0)
+        if (rel.rfind("lib/io/", 0) != 0) {
           EXPECT_EQ(line.find("dynamic_cast"), std::string::npos) << rel << ": " << line;
+        }
       }
     }
 }
