@@ -1,5 +1,7 @@
 // `hopstab inspect` and `hopstab status`: what a result file holds and how far its sweep is.
+#include <algorithm>
 #include <filesystem>
+#include <iomanip>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -14,14 +16,58 @@ namespace hopstab::cli {
 namespace fs = std::filesystem;
 
 namespace {
-std::string OneFile(const std::vector<std::string>& args, const char* cmd) {
-  if (args.size() != 1)
-    throw ConfigError("", "", std::string("usage: hopstab ") + cmd + " FILE.h5");
-  if (!fs::exists(args[0])) throw ConfigError(args[0], "", "no such file");
-  return args[0];
+// The files named: each FILE as given, each DIR as its *.h5 files (sorted; not recursive;
+// OUT.h5.tmp snapshots in progress are not result files).
+std::vector<std::string> Expand(const std::vector<std::string>& args, const char* cmd) {
+  if (args.empty())
+    throw ConfigError("", "", std::string("usage: hopstab ") + cmd + " FILE.h5|DIR ...");
+  std::vector<std::string> out;
+  for (const std::string& a : args) {
+    std::error_code ec;
+    if (fs::is_directory(a, ec)) {
+      std::vector<std::string> in_dir;
+      for (const fs::directory_entry& e : fs::directory_iterator(a, ec))
+        if (e.path().extension() == ".h5" && e.is_regular_file(ec))
+          in_dir.push_back(e.path().string());
+      if (ec) throw ConfigError(a, "", "cannot list the folder: " + ec.message());
+      if (in_dir.empty()) throw ConfigError(a, "", "a folder without .h5 files");
+      std::sort(in_dir.begin(), in_dir.end());
+      out.insert(out.end(), in_dir.begin(), in_dir.end());
+    } else {
+      out.push_back(a);
+    }
+  }
+  return out;
 }
 
-void PrintCounts(const io::ResultData& data, std::ostream& out) {
+// Runs `one` on every file; a file that fails is reported and the others still run. The
+// exit code is the worst one (2 bad name, 3 unreadable file).
+template <class F>
+int ForEachFile(const std::vector<std::string>& files, F one) {
+  int worst = kExitOk;
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (i) std::cout << "\n";
+    int code = kExitOk;
+    try {
+      if (!fs::exists(files[i])) throw ConfigError(files[i], "", "no such file");
+      one(files[i]);
+    } catch (const ConfigError& e) {
+      std::cerr << "hopstab: error: " << e.what() << "\n";
+      code = kExitUsage;
+    } catch (const RuntimeFailure& e) {
+      std::cerr << "hopstab: error: " << e.what() << "\n";
+      code = kExitRuntime;
+    }
+    worst = std::max(worst, code);
+  }
+  return worst;
+}
+
+struct Counts {
+  std::uint64_t ok = 0, pending = 0, failed = 0, other = 0;
+};
+
+Counts PrintCounts(const io::ResultData& data, std::ostream& out) {
   std::uint64_t ok = 0, pending = 0, failed = 0, other = 0;
   std::map<int, std::uint64_t> failures;
   for (const auto& [code, n] : jobs::CountStatus(data)) {
@@ -43,6 +89,7 @@ void PrintCounts(const io::ResultData& data, std::ostream& out) {
   for (const auto& [code, n] : failures)
     out << "  failed " << OutcomeName(Outcome(code)) << ": " << n << " ("
         << OutcomeDescription(Outcome(code)) << ")\n";
+  return {ok, pending, failed, other};
 }
 
 std::map<std::string, std::string> ReadProgress(const std::string& path) {
@@ -55,10 +102,8 @@ std::map<std::string, std::string> ReadProgress(const std::string& path) {
   }
   return kv;
 }
-}  // namespace
 
-int Inspect(const std::vector<std::string>& args) {
-  const std::string path = OneFile(args, "inspect");
+void InspectOne(const std::string& path) {
   io::ResultLayout L;
   io::ResultData D;
   io::Provenance P;
@@ -94,11 +139,14 @@ int Inspect(const std::vector<std::string>& args) {
               << ".journal not yet in the snapshot)\n";
   if (P.text.count("state"))
     std::cout << "state: " << P.text["state"] << ", updated " << P.text["updated_utc"] << "\n";
-  return kExitOk;
 }
 
-int Status(const std::vector<std::string>& args) {
-  const std::string path = OneFile(args, "status");
+struct StatusRow {
+  std::string file, job, state;
+  Counts counts;
+};
+
+StatusRow StatusOne(const std::string& path) {
   io::ResultLayout L;
   io::ResultData D;
   io::Provenance P;
@@ -107,7 +155,7 @@ int Status(const std::vector<std::string>& args) {
   std::cout << path << ": job " << L.job_name << ", hash " << L.job_hash;
   if (L.shard_count) std::cout << ", shard " << L.shard_index << "/" << L.shard_count;
   std::cout << "\n";
-  PrintCounts(D, std::cout);
+  const Counts counts = PrintCounts(D, std::cout);
   std::uint64_t pending = 0;
   for (auto s : D.status) pending += Outcome(s) == Outcome::kPending;
   const bool running = io::OutputLock::IsHeld(path);
@@ -121,7 +169,54 @@ int Status(const std::vector<std::string>& args) {
     if (pending && rate > 0) std::cout << "; ETA " << double(pending) / rate << " s at that rate";
   }
   std::cout << "\n";
-  return kExitOk;
+  return {path, L.job_name, state, counts};
 }
+}  // namespace
+
+void InspectOptions(Options& o) {
+  o.hidden.add_options()("files", po::value<std::vector<std::string>>(), "files");
+  o.pos.add("files", -1);
+}
+
+int Inspect(const std::vector<std::string>& args) {
+  po::variables_map vm;
+  if (!Parse("inspect", args, &vm)) return kExitOk;
+  const auto files = Expand(
+      vm.count("files") ? vm["files"].as<std::vector<std::string>>() : std::vector<std::string>{},
+      "inspect");
+  return ForEachFile(files, InspectOne);
+}
+
+void StatusOptions(Options& o) {
+  o.hidden.add_options()("files", po::value<std::vector<std::string>>(), "files");
+  o.pos.add("files", -1);
+}
+
+int Status(const std::vector<std::string>& args) {
+  po::variables_map vm;
+  if (!Parse("status", args, &vm)) return kExitOk;
+  const auto files = Expand(
+      vm.count("files") ? vm["files"].as<std::vector<std::string>>() : std::vector<std::string>{},
+      "status");
+  std::vector<StatusRow> rows;
+  const int code = ForEachFile(files, [&](const std::string& p) { rows.push_back(StatusOne(p)); });
+  if (files.size() > 1) {
+    // One line per file that could be read, aligned, for a folder of many jobs.
+    size_t wf = 4, wj = 3;
+    for (const StatusRow& r : rows) wf = std::max(wf, r.file.size()), wj = std::max(wj, r.job.size());
+    std::cout << "\n" << std::left << std::setw(int(wf + 2)) << "file" << std::setw(int(wj + 2))
+              << "job" << std::right << std::setw(10) << "ok" << std::setw(10) << "failed"
+              << std::setw(10) << "pending" << "  state\n";
+    for (const StatusRow& r : rows)
+      std::cout << std::left << std::setw(int(wf + 2)) << r.file << std::setw(int(wj + 2)) << r.job
+                << std::right << std::setw(10) << r.counts.ok << std::setw(10) << r.counts.failed
+                << std::setw(10) << r.counts.pending << "  " << r.state << "\n";
+    if (rows.size() < files.size())
+      std::cout << (files.size() - rows.size()) << " of " << files.size()
+                << " files could not be read (see the errors above)\n";
+  }
+  return code;
+}
+
 
 }  // namespace hopstab::cli

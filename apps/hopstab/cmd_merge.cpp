@@ -14,7 +14,16 @@
 namespace hopstab::cli {
 namespace fs = std::filesystem;
 
-int Merge(const std::vector<std::string>& args) {
+void MergeOptions(Options& o) {
+  o.hidden.add_options()("files", po::value<std::vector<std::string>>(), "OUT.h5 SHARD.h5 ...");
+  o.pos.add("files", -1);
+}
+
+int Merge(const std::vector<std::string>& argv) {
+  po::variables_map vm;
+  if (!Parse("merge", argv, &vm)) return kExitOk;
+  const std::vector<std::string> args =
+      vm.count("files") ? vm["files"].as<std::vector<std::string>>() : std::vector<std::string>{};
   if (args.size() < 2) throw ConfigError("", "", "usage: hopstab merge OUT.h5 SHARD.h5 ...");
   const std::string out = args[0];
   if (fs::exists(out)) throw OutputConflict(out + " exists; refusing to overwrite it (remove it first)");

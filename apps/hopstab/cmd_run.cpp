@@ -1,56 +1,49 @@
 // `hopstab run` and `hopstab validate`.
 #include <unistd.h>
 
-#include <boost/program_options.hpp>
+#include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
 #include "common/errors.hpp"
 #include "jobs/job_spec.hpp"
 #include "jobs/runner.hpp"
+#include "resolved_job.hpp"
 
 namespace hopstab::cli {
-namespace po = boost::program_options;
 
 namespace {
-po::variables_map ParseArgs(const std::vector<std::string>& args, po::options_description& desc,
-                            const char* usage) {
-  po::positional_options_description pos;
-  pos.add("job", 1);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(desc).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    throw ConfigError("", "", std::string(e.what()) + "\n" + usage);
-  }
-  if (!vm.count("job")) throw ConfigError("", "", std::string("missing JOB.ini\n") + usage);
-  return vm;
-}
-
+// Shell-quotes unless every character is one no POSIX shell treats specially, so a printed
+// command pastes as it is (linspace(10,40,300) needs quotes: '(' is shell syntax).
 std::string Quote(const std::string& s) {
-  if (s.find_first_of(" \t'\"$") == std::string::npos) return s;
+  const std::string safe =
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./,:@%";
+  if (!s.empty() && s.find_first_not_of(safe) == std::string::npos) return s;
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
 }  // namespace
 
-int Run(const std::vector<std::string>& args) {
-  const char* usage =
-      "usage: hopstab run JOB.ini [--threads N] [--output FILE] [--set section.key=value ...] "
-      "[--dry-run] [--quiet] [--restart] [--retry-failed] [--shard I/N]";
-  po::options_description desc("run");
-  desc.add_options()("job", po::value<std::string>(), "job file")
-      ("threads", po::value<int>()->default_value(0), "threads (0 = all cores)")
-      ("output", po::value<std::string>(), "result file")
-      ("set", po::value<std::vector<std::string>>()->composing(), "override section.key=value")
+void RunOptions(Options& o) {
+  o.visible.add_options()
+      ("threads,j", po::value<int>()->default_value(0), "threads (0 = all cores)")
+      ("output,o", po::value<std::string>(), "result file (default: [job] output)")
+      ("set", po::value<std::vector<std::string>>()->composing(),
+       "override section.key=value (repeatable)")
       ("dry-run", "print grid size and an estimate; write nothing")
-      ("quiet", "no progress line")
+      ("quiet,q", "no progress line")
       ("restart", "discard previous results of this job")
       ("retry-failed", "recompute failed points")
       ("shard", po::value<std::string>(), "compute shard I of N (1-based)");
-  po::variables_map vm = ParseArgs(args, desc, usage);
+  o.hidden.add_options()("job", po::value<std::string>(), "job file");
+  o.pos.add("job", 1);
+}
+
+int Run(const std::vector<std::string>& args) {
+  po::variables_map vm;
+  if (!Parse("run", args, &vm)) return kExitOk;
+  if (!vm.count("job")) throw ConfigError("", "", "missing JOB.ini (hopstab help run)");
   // Handlers first: a signal while the job is parsed then ends the run before it writes.
   if (!vm.count("dry-run")) jobs::InstallStopHandlers();
   const std::vector<std::string> sets =
@@ -83,20 +76,33 @@ int Run(const std::vector<std::string>& args) {
   std::string resume = "hopstab run " + Quote(vm["job"].as<std::string>());
   for (const std::string& s : sets) resume += " --set " + Quote(s);
   resume += " --output " + Quote(jobs::OutputPath(job, opt));
-  if (opt.shard_count) resume += " --shard " + vm["shard"].as<std::string>();
+  if (opt.shard_count) resume += " --shard " + Quote(vm["shard"].as<std::string>());
+  if (!vm["threads"].defaulted()) resume += " --threads " + std::to_string(opt.threads);
   opt.resume_command = resume;
   return jobs::RunJob(job, opt, std::cout, std::cerr);
 }
 
+void ValidateOptions(Options& o) {
+  o.visible.add_options()
+      ("set", po::value<std::vector<std::string>>()->composing(),
+       "override section.key=value (repeatable)")
+      ("print,p", "print the resolved job (includes and --set applied, defaults filled in) "
+                  "as a job file, in the units it was written in");
+  o.hidden.add_options()("job", po::value<std::string>(), "job file");
+  o.pos.add("job", 1);
+}
+
 int Validate(const std::vector<std::string>& args) {
-  const char* usage = "usage: hopstab validate JOB.ini [--set section.key=value ...]";
-  po::options_description desc("validate");
-  desc.add_options()("job", po::value<std::string>(), "job file")
-      ("set", po::value<std::vector<std::string>>()->composing(), "override section.key=value");
-  po::variables_map vm = ParseArgs(args, desc, usage);
+  po::variables_map vm;
+  if (!Parse("validate", args, &vm)) return kExitOk;
+  if (!vm.count("job")) throw ConfigError("", "", "missing JOB.ini (hopstab help validate)");
   const std::vector<std::string> sets =
       vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   jobs::JobSpec job = jobs::LoadJob(vm["job"].as<std::string>(), sets);
+  if (vm.count("print")) {
+    std::cout << ResolvedJobText(job);
+    return kExitOk;
+  }
   std::cout << job.file << ": ok: job " << job.name << ", model " << job.model->name
             << ", analysis " << job.analysis->name << ", " << job.grid.Size() << " grid points";
   if (!job.grid.axes.empty()) {

@@ -23,16 +23,22 @@ std::string ParamSpec::RangeText() const {
     for (size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
     return s + "}";
   }
+  if (text) return "text";
   std::string s = (min_inclusive && std::isfinite(min)) ? "[" : "(";
   s += Num(min) + ", " + Num(max);
-  s += (max_inclusive && std::isfinite(max)) ? "]" : ")";
+  s += (max_inclusive && (std::isfinite(max) || inf_allowed)) ? "]" : ")";
   if (integer) s += " integer";
   if (!unit.empty() && unit != "1") s += " " + unit;
   return s;
 }
 
 std::string ParamSpec::Check(double v) const {
-  if (!std::isfinite(v)) return "must be a finite number, got " + Num(v);
+  const bool inf_ok = inf_allowed && std::isinf(v) && v > 0;
+  if (!std::isfinite(v) && !inf_ok)
+    return "must be a finite number" +
+           std::string(std::isinf(v) && v > 0 && std::isinf(max) ? " (inf is not a value of this key)"
+                                                                   : "") +
+           ", got " + Num(v);
   if (!choices.empty()) {
     if (v < 0 || v >= double(choices.size()) || v != std::floor(v))
       return "must be " + RangeText();
@@ -43,6 +49,18 @@ std::string ParamSpec::Check(double v) const {
   bool hi_ok = max_inclusive ? v <= max : v < max;
   if (!lo_ok || !hi_ok) return "must be in " + RangeText() + ", got " + Num(v);
   return {};
+}
+
+std::string ParamSpec::DefaultText() const {
+  if (text) return default_text.empty() ? "none" : default_text;
+  if (!choices.empty()) {
+    const auto i = size_t(std::isfinite(default_value) ? default_value : 0.0);
+    return i < choices.size() ? choices[i] : choices[0];
+  }
+  if (std::isnan(default_value)) return alternative.empty() ? "required" : "or " + alternative;
+  std::ostringstream s;
+  s << default_value;
+  return s.str();
 }
 
 const ParamSpec* FindParam(const ParamTable& table, const std::string& key) {

@@ -29,6 +29,12 @@ struct ParamSpec {
   // For a required pair (e.g. gamma or k): the other key. Exactly one of the two must be
   // given; the one not given stays NaN.
   std::string alternative = {};
+  // +inf is a value of the key ("inf = unlimited"): set by AtMost(inf). Other keys whose
+  // range is unbounded above refuse inf (a mass or a length of inf means nothing).
+  bool inf_allowed = false;
+  // A text key (the [job] name, output, ...): documented by the same tables, not a number.
+  bool text = false;
+  std::string default_text = {};  // what a text key defaults to, for the reference
 
   // Named construction, so a row reads as what it says instead of positional booleans:
   //   ParamSpec::Real("l0", "m", "leg rest length").Default(1.0).Above(0)
@@ -43,14 +49,30 @@ struct ParamSpec {
   ParamSpec& Above(double lo) { min = lo; min_inclusive = false; return *this; }
   ParamSpec& AtLeast(double lo) { min = lo; min_inclusive = true; return *this; }
   ParamSpec& Below(double hi) { max = hi; max_inclusive = false; return *this; }
-  ParamSpec& AtMost(double hi) { max = hi; max_inclusive = true; return *this; }
+  ParamSpec& AtMost(double hi) {
+    max = hi;
+    max_inclusive = true;
+    inf_allowed = hi == std::numeric_limits<double>::infinity();
+    return *this;
+  }
+  // A text key with its default described in words ("the file's stem").
+  static ParamSpec Text(std::string key, std::string doc, std::string default_text) {
+    ParamSpec p = Real(std::move(key), "", std::move(doc));
+    p.text = true;
+    p.default_text = std::move(default_text);
+    return p;
+  }
   ParamSpec& Integer() { integer = true; return *this; }
   ParamSpec& Choices(std::vector<std::string> words) { choices = std::move(words); return *this; }
   // Required, or (with `other`) one of a required pair such as gamma / k.
   ParamSpec& Required() { default_value = std::numeric_limits<double>::quiet_NaN(); return *this; }
   ParamSpec& OrElse(std::string other) { Required(); alternative = std::move(other); return *this; }
 
-  bool required() const { return default_value != default_value && choices.empty(); }
+  bool required() const {
+    return default_value != default_value && choices.empty() && !text;
+  }
+  // The default as the reference prints it: the number, the choice word, "required", ...
+  std::string DefaultText() const;
   // "(0, inf) kg" style description of the valid range, for messages and `hopstab list`.
   std::string RangeText() const;
   // Empty when `v` is allowed, else what is wrong ("must be > 0, got -1").

@@ -18,11 +18,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::set<std::string> kSections = {"job", "model", "grid", "analysis", "integrator"};
-const std::set<std::string> kJobKeys = {
-    "name",       "analysis", "description",          "seed",
-    "max_points", "output",   "journal_sync_seconds", "snapshot_seconds",
-    "chunk"};
-
 std::string Num17(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.17g", v);
@@ -37,8 +32,11 @@ double ParseValue(const ParamSpec& spec, const IniEntry& e, const std::string& w
     throw ConfigError(e.file, where, "'" + e.value + "' is not allowed; " + spec.RangeText());
   }
   std::string err;
-  auto q = ParseQuantity(e.value, &err);
+  auto q = ParseQuantity(e.value, &err, spec.inf_allowed);
   if (!q) throw ConfigError(e.file, where, err + " (expected " + spec.RangeText() + ")");
+  // The written unit must have the key's dimension (l0 = 100 deg is not a length).
+  const std::string bad = UnitMismatch(q->unit, spec.unit);
+  if (!bad.empty()) throw ConfigError(e.file, where, bad);
   return q->si_value;
 }
 
@@ -53,11 +51,14 @@ std::uint64_t PositiveInteger(const IniEntry& e, const std::string& where, doubl
   return static_cast<std::uint64_t>(q->si_value);
 }
 
-double PositiveReal(const IniEntry& e, const std::string& where) {
+// A [job] time in seconds (a unit of time may be written).
+double PositiveSeconds(const IniEntry& e, const std::string& where) {
   std::string err;
   auto q = ParseQuantity(e.value, &err);
   if (!q || !(q->si_value > 0))
-    throw ConfigError(e.file, where, "'" + e.value + "' must be a number > 0");
+    throw ConfigError(e.file, where, "'" + e.value + "' must be a number > 0 (seconds)");
+  const std::string bad = UnitMismatch(q->unit, "s");
+  if (!bad.empty()) throw ConfigError(e.file, where, bad);
   return q->si_value;
 }
 
@@ -121,6 +122,45 @@ ParamSet ResolveSection(const IniDoc& doc, const std::string& section, const Par
 
 }  // namespace
 
+const ParamTable& JobKeys() {
+  static const ParamTable t = [] {
+    const JobSpec d;
+    ParamTable k;
+    k.push_back(ParamSpec::Text("analysis", "the analysis each grid point runs (hopstab list)",
+                                "required"));
+    k.push_back(ParamSpec::Text("name", "the job's name: the default output and the identity",
+                                "the job file's stem"));
+    k.push_back(ParamSpec::Text("description", "free text, stored in the result file", ""));
+    k.push_back(ParamSpec::Real("seed", "1", "seed of random grids and per-point randomness")
+                    .Default(double(d.seed))
+                    .AtLeast(0)
+                    .AtMost(1.8e19)
+                    .Integer());
+    k.push_back(ParamSpec::Real("max_points", "1", "refuse grids with more points than this")
+                    .Default(double(d.max_points))
+                    .AtLeast(1)
+                    .AtMost(1e12)
+                    .Integer());
+    k.push_back(ParamSpec::Text("output", "result file (--output overrides)",
+                                "results/<name>.h5"));
+    k.push_back(ParamSpec::Real("journal_sync_seconds", "s",
+                                "fsync the crash journal at most this often")
+                    .Default(d.journal_sync_seconds)
+                    .Above(0));
+    k.push_back(ParamSpec::Real("snapshot_seconds", "s",
+                                "rewrite the HDF5 snapshot at most this often")
+                    .Default(d.snapshot_seconds)
+                    .Above(0));
+    k.push_back(ParamSpec::Real("chunk", "1", "points per scheduling chunk")
+                    .Default(double(d.chunk))
+                    .AtLeast(1)
+                    .AtMost(1e6)
+                    .Integer());
+    return k;
+  }();
+  return t;
+}
+
 std::string Fnv1a64Hex(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (unsigned char c : text) {
@@ -164,10 +204,11 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
 
   // [job]
   for (const IniEntry* e : doc.Section("job"))
-    if (!kJobKeys.count(e->key))
-      throw ConfigError(e->file, "job." + e->key,
-                        "unknown key; allowed keys: analysis, name, description, seed, "
-                        "max_points, output, chunk, journal_sync_seconds, snapshot_seconds");
+    if (!FindParam(JobKeys(), e->key)) {
+      std::string allowed;
+      for (const ParamSpec& p : JobKeys()) allowed += (allowed.empty() ? "" : ", ") + p.key;
+      throw ConfigError(e->file, "job." + e->key, "unknown key; allowed keys: " + allowed);
+    }
   const IniEntry* an = doc.Find("job", "analysis");
   if (!an) throw ConfigError(path, "job.analysis", "missing required key");
   job.analysis = packages::FindAnalysis(an->value);
@@ -190,9 +231,9 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   if (const IniEntry* e = doc.Find("job", "chunk"))
     job.chunk = PositiveInteger(*e, "job.chunk", 1, 1e6);
   if (const IniEntry* e = doc.Find("job", "journal_sync_seconds"))
-    job.journal_sync_seconds = PositiveReal(*e, "job.journal_sync_seconds");
+    job.journal_sync_seconds = PositiveSeconds(*e, "job.journal_sync_seconds");
   if (const IniEntry* e = doc.Find("job", "snapshot_seconds"))
-    job.snapshot_seconds = PositiveReal(*e, "job.snapshot_seconds");
+    job.snapshot_seconds = PositiveSeconds(*e, "job.snapshot_seconds");
   job.output = "results/" + job.name + ".h5";
   if (const IniEntry* e = doc.Find("job", "output")) job.output = e->value;
 
@@ -242,6 +283,8 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     if (!spec || a.name == "name")
       throw ConfigError(e->file, "grid." + e->key,
                         "'" + a.section + "." + a.name + "' is not a key of [" + a.section + "]");
+    const std::string bad_unit = enumerated ? "" : UnitMismatch(a.unit, spec->unit);
+    if (!bad_unit.empty()) throw ConfigError(e->file, "grid." + e->key, bad_unit);
     for (double v : a.values) {
       std::string why = spec->Check(v);
       if (!why.empty()) throw ConfigError(e->file, "grid." + e->key, "axis value " + why);

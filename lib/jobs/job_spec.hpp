@@ -47,6 +47,9 @@ struct JobSpec {
   std::string hash;       // 16 hex digits
 };
 
+// The [job] keys (name, analysis, output, seed, ...), for messages and the job-file reference.
+const ParamTable& JobKeys();
+
 // Parses and validates; throws ConfigError naming file, key and what is allowed.
 JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrides);
 
