@@ -26,7 +26,8 @@ std::string AxisColumn(const io::AxisLayout& a) {
   if (a.written_unit.empty() || a.written_unit == a.units || !a.labels.empty()) return a.name;
   std::string u;
   for (char c : a.written_unit)
-    u += c == '/' ? std::string("_per_") : (std::isalnum((unsigned char)c) ? std::string(1, c) : "_");
+    u += c == '/' ? std::string("_per_")
+                  : (std::isalnum((unsigned char)c) ? std::string(1, c) : "_");
   return a.name + "_" + u;
 }
 
@@ -136,10 +137,10 @@ void WriteJson(const Table& t, std::ostream& out) {
 }  // namespace
 
 void ExportOptions(Options& o) {
-  o.visible.add_options()
-      ("format,f", po::value<std::string>()->default_value("csv"), "csv or json")
-      ("output,o", po::value<std::string>(), "write to this file (refused if it exists); "
-                                             "default: standard output");
+  o.visible.add_options()("format,f", po::value<std::string>()->default_value("csv"),
+                          "csv or json")("output,o", po::value<std::string>(),
+                                         "write to this file (refused if it exists); "
+                                         "default: standard output");
   o.hidden.add_options()("file", po::value<std::string>(), "result file");
   o.pos.add("file", 1);
 }

@@ -1,8 +1,8 @@
 // `hopstab inspect` and `hopstab status`: what a result file holds and how far its sweep is.
 #include <algorithm>
 #include <filesystem>
-#include <iomanip>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 
@@ -203,10 +203,13 @@ int Status(const std::vector<std::string>& args) {
   if (files.size() > 1) {
     // One line per file that could be read, aligned, for a folder of many jobs.
     size_t wf = 4, wj = 3;
-    for (const StatusRow& r : rows) wf = std::max(wf, r.file.size()), wj = std::max(wj, r.job.size());
-    std::cout << "\n" << std::left << std::setw(int(wf + 2)) << "file" << std::setw(int(wj + 2))
-              << "job" << std::right << std::setw(10) << "ok" << std::setw(10) << "failed"
-              << std::setw(10) << "pending" << "  state\n";
+    for (const StatusRow& r : rows)
+      wf = std::max(wf, r.file.size()), wj = std::max(wj, r.job.size());
+    std::cout << "\n"
+              << std::left << std::setw(int(wf + 2)) << "file" << std::setw(int(wj + 2)) << "job"
+              << std::right << std::setw(10) << "ok" << std::setw(10) << "failed" << std::setw(10)
+              << "pending"
+              << "  state\n";
     for (const StatusRow& r : rows)
       std::cout << std::left << std::setw(int(wf + 2)) << r.file << std::setw(int(wj + 2)) << r.job
                 << std::right << std::setw(10) << r.counts.ok << std::setw(10) << r.counts.failed
@@ -217,6 +220,5 @@ int Status(const std::vector<std::string>& args) {
   }
   return code;
 }
-
 
 }  // namespace hopstab::cli

@@ -30,7 +30,7 @@ void PrintKeys(const ParamTable& t, const std::string& indent) {
   std::vector<std::string> keys, units, dflts, ranges;
   for (const ParamSpec& p : t) {
     keys.push_back(p.key);
-    units.push_back(p.unit);
+    units.push_back(p.UnitText());
     dflts.push_back(p.DefaultText());
     ranges.push_back(p.RangeText());
   }
@@ -38,8 +38,8 @@ void PrintKeys(const ParamTable& t, const std::string& indent) {
             wd = int(Widest(dflts, 8)) + 1, wr = int(Widest(ranges, 8)) + 1;
   for (size_t i = 0; i < t.size(); ++i)
     std::cout << indent << std::left << std::setw(wk) << keys[i] << std::setw(wu) << units[i]
-              << "default " << std::setw(wd) << dflts[i] << "range " << std::setw(wr)
-              << ranges[i] << t[i].doc << "\n";
+              << "default " << std::setw(wd) << dflts[i] << "range " << std::setw(wr) << ranges[i]
+              << t[i].doc << "\n";
 }
 
 // Rows: analyses, then controllers; columns: models; "x" = works, "." = does not (the
@@ -121,9 +121,10 @@ int ListAnalysis(const analyses::AnalysisEntry& a, const models::ModelEntry* onl
   std::cout << "analysis " << a.name << ": " << a.doc << "\n";
   std::cout << "works with models: {" << packages::ModelsFor(a) << "}\n";
   if (only && !packages::Incompatibility(a, *only).empty())
-    throw ConfigError("", "list", "analysis " + a.name + " does not work with model " +
-                                      only->name + " (" + packages::Incompatibility(a, *only) +
-                                      "); models that qualify: {" + packages::ModelsFor(a) + "}");
+    throw ConfigError("", "list",
+                      "analysis " + a.name + " does not work with model " + only->name + " (" +
+                          packages::Incompatibility(a, *only) + "); models that qualify: {" +
+                          packages::ModelsFor(a) + "}");
   for (const models::ModelEntry& m : packages::Models()) {
     if (only && only != &m) continue;
     if (!packages::Incompatibility(a, m).empty()) continue;
@@ -162,8 +163,9 @@ int ListController(const control::ControllerEntry& c, const models::ModelEntry* 
     PrintKeys(c.params(m), "  ");
   }
   if (!any)
-    throw ConfigError("", "list", "controller " + c.name + " does not apply to model " +
-                                      (only ? only->name : std::string("any model")));
+    throw ConfigError("", "list",
+                      "controller " + c.name + " does not apply to model " +
+                          (only ? only->name : std::string("any model")));
   return kExitOk;
 }
 
@@ -179,6 +181,7 @@ std::string Cell(const std::string& s) {
 // dimension: an unknown one is a bug in a table, refused here so the reference test fails.
 std::string WrittenUnits(const ParamSpec& p) {
   if (p.text || !p.choices.empty() || p.unit.empty()) return "";
+  if (!p.unit_from.empty()) return "those of the " + p.unit_from + " component";
   const auto d = DimensionOf(p.unit);
   if (!d)
     throw std::logic_error("key " + p.key + ": unit '" + p.unit +
@@ -192,9 +195,8 @@ void MarkdownKeys(std::ostream& out, const ParamTable& t) {
   out << "| key | unit | default | range | written units | meaning |\n";
   out << "|---|---|---|---|---|---|\n";
   for (const ParamSpec& p : t)
-    out << "| `" << p.key << "` | " << Cell(p.unit) << " | " << Cell(p.DefaultText()) << " | "
-        << Cell(p.RangeText()) << " | " << Cell(WrittenUnits(p)) << " | " << Cell(p.doc)
-        << " |\n";
+    out << "| `" << p.key << "` | " << Cell(p.UnitText()) << " | " << Cell(p.DefaultText()) << " | "
+        << Cell(p.RangeText()) << " | " << Cell(WrittenUnits(p)) << " | " << Cell(p.doc) << " |\n";
   out << "\n";
 }
 
@@ -286,9 +288,9 @@ int List(const std::vector<std::string>& args) {
   for (const auto& a : packages::Analyses()) all += (all.empty() ? "" : ", ") + a.name;
   for (const auto& m : packages::Models()) all += ", " + m.name;
   for (const auto& c : control::ControllerRegistry()) all += ", " + c.name;
-  throw ConfigError("", "list",
-                    "'" + names[0] + "' is not an analysis, model or controller; one of {" +
-                        all + "}");
+  throw ConfigError(
+      "", "list",
+      "'" + names[0] + "' is not an analysis, model or controller; one of {" + all + "}");
 }
 
 }  // namespace hopstab::cli

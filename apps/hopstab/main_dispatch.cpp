@@ -15,15 +15,15 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> t = {
       {"run", "JOB.ini [options]", "run (or resume) a sweep into an HDF5 file", RunOptions, Run},
       {"validate", "JOB.ini [--set ...] [--print]",
-       "parse and check a job; print the grid size (--print: the resolved job)",
-       ValidateOptions, Validate},
+       "parse and check a job; print the grid size (--print: the resolved job)", ValidateOptions,
+       Validate},
       {"inspect", "FILE.h5|DIR ...", "job, grid axes, datasets, point counts", InspectOptions,
        Inspect},
       {"status", "FILE.h5|DIR ...", "done / failed / pending, job hash, rate and ETA",
        StatusOptions, Status},
       {"export", "FILE.h5 [--format csv|json] [-o OUT]",
-       "tidy table: one row per point, grid coordinates, scalar fields, status",
-       ExportOptions, Export},
+       "tidy table: one row per point, grid coordinates, scalar fields, status", ExportOptions,
+       Export},
       {"merge", "OUT.h5 SHARD.h5 ...", "merge shard files into the single-machine file",
        MergeOptions, Merge},
       {"list", "[ANALYSIS|MODEL|CONTROLLER [MODEL]] [--markdown]",
@@ -81,8 +81,9 @@ bool Parse(const std::string& name, const std::vector<std::string>& args, po::va
     }
     po::notify(*vm);
   } catch (const po::error& e) {
-    throw ConfigError("", "", std::string(e.what()) + "\nusage: hopstab " + c->name + " " +
-                                  c->synopsis + " (hopstab help " + c->name + ")");
+    throw ConfigError("", "",
+                      std::string(e.what()) + "\nusage: hopstab " + c->name + " " + c->synopsis +
+                          " (hopstab help " + c->name + ")");
   }
   return true;
 }

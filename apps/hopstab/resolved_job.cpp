@@ -12,7 +12,6 @@
 namespace hopstab::cli {
 namespace {
 
-
 // "value unit" of a resolved value the job did not write (SI, in the key's unit).
 std::string SiText(const ParamSpec& p, double v) {
   if (!p.choices.empty()) return p.choices[size_t(v)];

@@ -27,8 +27,11 @@ ParamTable RobustnessKeys(const models::ModelEntry& e) {
   c.doc = "absolute: error below threshold; relative: error below fraction * delta";
   c.choices = {"absolute", "relative"};
   t.push_back(c);
-  t.push_back({"threshold", "1", 0.05, 0, kInf, false, false,
-               "absolute error limit (in the perturbed component's unit)"});
+  // Perturbation sizes and limits are in the unit of the perturbed component (written units
+  // are checked against it: 5 deg for phi, 5 cm for y).
+  auto in_component = [](ParamSpec p) { return p.UnitOf("perturb"); };
+  t.push_back(in_component({"threshold", "1", 0.05, 0, kInf, false, false,
+                            "absolute error limit (in the perturbed component's unit)"}));
   t.push_back({"fraction", "1", 0.1, 0, 1, false, false, "relative error limit"});
   t.push_back({"n_steps", "1", 50, 1, 1e6, true, true, "apex steps allowed", {}, true});
   t.push_back({"hold_steps",
@@ -41,12 +44,13 @@ ParamTable RobustnessKeys(const models::ModelEntry& e) {
                "the error must be below the limit at this many apices ending at n_steps",
                {},
                true});
-  t.push_back({"delta_start", "1", 0.1, 0, kInf, false, false,
-               "first trial perturbation of the bracketing"});
-  t.push_back({"delta_cap", "1", 10.0, 0, kInf, false, false,
-               "largest perturbation tried (delta_max = delta_cap is reported as capped)"});
-  t.push_back({"resolution", "1", 1e-3, 0, kInf, false, false,
-               "bisection stops when the bracket is narrower than this"});
+  t.push_back(in_component({"delta_start", "1", 0.1, 0, kInf, false, false,
+                            "first trial perturbation of the bracketing"}));
+  t.push_back(
+      in_component({"delta_cap", "1", 10.0, 0, kInf, false, false,
+                    "largest perturbation tried (delta_max = delta_cap is reported as capped)"}));
+  t.push_back(in_component({"resolution", "1", 1e-3, 0, kInf, false, false,
+                            "bisection stops when the bracket is narrower than this"}));
   control::AppendKeys(t, control::ControllerKeys(e));
   return t;
 }

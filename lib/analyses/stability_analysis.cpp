@@ -33,8 +33,7 @@ void CheckPin(const models::Model& probe, const ParamSet& base, const std::strin
   const std::string chosen = probe.State()[size_t(pin) - 1].name;
   if (k != 1)
     throw ConfigError(file, "analysis.pin",
-                      "pin = " + chosen + ": model " + probe.Name() + " has " +
-                          std::to_string(k) +
+                      "pin = " + chosen + ": model " + probe.Name() + " has " + std::to_string(k) +
                           " neutral directions, its fixed points pin {" +
                           Names(probe, probe.DefaultPinned()) + "}; use pin = default");
   const models::Vec s0 = InitialState(probe, base);
@@ -51,36 +50,43 @@ void CheckPin(const models::Model& probe, const ParamSet& base, const std::strin
 }
 }  // namespace
 
-StabilityAnalysis::StabilityAnalysis(const models::Model& probe,
-                                     const poincare::NewtonOptions& opt)
+StabilityAnalysis::StabilityAnalysis(const models::Model& probe, const poincare::NewtonOptions& opt)
     : opt_(opt) {
   n_ = probe.State().size();
   n_eff_ = n_ - probe.DefaultPinned().size();
   std::vector<std::string> names;
   for (const models::Component& c : probe.State()) names.push_back(c.name);
   for (const models::Component& c : probe.State())
-    fields_.push_back({"fp_" + c.name, c.unit,
+    fields_.push_back({"fp_" + c.name,
+                       c.unit,
                        "fixed point: " + c.doc + " (where pinned = 1: the [analysis] value, held)",
                        {}});
   fields_.push_back({"newton_iterations", "1", "Newton iterations", {}});
   fields_.push_back({"residual", "1", "max |F(s*) - s*| at the fixed point", {}});
-  fields_.push_back({"jacobian", "1", "return-map Jacobian dF/ds at s* (row i = dF_i/ds)",
-                     {n_, n_}, {"jac_row", "jac_col"}, {names, names}});
-  fields_.push_back({"eig_re", "1", "all eigenvalues, real part (by decreasing modulus)", {n_},
-                     {"eig"}});
+  fields_.push_back({"jacobian",
+                     "1",
+                     "return-map Jacobian dF/ds at s* (row i = dF_i/ds)",
+                     {n_, n_},
+                     {"jac_row", "jac_col"},
+                     {names, names}});
+  fields_.push_back(
+      {"eig_re", "1", "all eigenvalues, real part (by decreasing modulus)", {n_}, {"eig"}});
   fields_.push_back({"eig_im", "1", "all eigenvalues, imaginary part", {n_}, {"eig"}});
-  fields_.push_back({"eig_eff_re", "1", "effective (non-neutral) eigenvalues, real part",
-                     {n_eff_}, {"eig_eff"}});
-  fields_.push_back({"eig_eff_im", "1", "effective eigenvalues, imaginary part", {n_eff_},
-                     {"eig_eff"}});
+  fields_.push_back(
+      {"eig_eff_re", "1", "effective (non-neutral) eigenvalues, real part", {n_eff_}, {"eig_eff"}});
+  fields_.push_back(
+      {"eig_eff_im", "1", "effective eigenvalues, imaginary part", {n_eff_}, {"eig_eff"}});
   fields_.push_back({"lambda_max", "1", "largest |effective eigenvalue|", {}});
   fields_.push_back({"stable", "1", "1 if lambda_max < 1 - stability_margin, else 0", {}});
   // Which components the search held at their [analysis] values (pin): those fp_ values are
   // the question asked, the others the answer.
-  fields_.push_back({"pinned", "1",
+  fields_.push_back({"pinned",
+                     "1",
                      "1 where the fixed-point search held the component at its [analysis] value "
                      "(analysis.pin), 0 where it solved for it",
-                     {n_}, {"state"}, {names}});
+                     {n_},
+                     {"state"},
+                     {names}});
 }
 
 Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {

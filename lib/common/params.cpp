@@ -28,6 +28,7 @@ std::string ParamSpec::RangeText() const {
   s += Num(min) + ", " + Num(max);
   s += (max_inclusive && (std::isfinite(max) || inf_allowed)) ? "]" : ")";
   if (integer) s += " integer";
+  if (!unit_from.empty()) return s + " (unit of " + unit_from + ")";
   if (!unit.empty() && unit != "1") s += " " + unit;
   return s;
 }

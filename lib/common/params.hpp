@@ -35,6 +35,11 @@ struct ParamSpec {
   // A text key (the [job] name, output, ...): documented by the same tables, not a number.
   bool text = false;
   std::string default_text = {};  // what a text key defaults to, for the reference
+  // A value in the unit of a section-state component chosen by another key of the same
+  // table (robustness' delta_start is in the unit of the `perturb` component): the name of
+  // that choice key. `unit` is then only the stored placeholder; the dimension check uses
+  // the chosen component's unit.
+  std::string unit_from = {};
 
   // Named construction, so a row reads as what it says instead of positional booleans:
   //   ParamSpec::Real("l0", "m", "leg rest length").Default(1.0).Above(0)
@@ -62,6 +67,9 @@ struct ParamSpec {
     p.default_text = std::move(default_text);
     return p;
   }
+  ParamSpec& UnitOf(std::string choice_key) { unit_from = std::move(choice_key); return *this; }
+  // The unit column of `hopstab list` and the reference.
+  std::string UnitText() const { return unit_from.empty() ? unit : "unit of " + unit_from; }
   ParamSpec& Integer() { integer = true; return *this; }
   ParamSpec& Choices(std::vector<std::string> words) { choices = std::move(words); return *this; }
   // Required, or (with `other`) one of a required pair such as gamma / k.

@@ -16,24 +16,20 @@ struct Named {
   int kg, m, s, rad;
 };
 const Named kNamed[] = {
-    {"kg", 1.0, 1, 0, 0, 0},      {"g", 1e-3, 1, 0, 0, 0},
-    {"m", 1.0, 0, 1, 0, 0},       {"cm", 1e-2, 0, 1, 0, 0},
-    {"mm", 1e-3, 0, 1, 0, 0},     {"km", 1e3, 0, 1, 0, 0},
-    {"s", 1.0, 0, 0, 1, 0},       {"ms", 1e-3, 0, 0, 1, 0},
-    {"min", 60.0, 0, 0, 1, 0},    {"h", 3600.0, 0, 0, 1, 0},
-    {"rad", 1.0, 0, 0, 0, 1},     {"deg", kPi / 180.0, 0, 0, 0, 1},
-    {"N", 1.0, 1, 1, -2, 0},      {"kN", 1e3, 1, 1, -2, 0},
-    {"J", 1.0, 1, 2, -2, 0},      {"W", 1.0, 1, 2, -3, 0},
-    {"Hz", 1.0, 0, 0, -1, 0},     {"1", 1.0, 0, 0, 0, 0},
+    {"kg", 1.0, 1, 0, 0, 0},   {"g", 1e-3, 1, 0, 0, 0},  {"m", 1.0, 0, 1, 0, 0},
+    {"cm", 1e-2, 0, 1, 0, 0},  {"mm", 1e-3, 0, 1, 0, 0}, {"km", 1e3, 0, 1, 0, 0},
+    {"s", 1.0, 0, 0, 1, 0},    {"ms", 1e-3, 0, 0, 1, 0}, {"min", 60.0, 0, 0, 1, 0},
+    {"h", 3600.0, 0, 0, 1, 0}, {"rad", 1.0, 0, 0, 0, 1}, {"deg", kPi / 180.0, 0, 0, 0, 1},
+    {"N", 1.0, 1, 1, -2, 0},   {"kN", 1e3, 1, 1, -2, 0}, {"J", 1.0, 1, 2, -2, 0},
+    {"W", 1.0, 1, 2, -3, 0},   {"Hz", 1.0, 0, 0, -1, 0}, {"1", 1.0, 0, 0, 0, 0},
     {"%", 1e-2, 0, 0, 0, 0},
 };
 
 // Units offered in messages, per dimension (a unit is listed when its dimension matches).
-const char* const kCatalogue[] = {
-    "1",     "%",      "kg",     "g",      "m",     "cm",     "mm",   "km",    "s",
-    "ms",    "min",    "rad",    "deg",    "m/s",   "cm/s",   "km/h", "rad/s", "deg/s",
-    "Hz",    "m/s^2",  "N",      "kN",     "N/m",   "kN/m",   "N s/m", "J",    "W",
-    "kg m^2"};
+const char* const kCatalogue[] = {"1",    "%",    "kg",    "g",     "m",   "cm",    "mm",
+                                  "km",   "s",    "ms",    "min",   "rad", "deg",   "m/s",
+                                  "cm/s", "km/h", "rad/s", "deg/s", "Hz",  "m/s^2", "N",
+                                  "kN",   "N/m",  "kN/m",  "N s/m", "J",   "W",     "kg m^2"};
 
 struct Parsed {
   double factor = 1.0;
@@ -171,11 +167,21 @@ std::optional<Dimension> DimensionOf(const std::string& unit) {
 
 std::string DimensionName(const Dimension& d) {
   static const std::pair<const char*, const char*> kNames[] = {
-      {"1", "dimensionless"},  {"kg", "mass"},          {"m", "length"},
-      {"s", "time"},           {"rad", "angle"},        {"m/s", "velocity"},
-      {"rad/s", "angular velocity"}, {"m/s^2", "acceleration"}, {"N", "force"},
-      {"N/m", "stiffness"},    {"N s/m", "damping"},    {"kg m^2", "moment of inertia"},
-      {"J", "energy"},         {"W", "power"},          {"Hz", "frequency"},
+      {"1", "dimensionless"},
+      {"kg", "mass"},
+      {"m", "length"},
+      {"s", "time"},
+      {"rad", "angle"},
+      {"m/s", "velocity"},
+      {"rad/s", "angular velocity"},
+      {"m/s^2", "acceleration"},
+      {"N", "force"},
+      {"N/m", "stiffness"},
+      {"N s/m", "damping"},
+      {"kg m^2", "moment of inertia"},
+      {"J", "energy"},
+      {"W", "power"},
+      {"Hz", "frequency"},
   };
   for (const auto& [unit, name] : kNames)
     if (*DimensionOf(unit) == d) return name;
@@ -214,8 +220,7 @@ std::string KnownUnits() {
   return s + "; products and quotients of them (N s/m, km/h, m/s^2, kg m^2)";
 }
 
-std::optional<Quantity> ParseQuantity(const std::string& text, std::string* error,
-                                      bool allow_inf) {
+std::optional<Quantity> ParseQuantity(const std::string& text, std::string* error, bool allow_inf) {
   std::string t = Trim(text);
   if (t.empty()) {
     if (error) *error = "empty value, expected a number";

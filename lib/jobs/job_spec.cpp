@@ -1,7 +1,5 @@
 #include "jobs/job_spec.hpp"
 
-#include "packages/registry.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +9,7 @@
 
 #include "common/errors.hpp"
 #include "common/units.hpp"
+#include "packages/registry.hpp"
 
 namespace hopstab::jobs {
 namespace fs = std::filesystem;
@@ -24,8 +23,49 @@ std::string Num17(double v) {
   return b;
 }
 
+// The SI units a value of `spec` may be written against: its own unit, or, for a key in the
+// unit of a chosen state component (ParamSpec::unit_from), the unit of each component the
+// job chooses ([section] value, a [grid] list of choices, or the default).
+std::vector<std::string> UnitsFor(const ParamSpec& spec, const ParamTable& table, const IniDoc& doc,
+                                  const std::string& section,
+                                  const std::vector<models::Component>& state) {
+  if (spec.unit_from.empty()) return {spec.unit};
+  const ParamSpec* choice = FindParam(table, spec.unit_from);
+  if (!choice || choice->choices.empty()) return {spec.unit};
+  std::vector<std::string> words;
+  if (const IniEntry* e = doc.Find(section, spec.unit_from)) {
+    words.push_back(Trim(e->value));
+  } else if (const IniEntry* g = doc.Find("grid", section + "." + spec.unit_from)) {
+    std::istringstream in(g->value);
+    for (std::string w; std::getline(in, w, ',');) words.push_back(Trim(w));
+  } else {
+    words.push_back(choice->DefaultText());
+  }
+  std::vector<std::string> units;
+  for (const std::string& w : words)
+    for (const models::Component& c : state)
+      if (c.name == w) units.push_back(c.unit);
+  if (units.empty()) units.push_back(spec.unit);  // a bad word: its own check reports it
+  return units;
+}
+
+// Empty when a value written in `unit` fits every unit in `allowed`, else why not.
+std::string UnitProblem(const std::string& unit, const ParamSpec& spec,
+                        const std::vector<std::string>& allowed) {
+  for (const std::string& si : allowed) {
+    std::string bad = UnitMismatch(unit, si);
+    if (!bad.empty())
+      return spec.unit_from.empty()
+                 ? bad
+                 : bad + "; this key is in the unit of the " + spec.unit_from + " component";
+  }
+  return {};
+}
+
 // A value for `spec` from text: a number with an optional unit, or one of its choices.
-double ParseValue(const ParamSpec& spec, const IniEntry& e, const std::string& where) {
+// `units`: the SI units the written unit must fit (UnitsFor).
+double ParseValue(const ParamSpec& spec, const IniEntry& e, const std::string& where,
+                  const std::vector<std::string>& units) {
   if (!spec.choices.empty()) {
     for (size_t i = 0; i < spec.choices.size(); ++i)
       if (e.value == spec.choices[i]) return double(i);
@@ -35,7 +75,7 @@ double ParseValue(const ParamSpec& spec, const IniEntry& e, const std::string& w
   auto q = ParseQuantity(e.value, &err, spec.inf_allowed);
   if (!q) throw ConfigError(e.file, where, err + " (expected " + spec.RangeText() + ")");
   // The written unit must have the key's dimension (l0 = 100 deg is not a length).
-  const std::string bad = UnitMismatch(q->unit, spec.unit);
+  const std::string bad = UnitProblem(q->unit, spec, units);
   if (!bad.empty()) throw ConfigError(e.file, where, bad);
   return q->si_value;
 }
@@ -97,7 +137,8 @@ Axis ChoiceAxis(const IniEntry& e, const ParamSpec& spec, GridMode mode) {
 // Resolves one section against its table; `skip` keys are handled by the caller.
 ParamSet ResolveSection(const IniDoc& doc, const std::string& section, const ParamTable& table,
                         const std::set<std::string>& skip,
-                        const std::map<std::string, double>& axis_first, const std::string& file) {
+                        const std::map<std::string, double>& axis_first, const std::string& file,
+                        const std::vector<models::Component>& state) {
   std::map<std::string, double> given;
   std::string last_file = file;
   for (const IniEntry* e : doc.Section(section)) {
@@ -109,7 +150,7 @@ ParamSet ResolveSection(const IniDoc& doc, const std::string& section, const Par
       for (const ParamSpec& p : table) allowed += (allowed.empty() ? "" : ", ") + p.key;
       throw ConfigError(e->file, where, "unknown key; allowed keys: " + allowed);
     }
-    given[e->key] = ParseValue(*spec, *e, where);
+    given[e->key] = ParseValue(*spec, *e, where, UnitsFor(*spec, table, doc, section, state));
     std::string why = spec->Check(given[e->key]);
     if (!why.empty()) throw ConfigError(e->file, where, why);
     last_file = e->file;
@@ -141,16 +182,15 @@ const ParamTable& JobKeys() {
                     .AtLeast(1)
                     .AtMost(1e12)
                     .Integer());
-    k.push_back(ParamSpec::Text("output", "result file (--output overrides)",
-                                "results/<name>.h5"));
-    k.push_back(ParamSpec::Real("journal_sync_seconds", "s",
-                                "fsync the crash journal at most this often")
-                    .Default(d.journal_sync_seconds)
-                    .Above(0));
-    k.push_back(ParamSpec::Real("snapshot_seconds", "s",
-                                "rewrite the HDF5 snapshot at most this often")
-                    .Default(d.snapshot_seconds)
-                    .Above(0));
+    k.push_back(ParamSpec::Text("output", "result file (--output overrides)", "results/<name>.h5"));
+    k.push_back(
+        ParamSpec::Real("journal_sync_seconds", "s", "fsync the crash journal at most this often")
+            .Default(d.journal_sync_seconds)
+            .Above(0));
+    k.push_back(
+        ParamSpec::Real("snapshot_seconds", "s", "rewrite the HDF5 snapshot at most this often")
+            .Default(d.snapshot_seconds)
+            .Above(0));
     k.push_back(ParamSpec::Real("chunk", "1", "points per scheduling chunk")
                     .Default(double(d.chunk))
                     .AtLeast(1)
@@ -214,8 +254,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   job.analysis = packages::FindAnalysis(an->value);
   if (!job.analysis) {
     std::string names;
-    for (const auto& a : packages::Analyses())
-      names += (names.empty() ? "" : ", ") + a.name;
+    for (const auto& a : packages::Analyses()) names += (names.empty() ? "" : ", ") + a.name;
     throw ConfigError(an->file, "job.analysis",
                       "'" + an->value + "' is not an analysis; one of {" + names + "}");
   }
@@ -283,7 +322,12 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     if (!spec || a.name == "name")
       throw ConfigError(e->file, "grid." + e->key,
                         "'" + a.section + "." + a.name + "' is not a key of [" + a.section + "]");
-    const std::string bad_unit = enumerated ? "" : UnitMismatch(a.unit, spec->unit);
+    const std::string bad_unit =
+        enumerated
+            ? ""
+            : UnitProblem(a.unit, *spec,
+                          UnitsFor(*spec, section == "model" ? job.model->params : analysis_table,
+                                   doc, section, job.model->state));
     if (!bad_unit.empty()) throw ConfigError(e->file, "grid." + e->key, bad_unit);
     for (double v : a.values) {
       std::string why = spec->Check(v);
@@ -317,10 +361,12 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   job.grid.Expand();
 
   // [model], [analysis], [integrator] against their tables.
-  job.model_params = ResolveSection(doc, "model", job.model->params, {"name"}, model_first, path);
-  job.analysis_params = ResolveSection(doc, "analysis", analysis_table, {}, analysis_first, path);
-  job.integrator_params =
-      ResolveSection(doc, "integrator", hybrid::IntegratorOptions::Table(), {}, {}, path);
+  job.model_params = ResolveSection(doc, "model", job.model->params, {"name"}, model_first, path,
+                                    job.model->state);
+  job.analysis_params =
+      ResolveSection(doc, "analysis", analysis_table, {}, analysis_first, path, job.model->state);
+  job.integrator_params = ResolveSection(doc, "integrator", hybrid::IntegratorOptions::Table(), {},
+                                         {}, path, job.model->state);
   job.integrator = hybrid::IntegratorOptions::FromParams(job.integrator_params);
 
   // The model and analysis must accept the base point (catches invalid combinations now).

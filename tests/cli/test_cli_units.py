@@ -8,7 +8,7 @@ import re
 import textwrap
 import unittest
 
-from hopstab_cli import SLIP_CONFIG, TempDirTest, binary_available, run, write
+from hopstab_cli import SLIP_CONFIG, SOURCE_DIR, TempDirTest, binary_available, run, write
 
 SLIP_JOB = textwrap.dedent("""\
     [job]
@@ -108,6 +108,37 @@ class Dimensions(TempDirTest):
             r = self.validate(with_line(SLIP_JOB, section, line), "c.ini")
             self.assertEqual(r.returncode, 0, line + ": " + r.stderr)
             self.assertIn("job hash " + h, r.stdout, line)
+
+    def test_a_perturbation_is_in_the_unit_of_the_component_it_perturbs(self):
+        # robustness' delta_start / delta_cap / threshold / resolution are in the unit of the
+        # `perturb` component: degrees for the trunk angle phi, a length for the height y.
+        job = textwrap.dedent("""\
+            [job]
+            name = rob
+            analysis = robustness
+            [model]
+            include = {cfg}
+            [analysis]
+            y = 1
+            phi = 90 deg
+            xdot = 5
+            phidot = 0
+            perturb = {c}
+            delta_start = {d}
+            """)
+        cfg = SOURCE_DIR + "/configs/tslip_human.ini"
+        ok = self.validate(job.format(cfg=cfg, c="phi", d="5 deg"), "r1.ini")
+        self.assertEqual(ok.returncode, 0, ok.stderr)
+        ok = self.validate(job.format(cfg=cfg, c="y", d="5 cm"), "r2.ini")
+        self.assertEqual(ok.returncode, 0, ok.stderr)
+        p = self.path("r3.ini")
+        bad = self.validate(job.format(cfg=cfg, c="y", d="5 deg"), p)
+        self.assert_refused(bad, p, "analysis.delta_start", "deg", ["m", "cm"])
+        self.assertIn("perturb component", bad.stderr)
+        # Every paper job still loads (their degrees are right for phi).
+        for name in ["tslip_fig3_phi.ini", "tslip_fig6_phi.ini", "tslip_fig8_phi.ini"]:
+            r = run(["validate", SOURCE_DIR + "/jobs/" + name], cwd=SOURCE_DIR)
+            self.assertEqual(r.returncode, 0, r.stderr)
 
     def test_inf_only_where_unlimited_is_documented(self):
         aslip = textwrap.dedent("""\
