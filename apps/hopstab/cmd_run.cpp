@@ -1,7 +1,10 @@
 // `hopstab run` and `hopstab validate`.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <iomanip>
 #include <iostream>
 
 #include "commands.hpp"
@@ -36,9 +39,43 @@ void RunOptions(Options& o) {
       ("restart", "discard previous results of this job")
       ("retry-failed", "recompute failed points")
       ("shard", po::value<std::string>(), "compute shard I of N (1-based)");
-  o.hidden.add_options()("job", po::value<std::string>(), "job file");
-  o.pos.add("job", 1);
+  o.hidden.add_options()("job", po::value<std::vector<std::string>>(), "job files");
+  o.pos.add("job", -1);
 }
+
+namespace {
+// The job files named: each FILE as given, each DIR as its *.ini files (sorted, not recursive).
+std::vector<std::string> JobFiles(const std::vector<std::string>& names) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  for (const std::string& n : names) {
+    std::error_code ec;
+    if (!fs::is_directory(n, ec)) {
+      out.push_back(n);
+      continue;
+    }
+    std::vector<std::string> in_dir;
+    for (const fs::directory_entry& e : fs::directory_iterator(n, ec))
+      if (e.path().extension() == ".ini" && e.is_regular_file(ec))
+        in_dir.push_back(e.path().string());
+    if (in_dir.empty()) throw ConfigError(n, "", "a folder without .ini job files");
+    std::sort(in_dir.begin(), in_dir.end());
+    out.insert(out.end(), in_dir.begin(), in_dir.end());
+  }
+  return out;
+}
+
+std::string StateWord(int code) {
+  switch (code) {
+    case kExitOk: return "done";
+    case kExitInterrupted: return "stopped by SIGINT (resumable)";
+    case kExitTerminated: return "stopped by SIGTERM (resumable)";
+    case kExitOutputConflict: return "output conflict (exit 4)";
+    case kExitRuntime: return "run-time failure (exit 3, resumable)";
+    default: return "exit " + std::to_string(code);
+  }
+}
+}  // namespace
 
 int Run(const std::vector<std::string>& args) {
   po::variables_map vm;
@@ -48,13 +85,22 @@ int Run(const std::vector<std::string>& args) {
   if (!vm.count("dry-run")) jobs::InstallStopHandlers();
   const std::vector<std::string> sets =
       vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
-  jobs::JobSpec job = jobs::LoadJob(vm["job"].as<std::string>(), sets);
+  const std::vector<std::string> files = JobFiles(vm["job"].as<std::vector<std::string>>());
+  if (files.size() > 1 && vm.count("output"))
+    throw ConfigError("", "--output", "several jobs write one file each ([job] output or "
+                                      "results/<name>.h5); --output names one");
+  // Every job is checked before any runs: a bad one is exit 2 with nothing written.
+  std::vector<jobs::JobSpec> jobs_;
+  for (const std::string& f : files) jobs_.push_back(jobs::LoadJob(f, sets));
 
   jobs::RunOptions opt;
   opt.threads = vm["threads"].as<int>();
   if (opt.threads < 0 || opt.threads > 1024)
     throw ConfigError("", "--threads", "must be in [0, 1024] (0 = all cores)");
-  if (vm.count("output")) opt.output = vm["output"].as<std::string>();
+  if (vm.count("output")) {
+    opt.output = vm["output"].as<std::string>();
+    if (opt.output.empty()) throw ConfigError("", "--output", "empty; give a file name");
+  }
   opt.dry_run = vm.count("dry-run");
   opt.quiet = vm.count("quiet");
   opt.restart = vm.count("restart");
@@ -72,14 +118,42 @@ int Run(const std::vector<std::string>& args) {
   std::string cmd = "hopstab run";
   for (const std::string& a : args) cmd += " " + Quote(a);
   opt.command_line = cmd;
-  // The resume command: the same job, overrides, output and shard, without --restart.
-  std::string resume = "hopstab run " + Quote(vm["job"].as<std::string>());
-  for (const std::string& s : sets) resume += " --set " + Quote(s);
-  resume += " --output " + Quote(jobs::OutputPath(job, opt));
-  if (opt.shard_count) resume += " --shard " + Quote(vm["shard"].as<std::string>());
-  if (!vm["threads"].defaulted()) resume += " --threads " + std::to_string(opt.threads);
-  opt.resume_command = resume;
-  return jobs::RunJob(job, opt, std::cout, std::cerr);
+
+  std::vector<int> codes;
+  for (size_t k = 0; k < jobs_.size(); ++k) {
+    // The resume command: the same job, overrides, output and shard, without --restart.
+    std::string resume = "hopstab run " + Quote(files[k]);
+    for (const std::string& s : sets) resume += " --set " + Quote(s);
+    resume += " --output " + Quote(jobs::OutputPath(jobs_[k], opt));
+    if (opt.shard_count) resume += " --shard " + Quote(vm["shard"].as<std::string>());
+    if (!vm["threads"].defaulted()) resume += " --threads " + std::to_string(opt.threads);
+    opt.resume_command = resume;
+    codes.push_back(jobs::RunJob(jobs_[k], opt, std::cout, std::cerr));
+    if (codes.back() == kExitInterrupted || codes.back() == kExitTerminated) break;
+  }
+  if (jobs_.size() == 1) return codes[0];
+  // Several jobs: one line each, and an exit code that says whether all succeeded (a signal's
+  // code when stopped by one, else the worst).
+  size_t wj = 3, wo = 6;
+  for (size_t k = 0; k < jobs_.size(); ++k) {
+    wj = std::max(wj, jobs_[k].name.size());
+    wo = std::max(wo, jobs::OutputPath(jobs_[k], opt).size());
+  }
+  std::cout << "\n" << std::left << std::setw(int(wj + 2)) << "job" << std::setw(int(wo + 2))
+            << "output" << "state\n";
+  int worst = kExitOk;
+  for (size_t k = 0; k < jobs_.size(); ++k) {
+    std::cout << std::setw(int(wj + 2)) << jobs_[k].name << std::setw(int(wo + 2))
+              << jobs::OutputPath(jobs_[k], opt)
+              << (k < codes.size() ? StateWord(codes[k]) : std::string("not started")) << "\n";
+    if (k < codes.size()) worst = std::max(worst, codes[k]);
+  }
+  const bool all_ok = worst == kExitOk && codes.size() == jobs_.size();
+  std::cout << (all_ok ? "all " + std::to_string(jobs_.size()) + " jobs done\n"
+                       : "not all jobs done; rerun the same command to resume\n");
+  for (int c : codes)
+    if (c == kExitInterrupted || c == kExitTerminated) return c;
+  return worst;
 }
 
 void ValidateOptions(Options& o) {

@@ -13,7 +13,8 @@ namespace hopstab::cli {
 // commands.hpp); `hopstab help` and the dispatch below both read this table.
 const std::vector<Command>& Commands() {
   static const std::vector<Command> t = {
-      {"run", "JOB.ini [options]", "run (or resume) a sweep into an HDF5 file", RunOptions, Run},
+      {"run", "JOB.ini|DIR ... [options]",
+       "run (or resume) sweeps into HDF5 files, one job after another", RunOptions, Run},
       {"validate", "JOB.ini [--set ...] [--print]",
        "parse and check a job; print the grid size (--print: the resolved job)", ValidateOptions,
        Validate},
