@@ -1,61 +1,97 @@
 // `hopstab run` and `hopstab validate`.
 #include <unistd.h>
 
-#include <boost/program_options.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
 #include <iostream>
 
 #include "commands.hpp"
 #include "common/errors.hpp"
 #include "jobs/job_spec.hpp"
 #include "jobs/runner.hpp"
+#include "resolved_job.hpp"
 
 namespace hopstab::cli {
-namespace po = boost::program_options;
 
 namespace {
-po::variables_map ParseArgs(const std::vector<std::string>& args, po::options_description& desc,
-                            const char* usage) {
-  po::positional_options_description pos;
-  pos.add("job", 1);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(desc).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    throw ConfigError("", "", std::string(e.what()) + "\n" + usage);
-  }
-  if (!vm.count("job")) throw ConfigError("", "", std::string("missing JOB.ini\n") + usage);
-  return vm;
-}
-
+// Shell-quotes unless every character is one no POSIX shell treats specially, so a printed
+// command pastes as it is (linspace(10,40,300) needs quotes: '(' is shell syntax).
 std::string Quote(const std::string& s) {
-  if (s.find_first_of(" \t'\"$") == std::string::npos) return s;
+  const std::string safe =
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./,:@%";
+  if (!s.empty() && s.find_first_not_of(safe) == std::string::npos) return s;
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
 }  // namespace
 
-int Run(const std::vector<std::string>& args) {
-  const char* usage =
-      "usage: hopstab run JOB.ini [--threads N] [--output FILE] [--set section.key=value ...] "
-      "[--dry-run] [--quiet] [--restart] [--retry-failed] [--shard I/N]";
-  po::options_description desc("run");
-  desc.add_options()("job", po::value<std::string>(), "job file")
-      ("threads", po::value<int>()->default_value(0), "threads (0 = all cores)")
-      ("output", po::value<std::string>(), "result file")
-      ("set", po::value<std::vector<std::string>>()->composing(), "override section.key=value")
+void RunOptions(Options& o) {
+  o.visible.add_options()
+      ("threads,j", po::value<int>()->default_value(0), "threads (0 = all cores)")
+      ("output,o", po::value<std::string>(), "result file (default: [job] output)")
+      ("set", po::value<std::vector<std::string>>()->composing(),
+       "override section.key=value (repeatable)")
       ("dry-run", "print grid size and an estimate; write nothing")
-      ("quiet", "no progress line")
+      ("quiet,q", "no progress line")
       ("restart", "discard previous results of this job")
       ("retry-failed", "recompute failed points")
       ("shard", po::value<std::string>(), "compute shard I of N (1-based)");
-  po::variables_map vm = ParseArgs(args, desc, usage);
+  o.hidden.add_options()("job", po::value<std::vector<std::string>>(), "job files");
+  o.pos.add("job", -1);
+}
+
+namespace {
+// The job files named: each FILE as given, each DIR as its *.ini files (sorted, not recursive).
+std::vector<std::string> JobFiles(const std::vector<std::string>& names) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  for (const std::string& n : names) {
+    std::error_code ec;
+    if (!fs::is_directory(n, ec)) {
+      out.push_back(n);
+      continue;
+    }
+    std::vector<std::string> in_dir;
+    for (const fs::directory_entry& e : fs::directory_iterator(n, ec))
+      if (e.path().extension() == ".ini" && e.is_regular_file(ec))
+        in_dir.push_back(e.path().string());
+    if (in_dir.empty()) throw ConfigError(n, "", "a folder without .ini job files");
+    std::sort(in_dir.begin(), in_dir.end());
+    out.insert(out.end(), in_dir.begin(), in_dir.end());
+  }
+  return out;
+}
+
+std::string StateWord(int code) {
+  switch (code) {
+    case kExitOk: return "done";
+    case kExitInterrupted: return "stopped by SIGINT (resumable)";
+    case kExitTerminated: return "stopped by SIGTERM (resumable)";
+    case kExitOutputConflict: return "output conflict (exit 4)";
+    case kExitRuntime: return "run-time failure (exit 3, resumable)";
+    default: return "exit " + std::to_string(code);
+  }
+}
+}  // namespace
+
+int Run(const std::vector<std::string>& args) {
+  po::variables_map vm;
+  if (!Parse("run", args, &vm)) return kExitOk;
+  if (!vm.count("job")) throw ConfigError("", "", "missing JOB.ini (hopstab help run)");
   // Handlers first: a signal while the job is parsed then ends the run before it writes.
   if (!vm.count("dry-run")) jobs::InstallStopHandlers();
   const std::vector<std::string> sets =
       vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
-  jobs::JobSpec job = jobs::LoadJob(vm["job"].as<std::string>(), sets);
+  const std::vector<std::string> files = JobFiles(vm["job"].as<std::vector<std::string>>());
+  if (files.size() > 1 && vm.count("output"))
+    throw ConfigError("", "--output", "several jobs write one file each ([job] output or "
+                                      "results/<name>.h5); --output names one");
+  // Every job is checked before any runs: a bad one is exit 2 with nothing written.
+  std::vector<jobs::JobSpec> jobs_;
+  for (const std::string& f : files) jobs_.push_back(jobs::LoadJob(f, sets));
 
   jobs::RunOptions opt;
   opt.threads = vm["threads"].as<int>();
@@ -82,24 +118,65 @@ int Run(const std::vector<std::string>& args) {
   std::string cmd = "hopstab run";
   for (const std::string& a : args) cmd += " " + Quote(a);
   opt.command_line = cmd;
-  // The resume command: the same job, overrides, output and shard, without --restart.
-  std::string resume = "hopstab run " + Quote(vm["job"].as<std::string>());
-  for (const std::string& s : sets) resume += " --set " + Quote(s);
-  resume += " --output " + Quote(jobs::OutputPath(job, opt));
-  if (opt.shard_count) resume += " --shard " + vm["shard"].as<std::string>();
-  opt.resume_command = resume;
-  return jobs::RunJob(job, opt, std::cout, std::cerr);
+
+  std::vector<int> codes;
+  for (size_t k = 0; k < jobs_.size(); ++k) {
+    // The resume command: the same job, overrides, output and shard, without --restart.
+    std::string resume = "hopstab run " + Quote(files[k]);
+    for (const std::string& s : sets) resume += " --set " + Quote(s);
+    resume += " --output " + Quote(jobs::OutputPath(jobs_[k], opt));
+    if (opt.shard_count) resume += " --shard " + Quote(vm["shard"].as<std::string>());
+    if (!vm["threads"].defaulted()) resume += " --threads " + std::to_string(opt.threads);
+    opt.resume_command = resume;
+    codes.push_back(jobs::RunJob(jobs_[k], opt, std::cout, std::cerr));
+    if (codes.back() == kExitInterrupted || codes.back() == kExitTerminated) break;
+  }
+  if (jobs_.size() == 1) return codes[0];
+  // Several jobs: one line each, and an exit code that says whether all succeeded (a signal's
+  // code when stopped by one, else the worst).
+  size_t wj = 3, wo = 6;
+  for (size_t k = 0; k < jobs_.size(); ++k) {
+    wj = std::max(wj, jobs_[k].name.size());
+    wo = std::max(wo, jobs::OutputPath(jobs_[k], opt).size());
+  }
+  std::cout << "\n" << std::left << std::setw(int(wj + 2)) << "job" << std::setw(int(wo + 2))
+            << "output" << "state\n";
+  int worst = kExitOk;
+  for (size_t k = 0; k < jobs_.size(); ++k) {
+    std::cout << std::setw(int(wj + 2)) << jobs_[k].name << std::setw(int(wo + 2))
+              << jobs::OutputPath(jobs_[k], opt)
+              << (k < codes.size() ? StateWord(codes[k]) : std::string("not started")) << "\n";
+    if (k < codes.size()) worst = std::max(worst, codes[k]);
+  }
+  const bool all_ok = worst == kExitOk && codes.size() == jobs_.size();
+  std::cout << (all_ok ? "all " + std::to_string(jobs_.size()) + " jobs done\n"
+                       : "not all jobs done; rerun the same command to resume\n");
+  for (int c : codes)
+    if (c == kExitInterrupted || c == kExitTerminated) return c;
+  return worst;
+}
+
+void ValidateOptions(Options& o) {
+  o.visible.add_options()
+      ("set", po::value<std::vector<std::string>>()->composing(),
+       "override section.key=value (repeatable)")
+      ("print,p", "print the resolved job (includes and --set applied, defaults filled in) "
+                  "as a job file, in the units it was written in");
+  o.hidden.add_options()("job", po::value<std::string>(), "job file");
+  o.pos.add("job", 1);
 }
 
 int Validate(const std::vector<std::string>& args) {
-  const char* usage = "usage: hopstab validate JOB.ini [--set section.key=value ...]";
-  po::options_description desc("validate");
-  desc.add_options()("job", po::value<std::string>(), "job file")
-      ("set", po::value<std::vector<std::string>>()->composing(), "override section.key=value");
-  po::variables_map vm = ParseArgs(args, desc, usage);
+  po::variables_map vm;
+  if (!Parse("validate", args, &vm)) return kExitOk;
+  if (!vm.count("job")) throw ConfigError("", "", "missing JOB.ini (hopstab help validate)");
   const std::vector<std::string> sets =
       vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   jobs::JobSpec job = jobs::LoadJob(vm["job"].as<std::string>(), sets);
+  if (vm.count("print")) {
+    std::cout << ResolvedJobText(job);
+    return kExitOk;
+  }
   std::cout << job.file << ": ok: job " << job.name << ", model " << job.model->name
             << ", analysis " << job.analysis->name << ", " << job.grid.Size() << " grid points";
   if (!job.grid.axes.empty()) {

@@ -30,10 +30,13 @@ ParamTable RobustnessKeys(const models::ModelEntry& e) {
   c.doc = "absolute: error below threshold; relative: error below fraction * delta";
   c.choices = {"absolute", "relative"};
   t.push_back(c);
+  // Perturbation sizes and limits are in the unit of the perturbed component (written units
+  // are checked against it: 5 deg for phi, 5 cm for y).
   t.push_back(
       ParamSpec::Real("threshold", "1", "absolute error limit (in the perturbed component's unit)")
           .Default(0.05)
-          .Above(0));
+          .Above(0)
+          .UnitOf("perturb"));
   t.push_back(
       ParamSpec::Real("fraction", "1", "relative error limit").Default(0.1).Above(0).Below(1));
   t.push_back(ParamSpec::Real("n_steps", "1", "apex steps allowed")
@@ -50,16 +53,19 @@ ParamTable RobustnessKeys(const models::ModelEntry& e) {
           .Integer());
   t.push_back(ParamSpec::Real("delta_start", "1", "first trial perturbation of the bracketing")
                   .Default(0.1)
-                  .Above(0));
+                  .Above(0)
+                  .UnitOf("perturb"));
   t.push_back(
       ParamSpec::Real("delta_cap", "1",
                       "largest perturbation tried (delta_max = delta_cap is reported as capped)")
           .Default(10.0)
-          .Above(0));
+          .Above(0)
+          .UnitOf("perturb"));
   t.push_back(
       ParamSpec::Real("resolution", "1", "bisection stops when the bracket is narrower than this")
           .Default(1e-3)
-          .Above(0));
+          .Above(0)
+          .UnitOf("perturb"));
   control::AppendKeys(t, control::ControllerKeys(e));
   return t;
 }
