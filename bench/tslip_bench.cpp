@@ -7,6 +7,7 @@
 #include "packages/tslip/tslip.hpp"
 #include "poincare/eigen.hpp"
 #include "poincare/fixed_point.hpp"
+#include "poincare/return_map.hpp"
 
 namespace {
 using namespace hopstab;
@@ -36,20 +37,52 @@ void BM_TslipMap(benchmark::State& st) {
 }
 BENCHMARK(BM_TslipMap)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
 
+// Args: -log10(tol), Jacobian method (0 = auto: exact variational Jacobians, the default;
+// 1 = central/forward differences, the method before issue 17). The reported Jacobian is the
+// one the stability analysis stores: Newton's exact one at s*, or central differences.
 void BM_TslipFixedPointJacobianEig(benchmark::State& st) {
   const models::TslipModel m = Make(std::pow(10.0, -double(st.range(0))));
   models::Vec s(4);
   s << 1.125, M_PI / 2, 0.0, 0.0;
   const models::Vec u = m.NominalInput();
   poincare::NewtonOptions no;
+  no.jacobian = poincare::JacobianMethod(int(st.range(1)));
+  double lambda = 0.0;
+  int iters = 0;
   for (auto _ : st) {
     poincare::FixedPointResult fp = poincare::FindFixedPoint(m, s, u, m.DefaultPinned(), no);
-    poincare::JacobianResult jr = poincare::MapJacobian(m, fp.s, u, no.fd_step);
+    poincare::JacobianResult jr;
+    if (fp.jacobian.size() > 0) {
+      jr.A = fp.jacobian;
+    } else {
+      jr = poincare::MapJacobian(m, fp.s, u, no.fd_step, false, no.jacobian);
+    }
     poincare::Spectrum sp = poincare::ComputeSpectrum(jr.A, m.NeutralLeftVectors(fp.s, u));
     benchmark::DoNotOptimize(sp.lambda_max);
+    lambda = sp.lambda_max;
+    iters = fp.iterations;
+  }
+  st.counters["lambda_max"] = lambda;
+  st.counters["newton_it"] = iters;
+}
+BENCHMARK(BM_TslipFixedPointJacobianEig)
+    ->ArgsProduct({{8, 10}, {0, 1}})
+    ->ArgNames({"tol", "fd"})
+    ->Unit(benchmark::kMicrosecond);
+
+// One map with its exact Jacobian (the per-iteration cost of exact Newton).
+void BM_TslipMapWithJacobian(benchmark::State& st) {
+  const models::TslipModel m = Make(std::pow(10.0, -double(st.range(0))));
+  models::Vec s(4);
+  s << 1.125, 80 * M_PI / 180, 0.5, 0.2;
+  const models::Vec u = m.NominalInput();
+  models::Mat A;
+  for (auto _ : st) {
+    models::MapResult r = m.MapWithJacobian(s, u, &A, nullptr);
+    benchmark::DoNotOptimize(r.next);
   }
 }
-BENCHMARK(BM_TslipFixedPointJacobianEig)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TslipMapWithJacobian)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 BENCHMARK_MAIN();

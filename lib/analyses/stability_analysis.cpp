@@ -38,7 +38,15 @@ Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& ou
   for (size_t i = 0; i < n_; ++i) out["fp_" + m.State()[i].name].Set(fp.s[i]);
   out["newton_iterations"].Set(fp.iterations);
   out["residual"].Set(fp.residual);
-  poincare::JacobianResult jr = poincare::MapJacobian(m, fp.s, u, opt_.fd_step);
+  // Newton with exact Jacobians already has dF/ds at s* (same variational map); otherwise
+  // central differences (or the exact map, if Newton did not need an iteration's Jacobian).
+  poincare::JacobianResult jr;
+  if (fp.jacobian.size() > 0) {
+    jr.status = Status::Ok();
+    jr.A = fp.jacobian;
+  } else {
+    jr = poincare::MapJacobian(m, fp.s, u, opt_.fd_step, false, opt_.jacobian);
+  }
   if (!jr.status.ok()) return jr.status;
   const FieldSpan jac = out["jacobian"];
   for (size_t i = 0; i < n_; ++i)

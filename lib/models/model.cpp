@@ -45,3 +45,12 @@ std::vector<std::string> CapabilitySet::Names() const {
 }
 
 }  // namespace hopstab::models
+
+namespace hopstab::models {
+MapResult Model::MapWithJacobian(const Vec&, const Vec&, Mat*, Mat*) const {
+  MapResult r;
+  r.status = Status::Fail(Outcome::kInternalError,
+                          "model " + Name() + " has no exact Jacobian (ask HasExactJacobian)");
+  return r;
+}
+}  // namespace hopstab::models

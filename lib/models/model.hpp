@@ -124,6 +124,17 @@ class Model {
   // (e.g. {index of y} for the energy-conserving SLIP).
   virtual std::vector<int> DefaultPinned() const { return {}; }
 
+  // Exact first derivatives of the map (issue 17): the variational equations integrated with
+  // the state, saltation corrections at the guards, the analytic flight phases and the
+  // return-time correction at the section (hybrid/sensitivity.hpp). A model that has them
+  // overrides both; poincare::MapJacobian uses them when present and finite differences
+  // otherwise, so analyses stay model-agnostic.
+  virtual bool HasExactJacobian() const { return false; }
+  // Map(s, u) (the same value, bit for bit) plus dF/ds (n x n) into *dFds and, when dFdu is
+  // not null, dF/du (n x m). The matrices are set only when the status is ok. The default
+  // fails with kInternalError: callers ask HasExactJacobian() first.
+  virtual MapResult MapWithJacobian(const Vec& s, const Vec& u, Mat* dFds, Mat* dFdu) const;
+
   // Typed capabilities (models/capabilities.hpp): the interface, or null when the model does
   // not implement it. Info().capabilities says the same (the conformance test checks).
   virtual const ApproximateStanceMap* AsApproximateStanceMap() const { return nullptr; }

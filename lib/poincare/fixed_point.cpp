@@ -16,8 +16,10 @@ FixedPointResult FindFixedPoint(const models::Model& m, const Vec& s0, const Vec
     if (std::find(pinned.begin(), pinned.end(), i) == pinned.end()) free.push_back(i);
   const int nf = int(free.size());
 
-  auto residual = [&](const Vec& s, Vec* res, Vec* full) -> Status {
-    models::MapResult mr = m.Map(s, u);
+  const bool exact = UsesExactJacobian(m, opt.jacobian);
+  // With exact Jacobians every evaluation also gives dF/ds there (into *jac).
+  auto residual = [&](const Vec& s, Vec* res, Vec* full, Mat* jac = nullptr) -> Status {
+    models::MapResult mr = jac ? m.MapWithJacobian(s, u, jac, nullptr) : m.Map(s, u);
     if (!mr.status.ok()) return mr.status;
     Vec d = mr.next - s;
     if (full) *full = d;
@@ -27,7 +29,9 @@ FixedPointResult FindFixedPoint(const models::Model& m, const Vec& s0, const Vec
   };
 
   Vec f, full;
-  Status st = residual(r.s, &f, &full);
+  Mat jac;
+  Mat* jac_out = exact ? &jac : nullptr;
+  Status st = residual(r.s, &f, &full, jac_out);
   if (!st.ok()) {
     r.status = st;
     return r;
@@ -38,6 +42,7 @@ FixedPointResult FindFixedPoint(const models::Model& m, const Vec& s0, const Vec
       r.status = Status::Ok();
       r.status.iterations = r.iterations;
       r.status.residual = r.residual;
+      if (exact) r.jacobian = jac;
       return r;
     }
     if (r.iterations == opt.max_iter) break;
@@ -46,7 +51,12 @@ FixedPointResult FindFixedPoint(const models::Model& m, const Vec& s0, const Vec
     // slows convergence by a factor ~h per step), and this halves the maps per iteration.
     // The Jacobian reported for stability is central (return_map.hpp).
     Mat Jf(nf, nf);
-    for (int c = 0; c < nf; ++c) {
+    if (exact) {
+      // d(F_i(s) - s_i)/ds_j on the free components.
+      for (int a = 0; a < nf; ++a)
+        for (int c = 0; c < nf; ++c) Jf(a, c) = jac(free[a], free[c]) - (a == c ? 1.0 : 0.0);
+    }
+    for (int c = 0; c < nf && !exact; ++c) {
       const int i = free[c];
       double h = opt.fd_step * std::max(1.0, std::fabs(r.s[i]));
       Vec sp = r.s, fp;
@@ -79,11 +89,13 @@ FixedPointResult FindFixedPoint(const models::Model& m, const Vec& s0, const Vec
       Vec trial = r.s;
       for (int k = 0; k < nf; ++k) trial[free[k]] += alpha * step[k];
       Vec ft, fullt;
-      if (!residual(trial, &ft, &fullt).ok()) continue;
+      Mat jact;
+      if (!residual(trial, &ft, &fullt, exact ? &jact : nullptr).ok()) continue;
       if (ft.cwiseAbs().maxCoeff() < f.cwiseAbs().maxCoeff() || ls == 11) {
         r.s = trial;
         f = ft;
         full = fullt;
+        if (exact) jac = jact;
         accepted = true;
       }
     }

@@ -16,6 +16,11 @@ const ParamTable& NewtonOptions::Table() {
        "largest Newton step relative to max(1, |s|)"},
       {"stability_margin", "1", d.stability_margin, 0, 1, true, false,
        "stable when lambda_max < 1 - margin"},
+      ParamSpec::Real("jacobian_method", "1",
+                      "Jacobians: auto = exact (variational equations) where the model has "
+                      "them, else central differences; fd = always central differences")
+          .Default(double(int(d.jacobian)))
+          .Choices({"auto", "fd"}),
   };
   return t;
 }
@@ -27,6 +32,7 @@ NewtonOptions NewtonOptions::FromParams(const ParamSet& p) {
   o.fd_step = p.Get("fd_step");
   o.max_step = p.Get("newton_max_step");
   o.stability_margin = p.Get("stability_margin");
+  o.jacobian = JacobianMethod(int(p.Get("jacobian_method")));
   return o;
 }
 

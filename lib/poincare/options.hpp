@@ -6,6 +6,11 @@
 
 namespace hopstab::poincare {
 
+// Where Jacobians of the map come from: kAuto = the model's exact ones (Model::
+// HasExactJacobian, variational equations) when it has them, else central differences;
+// kFiniteDifference = always differences (the pre-issue-17 method, for comparisons).
+enum class JacobianMethod : int { kAuto = 0, kFiniteDifference = 1 };
+
 struct NewtonOptions {
   // Converged when the max-norm of the residual F(s) - s (unpinned components) is below this.
   double tol = 1e-10;
@@ -18,6 +23,8 @@ struct NewtonOptions {
   double max_step = 0.5;
   // A fixed point is stable when lambda_max < 1 - stability_margin.
   double stability_margin = 0.0;
+  // Jacobians for Newton and for the reported return-map Jacobian.
+  JacobianMethod jacobian = JacobianMethod::kAuto;
 
   static const ParamTable& Table();
   static NewtonOptions FromParams(const ParamSet& p);

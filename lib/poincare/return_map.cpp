@@ -6,7 +6,17 @@
 namespace hopstab::poincare {
 
 JacobianResult MapJacobian(const models::Model& m, const Vec& s, const Vec& u, double fd_step,
-                           bool with_input) {
+                           bool with_input, JacobianMethod method) {
+  if (!UsesExactJacobian(m, method)) return MapJacobianFd(m, s, u, fd_step, with_input);
+  JacobianResult r;
+  const models::MapResult mr = m.MapWithJacobian(s, u, &r.A, with_input ? &r.B : nullptr);
+  r.status = mr.status;
+  r.exact = true;
+  return r;
+}
+
+JacobianResult MapJacobianFd(const models::Model& m, const Vec& s, const Vec& u, double fd_step,
+                             bool with_input) {
   JacobianResult r;
   const int n = int(s.size());
   const int nu = int(u.size());

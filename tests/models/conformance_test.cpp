@@ -12,6 +12,7 @@
 
 #include "packages/registry.hpp"
 #include "jobs/job_spec.hpp"
+#include "poincare/return_map.hpp"
 
 namespace hopstab {
 namespace {
@@ -102,6 +103,46 @@ TEST(ModelConformance, MapsAreDeclaredDeterministicAndThreadSafe) {
     for (int p : m->DefaultPinned()) EXPECT_TRUE(p >= 0 && p < int(s.size()));
     for (const auto& w : neutral) EXPECT_EQ(w.size(), s.size());
   }
+}
+
+// Exact Jacobians (issue 17), where a model has them: the map value is Map's bit for bit, and
+// dF/ds, dF/du agree with central differences to 1e-6 relative at tight tolerances (rtol =
+// atol = 1e-12, h = 1e-5: the difference error ~h^2 |F'''| + 1e-12 / h ~ 1e-7 here).
+TEST(ModelConformance, ExactJacobiansAgreeWithCentralDifferences) {
+  int checked = 0;
+  for (const std::string& path : SmokeJobs()) {
+    SCOPED_TRACE(path);
+    jobs::JobSpec job = jobs::LoadJob(path, {});
+    job.integrator.rtol = job.integrator.atol = 1e-12;
+    auto m = jobs::MakeModel(job, job.model_params);
+    models::Vec s(m->State().size());
+    for (size_t i = 0; i < m->State().size(); ++i) s[i] = job.analysis_params.Get(m->State()[i].name);
+    const models::Vec u = m->NominalInput();
+    const poincare::JacobianResult auto_j = poincare::MapJacobian(*m, s, u, 1e-5, true);
+    EXPECT_EQ(auto_j.exact, m->HasExactJacobian());
+    if (!m->HasExactJacobian()) continue;
+    const models::MapResult r = m->Map(s, u);
+    if (!r.status.ok()) continue;
+    models::Mat A, B;
+    const models::MapResult rj = m->MapWithJacobian(s, u, &A, &B);
+    ASSERT_TRUE(rj.status.ok());
+    EXPECT_TRUE(BitEqual(r, rj));
+    const poincare::JacobianResult fd = poincare::MapJacobianFd(*m, s, u, 1e-5, true);
+    ASSERT_TRUE(fd.status.ok());
+    ASSERT_EQ(A.rows(), fd.A.rows());
+    ASSERT_EQ(A.cols(), fd.A.cols());
+    ASSERT_EQ(B.cols(), fd.B.cols());
+    const double scale_a = std::max(1.0, fd.A.cwiseAbs().maxCoeff());
+    const double scale_b = std::max(1.0, fd.B.cwiseAbs().maxCoeff());
+    EXPECT_LT((A - fd.A).cwiseAbs().maxCoeff(), 1e-6 * scale_a) << "exact\n" << A << "\nfd\n" << fd.A;
+    EXPECT_LT((B - fd.B).cwiseAbs().maxCoeff(), 1e-6 * scale_b) << "exact\n" << B << "\nfd\n" << fd.B;
+    // Without dF/du the same dF/ds (the parameter column does not feed back into the others).
+    models::Mat A2;
+    m->MapWithJacobian(s, u, &A2, nullptr);
+    EXPECT_LT((A2 - A).cwiseAbs().maxCoeff(), 1e-12 * scale_a);
+    ++checked;
+  }
+  EXPECT_GE(checked, 2) << "slip and tslip have exact Jacobians";
 }
 
 }  // namespace

@@ -68,8 +68,8 @@ TEST(SlipFixedPoint, JacobianAgreesAcrossFiniteDifferenceSteps) {
   models::SlipModel m = Model(20, 110);
   Vec s(2);
   s << 1.2, 2.0;
-  JacobianResult a = MapJacobian(m, s, m.NominalInput(), 1e-5, true);
-  JacobianResult b = MapJacobian(m, s, m.NominalInput(), 1e-4, true);
+  JacobianResult a = MapJacobianFd(m, s, m.NominalInput(), 1e-5, true);
+  JacobianResult b = MapJacobianFd(m, s, m.NominalInput(), 1e-4, true);
   ASSERT_TRUE(a.status.ok() && b.status.ok());
   // Central differences: error O(h^2) -> steps 1e-5 and 1e-4 agree to ~1e-7 relative.
   EXPECT_LT((a.A - b.A).cwiseAbs().maxCoeff(), 1e-6 * (1 + a.A.cwiseAbs().maxCoeff()));

@@ -186,8 +186,8 @@ TEST(TslipModel, FlowsFiniteAndGuardsCrossInTheirDirections) {
 TEST(TslipModel, JacobianBlockStructureOfEq7) {
   TslipModel m(Human(10, 0.5, 0.08), Tight(1e-11));
   const Vec s = Apex(1.125, kPi / 2, 0, 0);
-  auto a = poincare::MapJacobian(m, s, m.NominalInput(), 1e-5, true);
-  auto b = poincare::MapJacobian(m, s, m.NominalInput(), 1e-4, true);
+  auto a = poincare::MapJacobianFd(m, s, m.NominalInput(), 1e-5, true);
+  auto b = poincare::MapJacobianFd(m, s, m.NominalInput(), 1e-4, true);
   ASSERT_TRUE(a.status.ok() && b.status.ok());
   // Two step sizes agree (central differences, error O(h^2)).
   EXPECT_LT((a.A - b.A).cwiseAbs().maxCoeff(), 1e-5);

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "common/errors.hpp"
+#include "hybrid/sensitivity.hpp"
 
 namespace hopstab::models {
 namespace {
@@ -92,6 +93,23 @@ struct TrajectoryRecorder {
 }  // namespace
 
 MapResult SlipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
+  return MapImpl(s, u, traj, nullptr);
+}
+
+MapResult SlipModel::MapWithJacobian(const Vec& s, const Vec& u, Mat* dFds, Mat* dFdu) const {
+  double jac[6];
+  MapResult r = MapImpl(s, u, nullptr, jac);
+  if (!r.status.ok()) return r;
+  *dFds = Mat(2, 2);
+  *dFds << jac[0], jac[1], jac[3], jac[4];
+  if (dFdu) {
+    *dFdu = Mat(2, 1);
+    *dFdu << jac[2], jac[5];
+  }
+  return r;
+}
+
+MapResult SlipModel::MapImpl(const Vec& s, const Vec& u, Trajectory* traj, double* jac) const {
   MapResult r;
   r.extras.assign(kNumExtras, kNaN);
   const double y = s[kY], xd = s[kXdot], th = u[0];
@@ -128,8 +146,21 @@ MapResult SlipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
     return r;
   }
   hybrid::SimResult<4> sim;
+  std::array<double, 12> st{};  // d x_take-off / d(y, xdot, theta_td), row-major 4 x 3
   if (traj) {
     sim = hybrid::Simulate(stance_, 0, 0.0, x0, opt_, TrajectoryRecorder{traj, t_fall});
+  } else if (jac) {
+    // Touch-down state's derivatives: x0 = (l0 cos th, l0 sin th, xdot, -g t_fall) with
+    // t_fall = sqrt(2 (y - l0 sin th) / g), so d(-g t_fall)/dy = -1 / t_fall and
+    // d(-g t_fall)/dth = l0 cos th / t_fall.
+    const double c = std::cos(th), sn = std::sin(th);
+    const std::array<double, 12> s0 = {0, 0, -p_.l0 * sn,  //
+                                       0, 0, p_.l0 * c,    //
+                                       0, 1, 0,            //
+                                       -1.0 / t_fall, 0, p_.l0 * c / t_fall};
+    const auto sens = hybrid::SimulateSensitivity<3>(stance_, 0, 0.0, x0, s0, opt_);
+    sim = sens.sim;
+    st = sens.S;  // includes the take-off time's dependence (the saltation correction)
   } else {
     sim = hybrid::Simulate(stance_, 0, 0.0, x0, opt_);
   }
@@ -156,6 +187,13 @@ MapResult SlipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
   r.next[kXdot] = xt[2];
   r.step_time = t_fall + sim.t + t_rise;
   r.step_length = (xt[0] + xt[2] * t_rise) - (x0[0] - xd * t_fall);
+  if (jac) {
+    // Next apex (y_to + ydot_to^2 / (2 g), xdot_to): its rows in terms of the take-off state.
+    for (int j = 0; j < 3; ++j) {
+      jac[j] = st[1 * 3 + j] + xt[3] / g * st[3 * 3 + j];
+      jac[3 + j] = st[2 * 3 + j];
+    }
+  }
   if (traj) {
     traj->t.push_back(r.step_time);
     traj->x.push_back({xt[0] + xt[2] * t_rise, r.next[kY], xt[2], 0.0});

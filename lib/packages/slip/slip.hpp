@@ -67,6 +67,37 @@ class SlipStance {
       default: return std::sqrt(s[kX] * s[kX] + s[kY] * s[kY]) - p_.l_min;
     }
   }
+  // Sensitivities (hybrid/sensitivity.hpp). With a = (k/M)(l0/r - 1), the flow is
+  // xdd = a x, ydd = a y - g, and da/dx = -(k/M) l0 x / r^3 (same for y).
+  void FlowJacobian(int, double, const State& s, double* J) const {
+    const double r2 = s[kX] * s[kX] + s[kY] * s[kY];
+    const double r = std::sqrt(r2);
+    const double a = k_over_m_ * (p_.l0 - r) / r;
+    const double c = -k_over_m_ * p_.l0 / (r2 * r);
+    const double ax = c * s[kX], ay = c * s[kY];
+    const double rows[16] = {0, 0, 1, 0,  //
+                             0, 0, 0, 1,  //
+                             a + s[kX] * ax, s[kX] * ay, 0, 0,  //
+                             s[kY] * ax, a + s[kY] * ay, 0, 0};
+    for (int i = 0; i < 16; ++i) J[i] = rows[i];
+  }
+  double GuardGradient(int, int g, double, const State& s, double* dg) const {
+    for (int i = 0; i < kDim; ++i) dg[i] = 0.0;
+    if (g == kFell) {
+      dg[kY] = 1.0;
+    } else if (g == kBackwards) {
+      dg[kXd] = 1.0;
+    } else {  // take-off and bottom-out: r - const
+      const double r = std::sqrt(s[kX] * s[kX] + s[kY] * s[kY]);
+      dg[kX] = s[kX] / r;
+      dg[kY] = s[kY] / r;
+    }
+    return 0.0;
+  }
+  // Every guard stops the stance without changing the state.
+  void ResetJacobian(int, int, double, const State&, double* R) const {
+    for (int i = 0; i < kDim * kDim; ++i) R[i] = (i % (kDim + 1) == 0) ? 1.0 : 0.0;
+  }
   hybrid::Jump OnGuard(int, int g, double, State&) const {
     switch (g) {
       case kTakeOff: return hybrid::Jump::Stop(Outcome::kSectionReached);
@@ -106,6 +137,9 @@ class SlipModel : public Model, public FootPlacement {
   int HeightIndex() const override { return kY; }
   Vec NominalInput() const override;
   MapResult Map(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const override;
+  // Exact dF/ds and dF/dtheta_td: stance sensitivities, the ballistic phases in closed form.
+  bool HasExactJacobian() const override { return true; }
+  MapResult MapWithJacobian(const Vec& s, const Vec& u, Mat* dFds, Mat* dFdu) const override;
   std::vector<Vec> NeutralLeftVectors(const Vec& s, const Vec& u) const override;
   std::vector<int> DefaultPinned() const override { return {kY}; }
   const FootPlacement* AsFootPlacement() const override { return this; }
@@ -122,6 +156,9 @@ class SlipModel : public Model, public FootPlacement {
   SlipParams p_;
   hybrid::IntegratorOptions opt_;
   SlipStance stance_;
+  // Map's body; with `jac` (3 columns: d/dy, d/dxdot, d/dtheta_td, row-major 2 x 3) also the
+  // exact derivatives.
+  MapResult MapImpl(const Vec& s, const Vec& u, Trajectory* traj, double* jac) const;
 };
 
 }  // namespace hopstab::models

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "common/errors.hpp"
+#include "hybrid/sensitivity.hpp"
 
 namespace hopstab::models {
 namespace {
@@ -145,6 +146,75 @@ struct StanceObserver {
 }  // namespace
 
 MapResult TslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
+  return MapImpl(s, u, traj, nullptr, nullptr);
+}
+
+MapResult TslipModel::MapWithJacobian(const Vec& s, const Vec& u, Mat* dFds, Mat* dFdu) const {
+  return MapImpl(s, u, nullptr, dFds, dFdu);
+}
+
+namespace {
+// The touch-down state's derivatives dx0/dq, q = (y0, phi0, xdot, phidot, gamma), row-major
+// 6 x M (M = 4 without gamma, 5 with; the flight does not depend on gamma, so that column is
+// 0). The touch-down time t solves h(t; q) = 0 with the foot height
+//   h = y0 - g t^2 / 2 - r_com sin(phi0 + w t) + l0 O_y(xdot, v_y),
+// v_y = -g t (continuous VBLA) or 0 (frozen at apex), so dt/dq = -(dh/dq) / (dh/dt) (implicit
+// function theorem), and x0 = (r_com cos phi_td - l0 O_x, r_com sin phi_td - l0 O_y, phi_td,
+// xdot, -g t, w) with phi_td = phi0 + w t. The unit leg direction O = (a, b) / |(a, b)|,
+// a = c xdot, b = c v_y - mu, c = (1 - mu) / sqrt(g l0) (eq. 1) has dO/d(a, b) = (I - O O^T) / n.
+template <int M>
+std::array<double, 6 * M> TouchDownSeed(const TslipParams& p, double t, double phi_td, double w,
+                                        double ox, double oy, double n, bool frozen) {
+  const double g = p.g, rc = p.r_com, l0 = p.l0;
+  const double c = (1.0 - p.mu) / std::sqrt(g * p.l0);
+  const double doxdvx = c / n * (1.0 - ox * ox), doydvx = -c / n * ox * oy;
+  const double doxdvy = -c / n * ox * oy, doydvy = c / n * (1.0 - oy * oy);
+  const double dvydt = frozen ? 0.0 : -g;
+  const double cphi = std::cos(phi_td), sphi = std::sin(phi_td);
+  const double dhdt = -g * t - rc * cphi * w + l0 * doydvy * dvydt;
+  // dh/dq (q = y0, phi0, xdot, w, gamma).
+  const double dhdq[5] = {1.0, -rc * cphi, l0 * doydvx, -rc * cphi * t, 0.0};
+  std::array<double, 6 * M> S{};
+  for (int j = 0; j < M; ++j) {
+    const double dt = -dhdq[j] / dhdt;
+    const double evx = j == 2 ? 1.0 : 0.0, ew = j == 3 ? 1.0 : 0.0;
+    const double dphi = (j == 1 ? 1.0 : 0.0) + ew * t + w * dt;
+    const double dox = doxdvx * evx + doxdvy * dvydt * dt;
+    const double doy = doydvx * evx + doydvy * dvydt * dt;
+    S[0 * M + j] = -rc * sphi * dphi - l0 * dox;
+    S[1 * M + j] = rc * cphi * dphi - l0 * doy;
+    S[2 * M + j] = dphi;
+    S[3 * M + j] = evx;
+    S[4 * M + j] = -g * dt;
+    S[5 * M + j] = ew;
+  }
+  return S;
+}
+
+// Next apex (y + ydot^2 / (2 g), phi + phidot ydot / g, xdot, phidot) from the take-off state
+// xt and its sensitivities St (6 x M): the rows of dF/dq.
+template <int M>
+void ApexRows(const TslipStance::State& xt, const std::array<double, 6 * M>& St, double g,
+              Mat* dFds, Mat* dFdu) {
+  *dFds = Mat(4, 4);
+  if (dFdu) *dFdu = Mat(4, M - 4);
+  for (int j = 0; j < M; ++j) {
+    const double col[4] = {St[1 * M + j] + xt[4] / g * St[4 * M + j],
+                           St[2 * M + j] + xt[4] / g * St[5 * M + j] + xt[5] / g * St[4 * M + j],
+                           St[3 * M + j], St[5 * M + j]};
+    for (int i = 0; i < 4; ++i) {
+      if (j < 4) {
+        (*dFds)(i, j) = col[i];
+      } else {
+        (*dFdu)(i, j - 4) = col[i];
+      }
+    }
+  }
+}
+}  // namespace
+
+MapResult TslipModel::MapImpl(const Vec& s, const Vec& u, Trajectory* traj, Mat* dFds,
+                              Mat* dFdu) const {
   MapResult r;
   r.extras.assign(kNumExtras, kNaN);
   const double y0 = s[kY], phi0 = s[kPhi], vx = s[kXdot], w = s[kPhidot], gamma = u[0];
@@ -220,7 +290,25 @@ MapResult TslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
   }
   const TslipStance stance(p_, gamma);
   StanceObserver obs{&stance, traj, t_td, foot_x};
-  const hybrid::SimResult<6> sim = hybrid::Simulate(stance, 0, 0.0, x0, opt_, obs);
+  hybrid::SimResult<6> sim;
+  std::array<double, 24> st4{};
+  std::array<double, 30> st5{};
+  // |(a, b)| of LegDirection at touch-down (the normalisation of eq. 1's O).
+  const double c_vbla = (1.0 - p_.mu) / std::sqrt(g * p_.l0);
+  const double n = std::hypot(c_vbla * vx, c_vbla * (frozen ? 0.0 : vy_td) - p_.mu);
+  if (dFds && dFdu) {
+    const auto seed = TouchDownSeed<5>(p_, t_td, phi_td, w, ox, oy, n, frozen);
+    const auto sens = hybrid::SimulateSensitivity<5, 1>(stance, 0, 0.0, x0, seed, opt_, obs);
+    sim = sens.sim;
+    st5 = sens.S;
+  } else if (dFds) {
+    const auto seed = TouchDownSeed<4>(p_, t_td, phi_td, w, ox, oy, n, frozen);
+    const auto sens = hybrid::SimulateSensitivity<4>(stance, 0, 0.0, x0, seed, opt_, obs);
+    sim = sens.sim;
+    st4 = sens.S;
+  } else {
+    sim = hybrid::Simulate(stance, 0, 0.0, x0, opt_, obs);
+  }
   r.rhs_evals = sim.rhs_evals;
   r.extras[kMaxTorque] = obs.max_torque;
   r.extras[kMinLeg] = obs.min_leg;
@@ -250,6 +338,11 @@ MapResult TslipModel::Map(const Vec& s, const Vec& u, Trajectory* traj) const {
   r.step_time = t_to + t_rise;
   const double x_apex = foot_x + xt[0] + xt[3] * t_rise;
   r.step_length = x_apex;
+  if (dFds && dFdu) {
+    ApexRows<5>(xt, st5, g, dFds, dFdu);
+  } else if (dFds) {
+    ApexRows<4>(xt, st4, g, dFds, nullptr);
+  }
   if (traj) {
     for (double t = p_.traj_flight_dt; t < t_rise; t += p_.traj_flight_dt) {
       traj->t.push_back(t_to + t);

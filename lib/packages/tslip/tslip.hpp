@@ -45,6 +45,7 @@
 #include <array>
 #include <cmath>
 
+#include "hybrid/dual.hpp"
 #include "hybrid/engine.hpp"
 #include "models/model.hpp"
 #include "models/spec.hpp"
@@ -88,23 +89,31 @@ class TslipStance {
   enum Guard { kTakeOff = 0, kFell = 1, kBottom = 2, kNumGuards = 3 };
 
   TslipStance(const TslipParams& p, double gamma)
-      : p_(p), cg_(std::cos(gamma)), sg_(std::sin(gamma)) {}
+      : p_(p), gamma_(gamma), cg_(std::cos(gamma)), sg_(std::sin(gamma)) {}
 
   // Leg length, spring force and the GRF components (eq. 2 with the conventions above);
-  // tau = hip torque on the leg [N m].
-  struct Forces {
-    double l, fs, fn, tau, fx, fy;
+  // tau = hip torque on the leg [N m]. Written once for doubles and for dual numbers
+  // (hybrid/dual.hpp), so the flow Jacobian is the derivative of exactly this code; the
+  // double instantiation is the same arithmetic as before the template.
+  template <class T>
+  struct ForcesT {
+    T l, fs, fn, tau, fx, fy;
   };
-  Forces Compute(const State& s) const {
-    Forces f;
-    const double ct = std::cos(s[kPhi]), st = std::sin(s[kPhi]);
-    const double hx = s[kX] - p_.r_com * ct, hy = s[kY] - p_.r_com * st;  // hip from foot
-    f.l = std::sqrt(hx * hx + hy * hy);
-    const double ex = hx / f.l, ey = hy / f.l;   // e_l, foot -> hip
-    const double cpsi = ex * ct + ey * st;       // e_l . e_t
-    const double spsi = ex * st - ey * ct;       // e_l x e_t
-    const double spg = spsi * cg_ - cpsi * sg_;  // sin(psi - gamma)
-    const double cpg = cpsi * cg_ + spsi * sg_;  // cos(psi - gamma)
+  using Forces = ForcesT<double>;
+  template <class T>
+  ForcesT<T> ComputeT(const std::array<T, kDim>& s, const T& cg, const T& sg) const {
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    ForcesT<T> f;
+    const T ct = cos(s[kPhi]), st = sin(s[kPhi]);
+    const T hx = s[kX] - p_.r_com * ct, hy = s[kY] - p_.r_com * st;  // hip from foot
+    f.l = sqrt(hx * hx + hy * hy);
+    const T ex = hx / f.l, ey = hy / f.l;   // e_l, foot -> hip
+    const T cpsi = ex * ct + ey * st;       // e_l . e_t
+    const T spsi = ex * st - ey * ct;       // e_l x e_t
+    const T spg = spsi * cg - cpsi * sg;  // sin(psi - gamma)
+    const T cpg = cpsi * cg + spsi * sg;  // cos(psi - gamma)
     f.fs = p_.k * (p_.l0 - f.l);
     f.fn = f.fs * (p_.r_com * spsi + p_.r_vpp * spg) / (f.l + p_.r_com * cpsi + p_.r_vpp * cpg);
     f.tau = f.fn * f.l;
@@ -112,9 +121,11 @@ class TslipStance {
     f.fy = f.fs * ey + f.fn * ex;
     return f;
   }
+  Forces Compute(const State& s) const { return ComputeT<double>(s, cg_, sg_); }
 
-  void Flow(int, double, const State& s, State& d) const {
-    const Forces f = Compute(s);
+  template <class T>
+  void FlowT(const std::array<T, kDim>& s, const T& cg, const T& sg, T* d) const {
+    const ForcesT<T> f = ComputeT<T>(s, cg, sg);
     d[kX] = s[kXd];
     d[kY] = s[kYd];
     d[kPhi] = s[kPhid];
@@ -123,6 +134,49 @@ class TslipStance {
     // (foot - CoM) x GRF, the foot at the origin.
     d[kPhid] = (s[kY] * f.fx - s[kX] * f.fy) / p_.inertia;
   }
+  void Flow(int, double, const State& s, State& d) const { FlowT<double>(s, cg_, sg_, d.data()); }
+
+  // Sensitivities (hybrid/sensitivity.hpp): df/dx by forward-mode differentiation of FlowT;
+  // the one parameter is the VPP angle gamma (the input u).
+  static constexpr int kParams = 1;
+  void FlowJacobian(int, double, const State& s, double* J) const {
+    using D = hybrid::Dual<kDim>;
+    std::array<D, kDim> xs;
+    for (int i = 0; i < kDim; ++i) xs[i] = D::Var(s[i], i);
+    std::array<D, kDim> d;
+    FlowT<D>(xs, D(cg_), D(sg_), d.data());
+    for (int i = 0; i < kDim; ++i)
+      for (int j = 0; j < kDim; ++j) J[i * kDim + j] = d[i].d[j];
+  }
+  void FlowParamJacobian(int, double, const State& s, double* P) const {
+    using D = hybrid::Dual<1>;
+    std::array<D, kDim> xs;
+    for (int i = 0; i < kDim; ++i) xs[i] = D(s[i]);
+    const D g = D::Var(gamma_, 0);
+    std::array<D, kDim> d;
+    FlowT<D>(xs, cos(g), sin(g), d.data());
+    for (int i = 0; i < kDim; ++i) P[i] = d[i].d[0];
+  }
+  double GuardGradient(int, int g, double, const State& s, double* dg) const {
+    for (int i = 0; i < kDim; ++i) dg[i] = 0.0;
+    if (g == kFell) {
+      dg[kY] = 1.0;
+      return 0.0;
+    }
+    // Leg length l = |hip - foot|, hip = CoM - r_com (cos phi, sin phi).
+    const double c = std::cos(s[kPhi]), sn = std::sin(s[kPhi]);
+    const double hx = s[kX] - p_.r_com * c, hy = s[kY] - p_.r_com * sn;
+    const double l = std::sqrt(hx * hx + hy * hy);
+    dg[kX] = hx / l;
+    dg[kY] = hy / l;
+    dg[kPhi] = p_.r_com * (hx * sn - hy * c) / l;
+    return 0.0;
+  }
+  // Every stance guard stops without changing the state.
+  void ResetJacobian(int, int, double, const State&, double* R) const {
+    for (int i = 0; i < kDim * kDim; ++i) R[i] = (i % (kDim + 1) == 0) ? 1.0 : 0.0;
+  }
+
   int NumGuards(int) const { return kNumGuards; }
   hybrid::GuardDirection Direction(int, int g) const {
     return g == kTakeOff ? hybrid::GuardDirection::kRising : hybrid::GuardDirection::kFalling;
@@ -155,7 +209,7 @@ class TslipStance {
 
  private:
   TslipParams p_;
-  double cg_, sg_;
+  double gamma_, cg_, sg_;
 };
 
 class TslipModel : public Model, public VppPosture {
@@ -178,6 +232,11 @@ class TslipModel : public Model, public VppPosture {
   int HeightIndex() const override { return kY; }
   Vec NominalInput() const override;
   MapResult Map(const Vec& s, const Vec& u, Trajectory* traj = nullptr) const override;
+  // Exact dF/ds and dF/dgamma: stance variational equations (with the VPP angle as a flow
+  // parameter), the VBLA touch-down time by the implicit function theorem, flights in
+  // closed form.
+  bool HasExactJacobian() const override { return true; }
+  MapResult MapWithJacobian(const Vec& s, const Vec& u, Mat* dFds, Mat* dFdu) const override;
   std::vector<Vec> NeutralLeftVectors(const Vec& s, const Vec& u) const override;
   std::vector<int> DefaultPinned() const override { return {kY}; }
 
@@ -199,6 +258,8 @@ class TslipModel : public Model, public VppPosture {
  private:
   TslipParams p_;
   hybrid::IntegratorOptions opt_;
+  // Map's body; with dFds (and dFdu) not null also the exact derivatives.
+  MapResult MapImpl(const Vec& s, const Vec& u, Trajectory* traj, Mat* dFds, Mat* dFdu) const;
 };
 
 }  // namespace hopstab::models
