@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "packages/tslip/tslip.hpp"
 #include "poincare/eigen.hpp"
@@ -44,6 +45,9 @@ void BM_TslipFixedPointJacobianEig(benchmark::State& st) {
   const models::TslipModel m = Make(std::pow(10.0, -double(st.range(0))));
   models::Vec s(4);
   s << 1.125, M_PI / 2, 0.0, 0.0;
+  // Arg 3: start at the symmetric fixed point (0 Newton iterations, as before issue 17), or
+  // from a perturbed guess (trunk, speed and trunk rate off; the case of a grid point).
+  if (st.range(2) == 1) s << 1.125, M_PI / 2 + 0.05, 0.1, 0.1;
   const models::Vec u = m.NominalInput();
   poincare::NewtonOptions no;
   no.jacobian = poincare::JacobianMethod(int(st.range(1)));
@@ -62,12 +66,13 @@ void BM_TslipFixedPointJacobianEig(benchmark::State& st) {
     lambda = sp.lambda_max;
     iters = fp.iterations;
   }
-  st.counters["lambda_max"] = lambda;
-  st.counters["newton_it"] = iters;
+  char label[64];
+  std::snprintf(label, sizeof label, "lambda_max=%.15g newton_it=%d", lambda, iters);
+  st.SetLabel(label);
 }
 BENCHMARK(BM_TslipFixedPointJacobianEig)
-    ->ArgsProduct({{8, 10}, {0, 1}})
-    ->ArgNames({"tol", "fd"})
+    ->ArgsProduct({{8, 10}, {0, 1}, {0, 1}})
+    ->ArgNames({"tol", "fd", "guess"})
     ->Unit(benchmark::kMicrosecond);
 
 // One map with its exact Jacobian (the per-iteration cost of exact Newton).

@@ -13,6 +13,11 @@
 //   // d(reset)/dx at the crossing, row-major kDim x kDim (the identity when OnGuard leaves x).
 //   void ResetJacobian(int domain, int guard, double t, const State& x, double* R) const;
 //
+// optionally, when the Jacobian's evaluation gives the flow for free (dual numbers), and it is
+// then used in place of Flow + FlowJacobian (it must give Flow's values bit for bit):
+//
+//   void FlowWithJacobian(int domain, double t, const State& x, State& dxdt, double* J) const;
+//
 // and optionally, for flows that depend on parameters p (e.g. the TSLIP's VPP angle):
 //
 //   static constexpr int kParams;
@@ -75,6 +80,14 @@ struct HasResetJacobian<System,
                         std::void_t<decltype(std::declval<const System&>().ResetJacobian(
                             0, 0, 0.0, std::declval<const typename System::State&>(),
                             static_cast<double*>(nullptr)))>> : std::true_type {};
+template <class System, class = void>
+struct HasFlowWithJacobian : std::false_type {};
+template <class System>
+struct HasFlowWithJacobian<
+    System, std::void_t<decltype(std::declval<const System&>().FlowWithJacobian(
+                0, 0.0, std::declval<const typename System::State&>(),
+                std::declval<typename System::State&>(), static_cast<double*>(nullptr)))>>
+    : std::true_type {};
 template <class System, class = void>
 struct ParamCount : std::integral_constant<int, 0> {};
 template <class System>
@@ -157,10 +170,14 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
     ++rhs;
     const State x = state_of(a);
     State dx;
-    sys.Flow(cur, t, x, dx);
-    std::copy(dx.begin(), dx.end(), d.begin());
     std::array<double, N * N> J;
-    sys.FlowJacobian(cur, t, x, J.data());
+    if constexpr (detail::HasFlowWithJacobian<System>::value) {
+      sys.FlowWithJacobian(cur, t, x, dx, J.data());
+    } else {
+      sys.Flow(cur, t, x, dx);
+      sys.FlowJacobian(cur, t, x, J.data());
+    }
+    std::copy(dx.begin(), dx.end(), d.begin());
     for (int i = 0; i < N; ++i) {
       for (int j = 0; j < M; ++j) {
         double acc = 0.0;

@@ -70,7 +70,7 @@ TEST(ExactJacobian, TslipBlockStructureOfEq7) {
   EXPECT_NEAR(B(0, 0), 0.0, 1e-9);
 }
 
-// The sweep: central differences at h = 1e-1 ... 1e-9 against the exact Jacobian at rtol
+// The sweep: central differences at h = 1e-2 ... 1e-9 against the exact Jacobian at rtol
 // 1e-10 (the stability maps' setting). Prints the table for docs/PERFORMANCE.md.
 template <class M>
 void Sweep(const char* name, const M& m, const Vec& s) {
@@ -80,14 +80,14 @@ void Sweep(const char* name, const M& m, const Vec& s) {
   double best = 1e300, at_large = 0, at_small = 0;
   std::printf("FD step sweep, %s at rtol = atol = 1e-10 (max |J_fd - J_exact| / max(1, |J|))\n",
               name);
-  for (int e = 1; e <= 9; ++e) {
+  for (int e = 2; e <= 9; ++e) {
     const double h = std::pow(10.0, -e);
     const JacobianResult fd = MapJacobianFd(m, s, u, h);
     ASSERT_TRUE(fd.status.ok());
     const double err = RelErr(fd.A, A);
     std::printf("  h = 1e-%d  %.2e\n", e, err);
     best = std::min(best, err);
-    if (e == 1) at_large = err;
+    if (e == 2) at_large = err;
     if (e == 9) at_small = err;
   }
   // Agreement at the best step, and the V: both ends lose at least a digit.

@@ -136,17 +136,28 @@ class TslipStance {
   }
   void Flow(int, double, const State& s, State& d) const { FlowT<double>(s, cg_, sg_, d.data()); }
 
-  // Sensitivities (hybrid/sensitivity.hpp): df/dx by forward-mode differentiation of FlowT;
-  // the one parameter is the VPP angle gamma (the input u).
-  static constexpr int kParams = 1;
-  void FlowJacobian(int, double, const State& s, double* J) const {
-    using D = hybrid::Dual<kDim>;
+  // Sensitivities (hybrid/sensitivity.hpp): df/dx by forward-mode differentiation of FlowT.
+  // The forces depend on the configuration (x, y, phi) only, so three dual directions carry
+  // every non-trivial entry; the velocity columns are the kinematic identity. The duals'
+  // values are the double arithmetic of Flow, so the flow comes out of the same evaluation.
+  static constexpr int kParams = 1;  // the VPP angle gamma (the input u)
+  void FlowWithJacobian(int, double, const State& s, State& dx, double* J) const {
+    using D = hybrid::Dual<3>;
     std::array<D, kDim> xs;
-    for (int i = 0; i < kDim; ++i) xs[i] = D::Var(s[i], i);
+    for (int i = 0; i < kDim; ++i) xs[i] = i < 3 ? D::Var(s[i], i) : D(s[i]);
     std::array<D, kDim> d;
     FlowT<D>(xs, D(cg_), D(sg_), d.data());
-    for (int i = 0; i < kDim; ++i)
-      for (int j = 0; j < kDim; ++j) J[i * kDim + j] = d[i].d[j];
+    for (int i = 0; i < kDim; ++i) {
+      dx[i] = d[i].v;
+      for (int j = 0; j < kDim; ++j) J[i * kDim + j] = 0.0;
+    }
+    for (int i = 0; i < 3; ++i) J[i * kDim + i + 3] = 1.0;
+    for (int i = 3; i < kDim; ++i)
+      for (int j = 0; j < 3; ++j) J[i * kDim + j] = d[i].d[j];
+  }
+  void FlowJacobian(int dom, double t, const State& s, double* J) const {
+    State dx;
+    FlowWithJacobian(dom, t, s, dx, J);
   }
   void FlowParamJacobian(int, double, const State& s, double* P) const {
     using D = hybrid::Dual<1>;
