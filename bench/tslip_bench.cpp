@@ -62,8 +62,8 @@ void BM_TslipFixedPointJacobianEig(benchmark::State& st) {
       jr = poincare::MapJacobian(m, fp.s, u, no.fd_step, false, no.jacobian);
     }
     poincare::Spectrum sp = poincare::ComputeSpectrum(jr.A, m.NeutralLeftVectors(fp.s, u));
-    benchmark::DoNotOptimize(sp.lambda_max);
     lambda = sp.lambda_max;
+    benchmark::DoNotOptimize(&lambda);  // (the non-const overload on a double garbled it)
     iters = fp.iterations;
   }
   char label[64];

@@ -8,6 +8,7 @@
 
 #include "packages/slip/slip.hpp"
 #include "packages/tslip/tslip.hpp"
+#include "poincare/eigen.hpp"
 #include "poincare/fixed_point.hpp"
 #include "poincare/return_map.hpp"
 
@@ -120,6 +121,15 @@ TEST(ExactJacobian, NewtonAgreesWithFiniteDifferenceNewton) {
   ASSERT_EQ(a.jacobian.rows(), 4);
   EXPECT_EQ(b.jacobian.size(), 0);
   EXPECT_LE(a.iterations, b.iterations);
+  // Same stability answer to 1e-8: lambda_max from the exact Jacobian at s* vs central
+  // differences at the FD fixed point (issue 17's acceptance for the trunk-SLIP benchmark).
+  const JacobianResult jb = MapJacobianFd(m, b.s, m.NominalInput(), fd.fd_step);
+  ASSERT_TRUE(jb.status.ok());
+  const Spectrum sa = ComputeSpectrum(a.jacobian, m.NeutralLeftVectors(a.s, m.NominalInput()));
+  const Spectrum sb = ComputeSpectrum(jb.A, m.NeutralLeftVectors(b.s, m.NominalInput()));
+  std::printf("lambda_max exact %.12f, finite differences %.12f\n", sa.lambda_max, sb.lambda_max);
+  EXPECT_GT(sa.lambda_max, 0.01);
+  EXPECT_NEAR(sa.lambda_max, sb.lambda_max, 1e-8);
 }
 
 }  // namespace
