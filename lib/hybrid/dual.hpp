@@ -51,13 +51,21 @@ Dual<K> operator/(const Dual<K>& a, const Dual<K>& b) {
 }
 // Mixed with plain doubles (no derivative part).
 template <int K>
-Dual<K> operator+(const Dual<K>& a, double b) { return a + Dual<K>(b); }
+Dual<K> operator+(const Dual<K>& a, double b) {
+  return a + Dual<K>(b);
+}
 template <int K>
-Dual<K> operator+(double a, const Dual<K>& b) { return Dual<K>(a) + b; }
+Dual<K> operator+(double a, const Dual<K>& b) {
+  return Dual<K>(a) + b;
+}
 template <int K>
-Dual<K> operator-(const Dual<K>& a, double b) { return a - Dual<K>(b); }
+Dual<K> operator-(const Dual<K>& a, double b) {
+  return a - Dual<K>(b);
+}
 template <int K>
-Dual<K> operator-(double a, const Dual<K>& b) { return Dual<K>(a) - b; }
+Dual<K> operator-(double a, const Dual<K>& b) {
+  return Dual<K>(a) - b;
+}
 template <int K>
 Dual<K> operator*(const Dual<K>& a, double b) {
   Dual<K> r(a.v * b);
@@ -77,7 +85,9 @@ Dual<K> operator/(const Dual<K>& a, double b) {
   return r;
 }
 template <int K>
-Dual<K> operator/(double a, const Dual<K>& b) { return Dual<K>(a) / b; }
+Dual<K> operator/(double a, const Dual<K>& b) {
+  return Dual<K>(a) / b;
+}
 
 template <int K>
 Dual<K> sqrt(const Dual<K>& a) {

@@ -62,24 +62,21 @@ namespace detail {
 template <class System, class = void>
 struct HasFlowJacobian : std::false_type {};
 template <class System>
-struct HasFlowJacobian<System,
-                       std::void_t<decltype(std::declval<const System&>().FlowJacobian(
-                           0, 0.0, std::declval<const typename System::State&>(),
-                           static_cast<double*>(nullptr)))>> : std::true_type {};
+struct HasFlowJacobian<System, std::void_t<decltype(std::declval<const System&>().FlowJacobian(
+                                   0, 0.0, std::declval<const typename System::State&>(),
+                                   static_cast<double*>(nullptr)))>> : std::true_type {};
 template <class System, class = void>
 struct HasGuardGradient : std::false_type {};
 template <class System>
-struct HasGuardGradient<System,
-                        std::void_t<decltype(std::declval<const System&>().GuardGradient(
-                            0, 0, 0.0, std::declval<const typename System::State&>(),
-                            static_cast<double*>(nullptr)))>> : std::true_type {};
+struct HasGuardGradient<System, std::void_t<decltype(std::declval<const System&>().GuardGradient(
+                                    0, 0, 0.0, std::declval<const typename System::State&>(),
+                                    static_cast<double*>(nullptr)))>> : std::true_type {};
 template <class System, class = void>
 struct HasResetJacobian : std::false_type {};
 template <class System>
-struct HasResetJacobian<System,
-                        std::void_t<decltype(std::declval<const System&>().ResetJacobian(
-                            0, 0, 0.0, std::declval<const typename System::State&>(),
-                            static_cast<double*>(nullptr)))>> : std::true_type {};
+struct HasResetJacobian<System, std::void_t<decltype(std::declval<const System&>().ResetJacobian(
+                                    0, 0, 0.0, std::declval<const typename System::State&>(),
+                                    static_cast<double*>(nullptr)))>> : std::true_type {};
 template <class System, class = void>
 struct HasFlowWithJacobian : std::false_type {};
 template <class System>
@@ -97,9 +94,8 @@ struct ParamCount<System, std::void_t<decltype(System::kParams)>>
 
 // Does System provide what SimulateSensitivity needs (see the header comment)?
 template <class System>
-inline constexpr bool HasSensitivities = detail::HasFlowJacobian<System>::value &&
-                                         detail::HasGuardGradient<System>::value &&
-                                         detail::HasResetJacobian<System>::value;
+inline constexpr bool HasSensitivities = detail::HasFlowJacobian<System>::value&&
+    detail::HasGuardGradient<System>::value&& detail::HasResetJacobian<System>::value;
 
 // Odeint's default error norm restricted to the first N components of the augmented state,
 // so the step sizes (and hence the state trajectory) are those of the plain integration. The
@@ -114,8 +110,9 @@ class SensitivityErrorChecker {
     const double a_dxdt = 1.0 * std::abs(dt);
     double m = 0.0;
     for (int i = 0; i < N; ++i) {
-      const double e = std::abs(x_err[i]) /
-                       (eps_abs_ + eps_rel_ * (1.0 * std::abs(x_old[i]) + a_dxdt * std::abs(dxdt_old[i])));
+      const double e =
+          std::abs(x_err[i]) /
+          (eps_abs_ + eps_rel_ * (1.0 * std::abs(x_old[i]) + a_dxdt * std::abs(dxdt_old[i])));
       m = std::max(m, e);
     }
     return m;
@@ -128,7 +125,7 @@ class SensitivityErrorChecker {
 template <int N, int M>
 struct SensResult {
   SimResult<N> sim;
-  std::array<double, N * M> S{};    // dx_end/dq, row-major N x M
+  std::array<double, N * M> S{};   // dx_end/dq, row-major N x M
   std::array<double, M> dt_end{};  // d t_end / dq (the final crossing time's sensitivity)
 };
 
@@ -354,7 +351,8 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
     if (res.events >= opt.max_events) return finish(Outcome::kStepLimit, first, t_first, ae);
     if (!detail::AllFinite(xe) || !arm(t_first, xe))
       return finish(Outcome::kNonFinite, -1, t_first, ae);
-    dt = std::max(std::min(stepper.current_time_step(), opt.initial_step), 1e3 * opt.event_time_tol);
+    dt =
+        std::max(std::min(stepper.current_time_step(), opt.initial_step), 1e3 * opt.event_time_tol);
     stepper.initialize(ae, t_first, dt);
   }
 }

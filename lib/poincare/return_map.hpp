@@ -21,8 +21,7 @@ struct JacobianResult {
 // dF/ds (and with `with_input` dF/du): the model's exact Jacobian when it has one and
 // `method` is kAuto, else central differences with step fd_step (MapJacobianFd).
 JacobianResult MapJacobian(const models::Model& m, const Vec& s, const Vec& u, double fd_step,
-                           bool with_input = false,
-                           JacobianMethod method = JacobianMethod::kAuto);
+                           bool with_input = false, JacobianMethod method = JacobianMethod::kAuto);
 
 // Central differences, h_i = fd_step * max(1, |x_i|) (poincare/options.hpp). With
 // `with_input`, also dF/du. Fails with the status of the first map that fails.

@@ -1,12 +1,12 @@
 // Sensitivities through guards (hybrid/sensitivity.hpp) against closed forms: a ball that
 // falls, bounces with restitution e (a reset that changes the state and continues in a new
 // flow phase) and stops at its next apex; and the state trajectory is Simulate's, bit for bit.
+#include "hybrid/sensitivity.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
-
-#include "hybrid/sensitivity.hpp"
 
 namespace hopstab::hybrid {
 namespace {

@@ -10,8 +10,8 @@
 #include <set>
 #include <thread>
 
-#include "packages/registry.hpp"
 #include "jobs/job_spec.hpp"
+#include "packages/registry.hpp"
 #include "poincare/return_map.hpp"
 
 namespace hopstab {
@@ -116,7 +116,8 @@ TEST(ModelConformance, ExactJacobiansAgreeWithCentralDifferences) {
     job.integrator.rtol = job.integrator.atol = 1e-12;
     auto m = jobs::MakeModel(job, job.model_params);
     models::Vec s(m->State().size());
-    for (size_t i = 0; i < m->State().size(); ++i) s[i] = job.analysis_params.Get(m->State()[i].name);
+    for (size_t i = 0; i < m->State().size(); ++i)
+      s[i] = job.analysis_params.Get(m->State()[i].name);
     const models::Vec u = m->NominalInput();
     const poincare::JacobianResult auto_j = poincare::MapJacobian(*m, s, u, 1e-5, true);
     EXPECT_EQ(auto_j.exact, m->HasExactJacobian());
@@ -134,8 +135,12 @@ TEST(ModelConformance, ExactJacobiansAgreeWithCentralDifferences) {
     ASSERT_EQ(B.cols(), fd.B.cols());
     const double scale_a = std::max(1.0, fd.A.cwiseAbs().maxCoeff());
     const double scale_b = std::max(1.0, fd.B.cwiseAbs().maxCoeff());
-    EXPECT_LT((A - fd.A).cwiseAbs().maxCoeff(), 1e-6 * scale_a) << "exact\n" << A << "\nfd\n" << fd.A;
-    EXPECT_LT((B - fd.B).cwiseAbs().maxCoeff(), 1e-6 * scale_b) << "exact\n" << B << "\nfd\n" << fd.B;
+    EXPECT_LT((A - fd.A).cwiseAbs().maxCoeff(), 1e-6 * scale_a) << "exact\n"
+                                                                << A << "\nfd\n"
+                                                                << fd.A;
+    EXPECT_LT((B - fd.B).cwiseAbs().maxCoeff(), 1e-6 * scale_b) << "exact\n"
+                                                                << B << "\nfd\n"
+                                                                << fd.B;
     // Without dF/du the same dF/ds (the parameter column does not feed back into the others).
     models::Mat A2;
     m->MapWithJacobian(s, u, &A2, nullptr);

@@ -154,10 +154,12 @@ MapResult SlipModel::MapImpl(const Vec& s, const Vec& u, Trajectory* traj, doubl
     // t_fall = sqrt(2 (y - l0 sin th) / g), so d(-g t_fall)/dy = -1 / t_fall and
     // d(-g t_fall)/dth = l0 cos th / t_fall.
     const double c = std::cos(th), sn = std::sin(th);
-    const std::array<double, 12> s0 = {0, 0, -p_.l0 * sn,  //
-                                       0, 0, p_.l0 * c,    //
-                                       0, 1, 0,            //
+    // clang-format off
+    const std::array<double, 12> s0 = {0, 0, -p_.l0 * sn,
+                                       0, 0, p_.l0 * c,
+                                       0, 1, 0,
                                        -1.0 / t_fall, 0, p_.l0 * c / t_fall};
+    // clang-format on
     const auto sens = hybrid::SimulateSensitivity<3>(stance_, 0, 0.0, x0, s0, opt_);
     sim = sens.sim;
     st = sens.S;  // includes the take-off time's dependence (the saltation correction)

@@ -75,10 +75,12 @@ class SlipStance {
     const double a = k_over_m_ * (p_.l0 - r) / r;
     const double c = -k_over_m_ * p_.l0 / (r2 * r);
     const double ax = c * s[kX], ay = c * s[kY];
-    const double rows[16] = {0, 0, 1, 0,  //
-                             0, 0, 0, 1,  //
-                             a + s[kX] * ax, s[kX] * ay, 0, 0,  //
+    // clang-format off
+    const double rows[16] = {0, 0, 1, 0,
+                             0, 0, 0, 1,
+                             a + s[kX] * ax, s[kX] * ay, 0, 0,
                              s[kY] * ax, a + s[kY] * ay, 0, 0};
+    // clang-format on
     for (int i = 0; i < 16; ++i) J[i] = rows[i];
   }
   double GuardGradient(int, int g, double, const State& s, double* dg) const {

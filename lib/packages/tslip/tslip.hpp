@@ -109,11 +109,11 @@ class TslipStance {
     const T ct = cos(s[kPhi]), st = sin(s[kPhi]);
     const T hx = s[kX] - p_.r_com * ct, hy = s[kY] - p_.r_com * st;  // hip from foot
     f.l = sqrt(hx * hx + hy * hy);
-    const T ex = hx / f.l, ey = hy / f.l;   // e_l, foot -> hip
-    const T cpsi = ex * ct + ey * st;       // e_l . e_t
-    const T spsi = ex * st - ey * ct;       // e_l x e_t
-    const T spg = spsi * cg - cpsi * sg;  // sin(psi - gamma)
-    const T cpg = cpsi * cg + spsi * sg;  // cos(psi - gamma)
+    const T ex = hx / f.l, ey = hy / f.l;  // e_l, foot -> hip
+    const T cpsi = ex * ct + ey * st;      // e_l . e_t
+    const T spsi = ex * st - ey * ct;      // e_l x e_t
+    const T spg = spsi * cg - cpsi * sg;   // sin(psi - gamma)
+    const T cpg = cpsi * cg + spsi * sg;   // cos(psi - gamma)
     f.fs = p_.k * (p_.l0 - f.l);
     f.fn = f.fs * (p_.r_com * spsi + p_.r_vpp * spg) / (f.l + p_.r_com * cpsi + p_.r_vpp * cpg);
     f.tau = f.fn * f.l;
