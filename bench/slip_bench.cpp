@@ -37,8 +37,13 @@ void BM_SlipApexMap(benchmark::State& state) {
   }
   state.counters["rhs_evals"] = double(rhs);
 }
-BENCHMARK(BM_SlipApexMap)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)->ReportAggregatesOnly(true)->ComputeStatistics("median", [](const std::vector<double>& v) {
+BENCHMARK(BM_SlipApexMap)
+    ->Arg(8)
+    ->Arg(10)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->ComputeStatistics("median", [](const std::vector<double>& v) {
       std::vector<double> c = v;
       std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
       return c[c.size() / 2];
@@ -62,7 +67,10 @@ void BM_SlipFixedPointJacobianEigen(benchmark::State& state) {
   }
   state.counters["newton_iterations"] = iters;
 }
-BENCHMARK(BM_SlipFixedPointJacobianEigen)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_SlipFixedPointJacobianEigen)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace
 

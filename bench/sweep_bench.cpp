@@ -24,23 +24,28 @@ int main(int argc, char** argv) {
   const int threads = std::atoi(argv[2]);
   io::ResultLayout layout = jobs::LayoutFor(job, 0, 0);
   io::ResultData data = jobs::EmptyData(layout);
-  auto analysis = job.analysis->make(job.analysis_params, *jobs::MakeModel(job, job.model_params), job.file);
+  auto analysis =
+      job.analysis->make(job.analysis_params, *jobs::MakeModel(job, job.model_params), job.file);
   const std::uint64_t n = layout.points(), payload = layout.payload();
   std::vector<double> out(n * payload);
   auto t0 = std::chrono::steady_clock::now();
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 64), [&](const auto& r) {
-      ParamSet mp = job.model_params, ap = job.analysis_params;
-      for (std::uint64_t i = r.begin(); i != r.end(); ++i) {
-        for (size_t a = 0; a < job.grid.axes.size(); ++a)
-          (job.grid.axes[a].section == "model" ? mp : ap).Set(job.grid.axes[a].name, job.grid.Value(i, a));
-        auto model = jobs::MakeModel(job, mp);
-        double* o = out.data() + i * payload;
-        std::fill(o, o + payload, std::numeric_limits<double>::quiet_NaN());
-        data.status[i] = std::int8_t(analysis->Run({*model, ap, i, job.seed}, o).code);
-      }
-    }, tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<std::uint64_t>(0, n, 64),
+        [&](const auto& r) {
+          ParamSet mp = job.model_params, ap = job.analysis_params;
+          for (std::uint64_t i = r.begin(); i != r.end(); ++i) {
+            for (size_t a = 0; a < job.grid.axes.size(); ++a)
+              (job.grid.axes[a].section == "model" ? mp : ap)
+                  .Set(job.grid.axes[a].name, job.grid.Value(i, a));
+            auto model = jobs::MakeModel(job, mp);
+            double* o = out.data() + i * payload;
+            std::fill(o, o + payload, std::numeric_limits<double>::quiet_NaN());
+            data.status[i] = std::int8_t(analysis->Run({*model, ap, i, job.seed}, o).code);
+          }
+        },
+        tbb::simple_partitioner());
   });
   auto t1 = std::chrono::steady_clock::now();
   for (std::uint64_t i = 0; i < n; ++i)

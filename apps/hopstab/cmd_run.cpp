@@ -29,16 +29,14 @@ std::string Quote(const std::string& s) {
 }  // namespace
 
 void RunOptions(Options& o) {
-  o.visible.add_options()
-      ("threads,j", po::value<int>()->default_value(0), "threads (0 = all cores)")
-      ("output,o", po::value<std::string>(), "result file (default: [job] output)")
-      ("set", po::value<std::vector<std::string>>()->composing(),
-       "override section.key=value (repeatable)")
-      ("dry-run", "print grid size and an estimate; write nothing")
-      ("quiet,q", "no progress line")
-      ("restart", "discard previous results of this job")
-      ("retry-failed", "recompute failed points")
-      ("shard", po::value<std::string>(), "compute shard I of N (1-based)");
+  o.visible.add_options()("threads,j", po::value<int>()->default_value(0),
+                          "threads (0 = all cores)")("output,o", po::value<std::string>(),
+                                                     "result file (default: [job] output)")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override section.key=value (repeatable)")(
+      "dry-run", "print grid size and an estimate; write nothing")("quiet,q", "no progress line")(
+      "restart", "discard previous results of this job")("retry-failed", "recompute failed points")(
+      "shard", po::value<std::string>(), "compute shard I of N (1-based)");
   o.hidden.add_options()("job", po::value<std::vector<std::string>>(), "job files");
   o.pos.add("job", -1);
 }
@@ -67,12 +65,18 @@ std::vector<std::string> JobFiles(const std::vector<std::string>& names) {
 
 std::string StateWord(int code) {
   switch (code) {
-    case kExitOk: return "done";
-    case kExitInterrupted: return "stopped by SIGINT (resumable)";
-    case kExitTerminated: return "stopped by SIGTERM (resumable)";
-    case kExitOutputConflict: return "output conflict (exit 4)";
-    case kExitRuntime: return "run-time failure (exit 3, resumable)";
-    default: return "exit " + std::to_string(code);
+    case kExitOk:
+      return "done";
+    case kExitInterrupted:
+      return "stopped by SIGINT (resumable)";
+    case kExitTerminated:
+      return "stopped by SIGTERM (resumable)";
+    case kExitOutputConflict:
+      return "output conflict (exit 4)";
+    case kExitRuntime:
+      return "run-time failure (exit 3, resumable)";
+    default:
+      return "exit " + std::to_string(code);
   }
 }
 }  // namespace
@@ -87,8 +91,9 @@ int Run(const std::vector<std::string>& args) {
       vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   const std::vector<std::string> files = JobFiles(vm["job"].as<std::vector<std::string>>());
   if (files.size() > 1 && vm.count("output"))
-    throw ConfigError("", "--output", "several jobs write one file each ([job] output or "
-                                      "results/<name>.h5); --output names one");
+    throw ConfigError("", "--output",
+                      "several jobs write one file each ([job] output or "
+                      "results/<name>.h5); --output names one");
   // Every job is checked before any runs: a bad one is exit 2 with nothing written.
   std::vector<jobs::JobSpec> jobs_;
   for (const std::string& f : files) jobs_.push_back(jobs::LoadJob(f, sets));
@@ -139,8 +144,9 @@ int Run(const std::vector<std::string>& args) {
     wj = std::max(wj, jobs_[k].name.size());
     wo = std::max(wo, jobs::OutputPath(jobs_[k], opt).size());
   }
-  std::cout << "\n" << std::left << std::setw(int(wj + 2)) << "job" << std::setw(int(wo + 2))
-            << "output" << "state\n";
+  std::cout << "\n"
+            << std::left << std::setw(int(wj + 2)) << "job" << std::setw(int(wo + 2)) << "output"
+            << "state\n";
   int worst = kExitOk;
   for (size_t k = 0; k < jobs_.size(); ++k) {
     std::cout << std::setw(int(wj + 2)) << jobs_[k].name << std::setw(int(wo + 2))
@@ -157,11 +163,11 @@ int Run(const std::vector<std::string>& args) {
 }
 
 void ValidateOptions(Options& o) {
-  o.visible.add_options()
-      ("set", po::value<std::vector<std::string>>()->composing(),
-       "override section.key=value (repeatable)")
-      ("print,p", "print the resolved job (includes and --set applied, defaults filled in) "
-                  "as a job file, in the units it was written in");
+  o.visible.add_options()("set", po::value<std::vector<std::string>>()->composing(),
+                          "override section.key=value (repeatable)")(
+      "print,p",
+      "print the resolved job (includes and --set applied, defaults filled in) "
+      "as a job file, in the units it was written in");
   o.hidden.add_options()("job", po::value<std::string>(), "job file");
   o.pos.add("job", 1);
 }

@@ -20,10 +20,10 @@
 namespace hopstab::analyses {
 
 struct FieldSpec {
-  std::string name;            // dataset name under /results
-  std::string units;           // "m", "rad", "1", ...
-  std::string doc;             // one line
-  std::vector<size_t> shape;   // per-point shape; {} for a scalar
+  std::string name;           // dataset name under /results
+  std::string units;          // "m", "rad", "1", ...
+  std::string doc;            // one line
+  std::vector<size_t> shape;  // per-point shape; {} for a scalar
   // One name per entry of `shape` (xarray dimension names; a name means one length in every
   // field of a job, so histories of n + 1 apexes and n steps use different names). Empty:
   // the store names them <field>_d<k>.
@@ -43,7 +43,7 @@ struct FieldSpec {
 // parameters of this point ([analysis] keys, with grid overrides applied) and the options.
 struct PointContext {
   const models::Model& model;
-  const ParamSet& params;  // [analysis] values of this point, including initial-state keys
+  const ParamSet& params;     // [analysis] values of this point, including initial-state keys
   std::uint64_t point_index;  // linear index in the grid (for seeding per-point randomness)
   std::uint64_t seed;         // the job's seed ([job] seed)
   // The point's [model] values and the integrator options the model was built from: a
@@ -61,7 +61,7 @@ class FieldSpan {
   size_t size() const { return spec_->size(); }
   double& operator[](size_t i) const;  // throws std::logic_error past the end (a bug)
   double& operator*() const { return (*this)[0]; }
-  void Set(double v) const;            // a scalar field's value
+  void Set(double v) const;  // a scalar field's value
   // The first min(v.size(), size()) slots from v (histories shorter than their field).
   void Assign(const std::vector<double>& v) const;
 
@@ -116,7 +116,7 @@ struct AnalysisEntry {
       make;
   // What a model must offer (packages::Incompatibility checks these before make()).
   models::CapabilitySet needs = {};
-  unsigned needs_outputs = 0;   // bit set over models::StandardOutput
+  unsigned needs_outputs = 0;  // bit set over models::StandardOutput
   // The package that owns the analysis (set by the package registry), "" for generic ones.
   std::string package = {};
 };

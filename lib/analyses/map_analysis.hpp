@@ -10,11 +10,11 @@ class MapAnalysis : public Analysis {
  public:
   explicit MapAnalysis(const models::Model& probe);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 
  public:
-
   static AnalysisEntry Entry();
 
  private:

@@ -19,11 +19,11 @@ class ResponseAnalysis : public Analysis {
   ResponseAnalysis(const models::Model& probe, const ParamSet& base, const std::string& file);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
   bool KeepsPartialResults() const override { return true; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 
  public:
-
   static AnalysisEntry Entry();
 
  private:

@@ -12,11 +12,11 @@ class StabilityAnalysis : public Analysis {
  public:
   StabilityAnalysis(const models::Model& probe, const poincare::NewtonOptions& opt);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 
  public:
-
   static AnalysisEntry Entry();
 
  private:

@@ -5,9 +5,9 @@
 #include <complex>
 #include <limits>
 
+#include "analyses/loop_history.hpp"
 #include "common/errors.hpp"
 #include "control/vpp_entries.hpp"
-#include "analyses/loop_history.hpp"
 
 namespace hopstab::analyses {
 namespace {
@@ -37,16 +37,25 @@ VppControlAnalysis::VppControlAnalysis(const control::VppDesign& d, double y_des
   fields_.push_back({"ctrb_sigma_min", "1", "its smallest singular value", {}});
   // Rows and columns of the eq. 7 matrices are the reduced state [phi, xdot, phidot].
   const std::vector<std::string> x = {"phi", "xdot", "phidot"};
-  fields_.push_back({"A", "1", "reduced Jacobian A of eq. 7 at S* (row-major)", {3, 3},
-                     {"posture_row", "posture_col"}, {x, x}});
-  fields_.push_back({"B", "1", "reduced input Jacobian B_gamma of eq. 7 at S*", {3},
-                     {"posture_row"}, {x}});
+  fields_.push_back({"A",
+                     "1",
+                     "reduced Jacobian A of eq. 7 at S* (row-major)",
+                     {3, 3},
+                     {"posture_row", "posture_col"},
+                     {x, x}});
+  fields_.push_back(
+      {"B", "1", "reduced input Jacobian B_gamma of eq. 7 at S*", {3}, {"posture_row"}, {x}});
   fields_.push_back({"b_y", "m/rad", "dy_{k+1}/dgamma at S* (0 by eq. 7)", {}});
   eig("open", "open-loop eigenvalues of A");
-  fields_.push_back({"k_deadbeat", "1", "dead-beat gain K (gamma = -K X)", {3}, {"posture_col"}, {x}});
+  fields_.push_back(
+      {"k_deadbeat", "1", "dead-beat gain K (gamma = -K X)", {3}, {"posture_col"}, {x}});
   fields_.push_back({"k_lqr", "1", "DLQR gain K of eq. 11", {3}, {"posture_col"}, {x}});
-  fields_.push_back({"lqr_p", "1", "DLQR Riccati solution P of eq. 12 (row-major)", {3, 3},
-                     {"posture_row", "posture_col"}, {x, x}});
+  fields_.push_back({"lqr_p",
+                     "1",
+                     "DLQR Riccati solution P of eq. 12 (row-major)",
+                     {3, 3},
+                     {"posture_row", "posture_col"},
+                     {x, x}});
   fields_.push_back({"riccati_residual", "1", "max |rhs(P) - P| of eq. 12", {}});
   for (const char* m : {"deadbeat", "lqr"}) {
     const std::string s = m;
@@ -54,14 +63,14 @@ VppControlAnalysis::VppControlAnalysis(const control::VppDesign& d, double y_des
     eig("cl_" + s + "_final_without",
         "A_f - B_f K_0 at S_f*, gain designed at S* (" + s + ", no final-point estimate)");
     eig("cl_" + s + "_final_with", "A_f - B_f K_f at S_f*, gain designed at S_f* (" + s + ")");
-    fields_.push_back({"k_" + s + "_final", "1", "gain designed at S_f* (" + s + ")", {3}, {"posture_col"},
-                       {x}});
+    fields_.push_back(
+        {"k_" + s + "_final", "1", "gain designed at S_f* (" + s + ")", {3}, {"posture_col"}, {x}});
   }
 }
 
 Status VppControlAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
-  FieldWriter fw(fields_, out);  // fields in declaration order, each length checked
+  FieldWriter fw(fields_, out);              // fields in declaration order, each length checked
   auto put = [&fw](const control::Mat& M) {  // a row-major matrix (or a row / column vector)
     const FieldSpan f = fw.Next(size_t(M.size()));
     for (Eigen::Index i = 0; i < M.rows(); ++i)

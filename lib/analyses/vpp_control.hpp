@@ -21,11 +21,11 @@ class VppControlAnalysis : public Analysis {
  public:
   VppControlAnalysis(const control::VppDesign& d, double y_design);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 
  public:
-
   static AnalysisEntry Entry();
 
  private:

@@ -37,12 +37,12 @@ std::string ParamSpec::Check(double v) const {
   const bool inf_ok = inf_allowed && std::isinf(v) && v > 0;
   if (!std::isfinite(v) && !inf_ok)
     return "must be a finite number" +
-           std::string(std::isinf(v) && v > 0 && std::isinf(max) ? " (inf is not a value of this key)"
-                                                                   : "") +
+           std::string(std::isinf(v) && v > 0 && std::isinf(max)
+                           ? " (inf is not a value of this key)"
+                           : "") +
            ", got " + Num(v);
   if (!choices.empty()) {
-    if (v < 0 || v >= double(choices.size()) || v != std::floor(v))
-      return "must be " + RangeText();
+    if (v < 0 || v >= double(choices.size()) || v != std::floor(v)) return "must be " + RangeText();
     return {};
   }
   if (integer && v != std::floor(v)) return "must be an integer, got " + Num(v);
@@ -94,8 +94,9 @@ ParamSet ParamSet::Resolve(const ParamTable& table, const std::map<std::string, 
     } else if (!p.alternative.empty()) {
       out.values_[p.key] = std::numeric_limits<double>::quiet_NaN();
       if (!given.count(p.alternative))
-        throw ConfigError(file, prefix + p.key,
-                          "missing: give one of " + prefix + p.key + " or " + prefix + p.alternative);
+        throw ConfigError(
+            file, prefix + p.key,
+            "missing: give one of " + prefix + p.key + " or " + prefix + p.alternative);
     } else {
       throw ConfigError(file, prefix + p.key, "missing required key (" + p.doc + ")");
     }

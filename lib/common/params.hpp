@@ -50,10 +50,25 @@ struct ParamSpec {
     p.doc = std::move(doc);
     return p;
   }
-  ParamSpec& Default(double v) { default_value = v; return *this; }
-  ParamSpec& Above(double lo) { min = lo; min_inclusive = false; return *this; }
-  ParamSpec& AtLeast(double lo) { min = lo; min_inclusive = true; return *this; }
-  ParamSpec& Below(double hi) { max = hi; max_inclusive = false; return *this; }
+  ParamSpec& Default(double v) {
+    default_value = v;
+    return *this;
+  }
+  ParamSpec& Above(double lo) {
+    min = lo;
+    min_inclusive = false;
+    return *this;
+  }
+  ParamSpec& AtLeast(double lo) {
+    min = lo;
+    min_inclusive = true;
+    return *this;
+  }
+  ParamSpec& Below(double hi) {
+    max = hi;
+    max_inclusive = false;
+    return *this;
+  }
   ParamSpec& AtMost(double hi) {
     max = hi;
     max_inclusive = true;
@@ -67,18 +82,32 @@ struct ParamSpec {
     p.default_text = std::move(default_text);
     return p;
   }
-  ParamSpec& UnitOf(std::string choice_key) { unit_from = std::move(choice_key); return *this; }
+  ParamSpec& UnitOf(std::string choice_key) {
+    unit_from = std::move(choice_key);
+    return *this;
+  }
   // The unit column of `hopstab list` and the reference.
   std::string UnitText() const { return unit_from.empty() ? unit : "unit of " + unit_from; }
-  ParamSpec& Integer() { integer = true; return *this; }
-  ParamSpec& Choices(std::vector<std::string> words) { choices = std::move(words); return *this; }
-  // Required, or (with `other`) one of a required pair such as gamma / k.
-  ParamSpec& Required() { default_value = std::numeric_limits<double>::quiet_NaN(); return *this; }
-  ParamSpec& OrElse(std::string other) { Required(); alternative = std::move(other); return *this; }
-
-  bool required() const {
-    return default_value != default_value && choices.empty() && !text;
+  ParamSpec& Integer() {
+    integer = true;
+    return *this;
   }
+  ParamSpec& Choices(std::vector<std::string> words) {
+    choices = std::move(words);
+    return *this;
+  }
+  // Required, or (with `other`) one of a required pair such as gamma / k.
+  ParamSpec& Required() {
+    default_value = std::numeric_limits<double>::quiet_NaN();
+    return *this;
+  }
+  ParamSpec& OrElse(std::string other) {
+    Required();
+    alternative = std::move(other);
+    return *this;
+  }
+
+  bool required() const { return default_value != default_value && choices.empty() && !text; }
   // The default as the reference prints it: the number, the choice word, "required", ...
   std::string DefaultText() const;
   // "(0, inf) kg" style description of the valid range, for messages and `hopstab list`.
@@ -101,7 +130,10 @@ class ParamSet {
   double Get(const std::string& key) const;  // throws std::out_of_range on an unknown key
   bool Has(const std::string& key) const { return values_.count(key) != 0; }
   bool IsExplicit(const std::string& key) const { return explicit_.count(key) != 0; }
-  void Set(const std::string& key, double v) { values_[key] = v; explicit_.insert(key); }
+  void Set(const std::string& key, double v) {
+    values_[key] = v;
+    explicit_.insert(key);
+  }
   const std::map<std::string, double>& values() const { return values_; }
 
  private:

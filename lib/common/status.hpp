@@ -12,26 +12,26 @@
 namespace hopstab {
 
 enum class Outcome : std::int8_t {
-  kOk = 0,               // computed; the analysis result is valid
-  kPending = -1,         // not computed yet (store only)
-  kNotInShard = -2,      // belongs to another shard (shard files only)
-  kFell = 1,             // the body hit the ground
-  kWentBackwards = 2,    // forward velocity became negative
-  kBottomedOut = 3,      // the leg reached its minimum length
-  kStepLimit = 4,        // integrator step or event cap reached
-  kNonFinite = 5,        // a state or guard value became NaN or infinite
-  kNoTouchdown = 6,      // the apex is too low for the leg to touch down
-  kNoApex = 7,           // take-off with non-positive vertical velocity: no apex follows
-  kNoConvergence = 8,    // Newton or bisection did not converge
-  kSingular = 9,         // a linear system was singular
-  kTimeLimit = 10,       // simulated time exceeded the cap
-  kActuatorLimit = 11,   // an actuator limit made the motion infeasible
-  kNotControllable = 12, // the linearised map is not controllable
-  kOptimizerFailed = 13, // the optimiser reported failure
-  kInvalidPoint = 14,    // the parameters of this point are outside the model's valid range
-  kApexTooLow = 15,      // apex lower than the leg needs to swing
-  kSectionReached = 16,  // engine only: the Poincare section was reached (not a failure)
-  kInternalError = 99,   // an exception escaped the analysis (a bug: report it)
+  kOk = 0,                // computed; the analysis result is valid
+  kPending = -1,          // not computed yet (store only)
+  kNotInShard = -2,       // belongs to another shard (shard files only)
+  kFell = 1,              // the body hit the ground
+  kWentBackwards = 2,     // forward velocity became negative
+  kBottomedOut = 3,       // the leg reached its minimum length
+  kStepLimit = 4,         // integrator step or event cap reached
+  kNonFinite = 5,         // a state or guard value became NaN or infinite
+  kNoTouchdown = 6,       // the apex is too low for the leg to touch down
+  kNoApex = 7,            // take-off with non-positive vertical velocity: no apex follows
+  kNoConvergence = 8,     // Newton or bisection did not converge
+  kSingular = 9,          // a linear system was singular
+  kTimeLimit = 10,        // simulated time exceeded the cap
+  kActuatorLimit = 11,    // an actuator limit made the motion infeasible
+  kNotControllable = 12,  // the linearised map is not controllable
+  kOptimizerFailed = 13,  // the optimiser reported failure
+  kInvalidPoint = 14,     // the parameters of this point are outside the model's valid range
+  kApexTooLow = 15,       // apex lower than the leg needs to swing
+  kSectionReached = 16,   // engine only: the Poincare section was reached (not a failure)
+  kInternalError = 99,    // an exception escaped the analysis (a bug: report it)
 };
 
 // Short machine name ("fell") and one-line description, for the result file's reason table.

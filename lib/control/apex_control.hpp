@@ -57,9 +57,7 @@ class MapView : public models::Model {
   void DefaultInputBounds(Vec* lower, Vec* upper) const override {
     plant_.DefaultInputBounds(lower, upper);
   }
-  const models::FootPlacement* AsFootPlacement() const override {
-    return plant_.AsFootPlacement();
-  }
+  const models::FootPlacement* AsFootPlacement() const override { return plant_.AsFootPlacement(); }
   models::MapResult Map(const Vec& s, const Vec& u,
                         models::Trajectory* traj = nullptr) const override;
 

@@ -20,8 +20,8 @@ using models::Vec;
 
 // Mutable per-trajectory state of a controller (adaptive estimates, the desired apex, ...).
 struct ControllerState {
-  Vec memory;      // controller-defined
-  int step = 0;    // apex index k
+  Vec memory;    // controller-defined
+  int step = 0;  // apex index k
 };
 
 // What one decision cost (for the controllers the papers time).

@@ -90,7 +90,6 @@ void IntListAttr(hid_t obj, const char* name, const std::vector<long long>& v) {
   Check(H5Awrite(a, H5T_NATIVE_LLONG, v.data()), name);
 }
 
-
 hid_t CreateGroup(hid_t parent, const char* name) {
   // Track creation order so readers list axes and fields in the order they were written.
   Id gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);

@@ -28,10 +28,10 @@ struct AxisLayout {
 
 struct FieldLayout {
   std::string name, units, doc;
-  std::vector<std::uint64_t> shape;  // per point
+  std::vector<std::uint64_t> shape;                   // per point
   std::vector<std::string> dims = {};                 // names of the trailing dimensions
   std::vector<std::vector<std::string>> labels = {};  // per trailing dimension, or empty
-  bool run_dependent = false;                    // stored under /timings (docs/CONTRACTS.md)
+  bool run_dependent = false;                         // stored under /timings (docs/CONTRACTS.md)
   std::uint64_t size() const {
     std::uint64_t n = 1;
     for (auto d : shape) n *= d;
@@ -108,6 +108,12 @@ bool Hdf5FileLeftOpen();
 // HDF5 call, every object's kind and every dataset's extent against the grid before reading.
 // Throws RuntimeFailure, one line naming the file, if it cannot be opened, is damaged or is
 // not a hopstab file. With `with_data` false, only the layout (and provenance) are read.
+// The child-process read of ReadResultFile (on by default). Only for a process that reads a
+// result file while another of its threads may hold HDF5's or malloc's locks (a fork then
+// inherits them held and the child never finishes: seen in tests/jobs/store_test.cpp reading
+// beside the store's snapshot thread). The CLI reads before any such thread starts.
+void SetChildReadGuard(bool on);
+
 void ReadResultFile(const std::string& path, ResultLayout* layout, ResultData* data,
                     Provenance* prov, bool with_data = true);
 

@@ -30,8 +30,9 @@ double Number(const std::string& file, const std::string& key, const std::string
   std::string err;
   auto q = ParseQuantity(t, &err);
   if (!q || !q->unit.empty())
-    throw ConfigError(file, key, "'" + t + "' is not a plain finite number" +
-                                     (err.empty() ? "" : " (" + err + ")"));
+    throw ConfigError(
+        file, key,
+        "'" + t + "' is not a plain finite number" + (err.empty() ? "" : " (" + err + ")"));
   return q->si_value;
 }
 
@@ -45,7 +46,8 @@ std::uint64_t SplitMix64(std::uint64_t x) {
 }
 
 double UniformAt(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
-  const std::uint64_t h = SplitMix64(SplitMix64(SplitMix64(seed) ^ index) ^ (stream * 0x632BE59BD9B4E019ull));
+  const std::uint64_t h =
+      SplitMix64(SplitMix64(SplitMix64(seed) ^ index) ^ (stream * 0x632BE59BD9B4E019ull));
   return double(h >> 11) * (1.0 / 9007199254740992.0);  // [0, 1) with 53 random bits
 }
 
@@ -53,7 +55,8 @@ GridMode ParseGridMode(const std::string& file, const std::string& text) {
   if (text == "cartesian") return GridMode::kCartesian;
   if (text == "zip") return GridMode::kZip;
   if (text == "random") return GridMode::kRandom;
-  throw ConfigError(file, "grid.mode", "'" + text + "' is not allowed; one of {cartesian, zip, random}");
+  throw ConfigError(file, "grid.mode",
+                    "'" + text + "' is not allowed; one of {cartesian, zip, random}");
 }
 
 Axis ParseAxis(const std::string& file, const std::string& key, const std::string& text,
@@ -116,7 +119,8 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
     a.values.reserve(count);
     for (std::uint64_t i = 0; i < count; ++i) {
       // a + (b - a) i / (n - 1), with the end points exact.
-      const double v = count == 1 ? lo : (i + 1 == count ? hi : lo + (hi - lo) * double(i) / double(count - 1));
+      const double v =
+          count == 1 ? lo : (i + 1 == count ? hi : lo + (hi - lo) * double(i) / double(count - 1));
       a.values.push_back(v * a.factor);
     }
   } else if (fn == "uniform") {
@@ -135,8 +139,10 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
       a.values.push_back(Number(file, where, s) * a.factor);
     }
   } else {
-    throw ConfigError(file, where, "unknown function '" + fn + "'; allowed: linspace(a, b, n), "
-                                   "uniform(a, b), or a list a, b, c");
+    throw ConfigError(file, where,
+                      "unknown function '" + fn +
+                          "'; allowed: linspace(a, b, n), "
+                          "uniform(a, b), or a list a, b, c");
   }
   return a;
 }
@@ -155,8 +161,10 @@ std::uint64_t Grid::Size() const {
       }
       return n;
     }
-    case GridMode::kZip: return axes.front().values.size();
-    case GridMode::kRandom: return samples;
+    case GridMode::kZip:
+      return axes.front().values.size();
+    case GridMode::kRandom:
+      return samples;
   }
   return 0;
 }

@@ -23,7 +23,8 @@ std::string StripComments(const std::string& text) {
   std::string line;
   while (std::getline(in, line)) {
     for (size_t i = 0; i < line.size(); ++i) {
-      if ((line[i] == '#' || line[i] == ';') && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+      if ((line[i] == '#' || line[i] == ';') &&
+          (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
         line.resize(i);
         break;
       }
@@ -130,8 +131,7 @@ void ReadInto(const fs::path& path, std::vector<std::string>& stack, IniDoc& doc
   for (const po::option& o : parsed.options) {
     const std::string& full = o.string_key;
     const size_t dot = full.find('.');
-    if (dot == std::string::npos)
-      throw ConfigError(name, full, "key outside any [section]");
+    if (dot == std::string::npos) throw ConfigError(name, full, "key outside any [section]");
     IniEntry e{full.substr(0, dot), full.substr(dot + 1),
                o.value.empty() ? std::string() : Trim(o.value.front()), name};
     if (seen[full]++)
@@ -143,8 +143,9 @@ void ReadInto(const fs::path& path, std::vector<std::string>& stack, IniDoc& doc
             "include path longer than " + std::to_string(kMaxPathChars) + " characters");
       fs::path inc = ResolveInclude(path, e.value);
       if (inc.empty())
-        throw ConfigError(name, full, "include file '" + e.value +
-                                          "' not found (searched the file's folder and its parents)");
+        throw ConfigError(name, full,
+                          "include file '" + e.value +
+                              "' not found (searched the file's folder and its parents)");
       CheckReadable(inc, name, full);
       std::error_code ec;
       const fs::path real = fs::weakly_canonical(inc, ec);

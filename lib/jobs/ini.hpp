@@ -30,8 +30,8 @@ struct IniSource {
 };
 
 struct IniDoc {
-  std::vector<IniEntry> entries;  // in file order, includes expanded, overrides applied
-  std::vector<IniSource> sources; // every file read, in order
+  std::vector<IniEntry> entries;       // in file order, includes expanded, overrides applied
+  std::vector<IniSource> sources;      // every file read, in order
   std::vector<std::string> overrides;  // --set arguments as given
 
   const IniEntry* Find(const std::string& section, const std::string& key) const;

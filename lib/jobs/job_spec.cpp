@@ -276,7 +276,8 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   job.output = "results/" + job.name + ".h5";
   if (const IniEntry* e = doc.Find("job", "output")) {
     if (e->value.empty())
-      throw ConfigError(e->file, "job.output", "empty; give a file name (default results/<name>.h5)");
+      throw ConfigError(e->file, "job.output",
+                        "empty; give a file name (default results/<name>.h5)");
     job.output = e->value;
   }
 

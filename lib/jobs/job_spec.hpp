@@ -23,16 +23,16 @@
 namespace hopstab::jobs {
 
 struct JobSpec {
-  std::string file;         // job file path as given
-  std::string name;         // [job] name (default: the file's stem)
-  std::string description;  // [job] description
-  std::uint64_t seed = 0;   // [job] seed
+  std::string file;                       // job file path as given
+  std::string name;                       // [job] name (default: the file's stem)
+  std::string description;                // [job] description
+  std::uint64_t seed = 0;                 // [job] seed
   std::uint64_t max_points = 10'000'000;  // [job] max_points: the grid-size cap
-  std::string output;       // [job] output (default results/<name>.h5)
+  std::string output;                     // [job] output (default results/<name>.h5)
   // Crash-safety and progress knobs ([job] section).
-  double journal_sync_seconds = 1.0;   // fsync the journal at most this often
-  double snapshot_seconds = 60.0;      // rewrite the HDF5 snapshot at most this often
-  std::uint64_t chunk = 64;            // points per scheduling chunk
+  double journal_sync_seconds = 1.0;  // fsync the journal at most this often
+  double snapshot_seconds = 60.0;     // rewrite the HDF5 snapshot at most this often
+  std::uint64_t chunk = 64;           // points per scheduling chunk
 
   const models::ModelEntry* model = nullptr;
   const analyses::AnalysisEntry* analysis = nullptr;

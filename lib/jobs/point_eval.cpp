@@ -68,7 +68,7 @@ class JobEvaluator : public PointEvaluator {
         model_key_ = key_;
       }
       analyses::PointContext ctx{*model_,   analysis_params_, index,
-                                   job_.seed, &model_params_,   &job_.integrator};
+                                 job_.seed, &model_params_,   &job_.integrator};
       return analysis_.Run(ctx, out).code;
     } catch (const ConfigError&) {
       model_.reset();

@@ -17,10 +17,10 @@ struct RunOptions {
   bool retry_failed = false;  // recompute points whose status is a failure
   bool quiet = false;
   bool dry_run = false;
-  bool progress = false;      // draw the in-place progress line (a TTY and not quiet)
+  bool progress = false;  // draw the in-place progress line (a TTY and not quiet)
   std::uint64_t shard_index = 0, shard_count = 0;  // 1-based I of N, or 0/0
-  std::string resume_command;  // printed after an interruption
-  std::string command_line;    // for provenance
+  std::string resume_command;                      // printed after an interruption
+  std::string command_line;                        // for provenance
 };
 
 // Output path for a job and options (default results/<name>.h5, or .shardI-of-N.h5).

@@ -19,7 +19,8 @@ struct OutputPaths {
 };
 
 // The layout a job's result file has (shard 0/0 = whole grid).
-io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index, std::uint64_t shard_count);
+io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
+                           std::uint64_t shard_count);
 
 // Empty data for a layout: status pending (or not-in-shard), fields NaN.
 io::ResultData EmptyData(const io::ResultLayout& layout);

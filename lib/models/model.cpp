@@ -14,10 +14,14 @@ const std::vector<StandardOutputInfo>& StandardOutputs() {
 
 double MapResult::Standard(StandardOutput o) const {
   switch (o) {
-    case StandardOutput::kStepTime: return step_time;
-    case StandardOutput::kTdTime: return td_time;
-    case StandardOutput::kStanceTime: return stance_time;
-    case StandardOutput::kStepLength: return step_length;
+    case StandardOutput::kStepTime:
+      return step_time;
+    case StandardOutput::kTdTime:
+      return td_time;
+    case StandardOutput::kStanceTime:
+      return stance_time;
+    case StandardOutput::kStepLength:
+      return step_length;
   }
   return kNaN;
 }

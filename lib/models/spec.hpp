@@ -31,9 +31,9 @@ class ParamSpecBinder {
 
   // A real-valued parameter stored in `member` (SI units).
   ParamSpec& Real(double P::*member, std::string key, std::string unit, std::string doc) {
-    return Add(ParamSpec::Real(std::move(key), std::move(unit), std::move(doc))
-                   .Default(defaults_.*member),
-               [member](P& p, double v) { p.*member = v; });
+    return Add(
+        ParamSpec::Real(std::move(key), std::move(unit), std::move(doc)).Default(defaults_.*member),
+        [member](P& p, double v) { p.*member = v; });
   }
   // An integer parameter (counts, caps).
   ParamSpec& Count(int P::*member, std::string key, std::string doc) {

@@ -11,11 +11,7 @@ namespace hopstab::packages {
 const std::vector<PackageEntry>& Packages() {
   // One line per package. The order is the order of `hopstab list` and of the error messages.
   static const std::vector<PackageEntry> r = {
-      SlipPackage(),
-      TslipPackage(),
-      MovingMassPackage(),
-      AslipPackage(),
-      SeaLegPackage(),
+      SlipPackage(), TslipPackage(), MovingMassPackage(), AslipPackage(), SeaLegPackage(),
   };
   return r;
 }

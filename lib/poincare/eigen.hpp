@@ -12,8 +12,8 @@ namespace hopstab::poincare {
 using CVec = Eigen::VectorXcd;
 
 struct Spectrum {
-  CVec all;        // every eigenvalue of J, sorted by decreasing modulus
-  CVec effective;  // eigenvalues of J restricted to the non-neutral subspace, same order
+  CVec all;                 // every eigenvalue of J, sorted by decreasing modulus
+  CVec effective;           // eigenvalues of J restricted to the non-neutral subspace, same order
   double lambda_max = 0.0;  // largest |effective eigenvalue|
 };
 

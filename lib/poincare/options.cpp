@@ -9,8 +9,16 @@ const ParamTable& NewtonOptions::Table() {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   static const ParamTable t = {
       {"newton_tol", "1", d.tol, 0, kInf, false, false, "fixed-point residual tolerance"},
-      {"newton_max_iter", "1", double(d.max_iter), 1, 1000, true, true, "Newton iterations",
-       {}, true},
+      {"newton_max_iter",
+       "1",
+       double(d.max_iter),
+       1,
+       1000,
+       true,
+       true,
+       "Newton iterations",
+       {},
+       true},
       {"fd_step", "1", d.fd_step, 0, 1, false, false, "relative finite-difference step"},
       {"newton_max_step", "1", d.max_step, 0, kInf, false, false,
        "largest Newton step relative to max(1, |s|)"},

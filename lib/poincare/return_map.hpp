@@ -13,8 +13,8 @@ using models::Vec;
 
 struct JacobianResult {
   Status status;
-  Mat A;  // dF/ds (n x n)
-  Mat B;  // dF/du (n x m), filled only when asked for
+  Mat A;               // dF/ds (n x n)
+  Mat B;               // dF/du (n x m), filled only when asked for
   bool exact = false;  // from the model's variational equations (else central differences)
 };
 

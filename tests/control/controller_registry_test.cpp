@@ -1,6 +1,5 @@
 // The controller registry: which controllers each model offers through the `controller` key of
 // the four closed-loop analyses, and that every analysis table declares each key once.
-#include "packages/registry.hpp"
 #include "control/controller_registry.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +11,7 @@
 #include "analyses/analysis.hpp"
 #include "common/errors.hpp"
 #include "models/registry.hpp"
+#include "packages/registry.hpp"
 
 namespace hopstab::control {
 namespace {

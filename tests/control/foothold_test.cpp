@@ -15,8 +15,8 @@
 #include "../support/run_point.hpp"
 #include "analyses/analysis.hpp"
 #include "control/foothold_planner.hpp"
-#include "packages/aslip/aslip.hpp"
 #include "models/registry.hpp"
+#include "packages/aslip/aslip.hpp"
 
 namespace hopstab::control {
 namespace {

@@ -1,10 +1,11 @@
 // Grid axes: parsing, units, point order, seeded random samples.
+#include "jobs/grid.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "common/errors.hpp"
-#include "jobs/grid.hpp"
 
 namespace hopstab::jobs {
 namespace {
@@ -58,13 +59,14 @@ TEST(Grid, RandomSamplesAreSeededAndInBounds) {
 }
 
 TEST(Grid, MalformedAxesAreConfigErrors) {
-  for (const char* bad : {"linspace(1, 2)", "linspace(1, 2, 0)", "linspace(1, 2, 2.5)",
-                          "linspace(1, 2, 3", "logspace(1, 2, 3)", "1, , 3", "1, x, 3",
-                          "linspace(1, 2, 3) furlong", "nan, 1"}) {
+  for (const char* bad :
+       {"linspace(1, 2)", "linspace(1, 2, 0)", "linspace(1, 2, 2.5)", "linspace(1, 2, 3",
+        "logspace(1, 2, 3)", "1, , 3", "1, x, 3", "linspace(1, 2, 3) furlong", "nan, 1"}) {
     EXPECT_THROW(ParseAxis("j.ini", "model.gamma", bad, GridMode::kCartesian), ConfigError) << bad;
   }
   EXPECT_THROW(ParseAxis("j.ini", "other.gamma", "1, 2", GridMode::kCartesian), ConfigError);
-  EXPECT_THROW(ParseAxis("j.ini", "model.gamma", "uniform(1, 2)", GridMode::kCartesian), ConfigError);
+  EXPECT_THROW(ParseAxis("j.ini", "model.gamma", "uniform(1, 2)", GridMode::kCartesian),
+               ConfigError);
   EXPECT_THROW(ParseAxis("j.ini", "model.gamma", "uniform(2, 1)", GridMode::kRandom), ConfigError);
 }
 

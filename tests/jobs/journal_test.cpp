@@ -1,4 +1,6 @@
 // The completion journal: replay, torn-record recovery, refusal of another job's journal.
+#include "io/journal.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -7,7 +9,6 @@
 #include <fstream>
 
 #include "common/errors.hpp"
-#include "io/journal.hpp"
 
 namespace hopstab::io {
 namespace {
@@ -56,7 +57,10 @@ TEST(Journal, ReplaysRecordsAndDropsATornTail) {
 TEST(Journal, RefusesAnotherJobsJournal) {
   const std::string p = TempPath("hopstab_journal2_");
   fs::remove(p);
-  { Journal j; j.Open(p, {"aaaaaaaaaaaaaaaa", 1, 10}, [](const JournalRecord&) {}); }
+  {
+    Journal j;
+    j.Open(p, {"aaaaaaaaaaaaaaaa", 1, 10}, [](const JournalRecord&) {});
+  }
   Journal j;
   EXPECT_THROW(j.Open(p, {"bbbbbbbbbbbbbbbb", 1, 10}, [](const JournalRecord&) {}), OutputConflict);
   fs::remove(p);

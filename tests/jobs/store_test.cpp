@@ -214,7 +214,11 @@ TEST_F(StoreTest, IntervalSnapshotsDropJournalledRecordsButNeverAPoint) {
   io::ResultLayout L2;
   io::ResultData D;
   std::uint64_t in_journal = 0;
-  ASSERT_TRUE(LoadSweep(out_, &L2, &D, nullptr, &in_journal));
+  // Read beside the live snapshot thread: without the forked child (io::SetChildReadGuard).
+  io::SetChildReadGuard(false);
+  const bool loaded = LoadSweep(out_, &L2, &D, nullptr, &in_journal);
+  io::SetChildReadGuard(true);
+  ASSERT_TRUE(loaded);
   for (std::uint64_t i = 0; i < n; ++i) ASSERT_TRUE(Holds(D, i));
   EXPECT_LT(in_journal, n);
   s.Finish("complete", true);

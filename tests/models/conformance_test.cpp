@@ -39,7 +39,8 @@ bool BitEqual(const models::MapResult& a, const models::MapResult& b) {
     const double x = a.Standard(o.which), y = b.Standard(o.which);
     if (std::memcmp(&x, &y, sizeof x) != 0) return false;
   }
-  if (a.status.ok() && std::memcmp(a.next.data(), b.next.data(), sizeof(double) * a.next.size()) != 0)
+  if (a.status.ok() &&
+      std::memcmp(a.next.data(), b.next.data(), sizeof(double) * a.next.size()) != 0)
     return false;
   return std::memcmp(a.extras.data(), b.extras.data(), sizeof(double) * a.extras.size()) == 0;
 }
@@ -58,11 +59,13 @@ TEST(ModelConformance, MapsAreDeclaredDeterministicAndThreadSafe) {
     auto m = jobs::MakeModel(job, job.model_params);
     // The registry's state list is the model's.
     ASSERT_EQ(m->State().size(), job.model->state.size());
-    for (size_t i = 0; i < m->State().size(); ++i) EXPECT_EQ(m->State()[i].name, job.model->state[i].name);
+    for (size_t i = 0; i < m->State().size(); ++i)
+      EXPECT_EQ(m->State()[i].name, job.model->state[i].name);
     EXPECT_EQ(m->NominalInput().size(), long(m->Inputs().size()));
     // Every section component has an initial value in the job (the analysis' state keys).
     models::Vec s(m->State().size());
-    for (size_t i = 0; i < m->State().size(); ++i) s[i] = job.analysis_params.Get(m->State()[i].name);
+    for (size_t i = 0; i < m->State().size(); ++i)
+      s[i] = job.analysis_params.Get(m->State()[i].name);
     const models::Vec u = m->NominalInput();
     const models::MapResult r1 = m->Map(s, u);
     EXPECT_EQ(r1.extras.size(), m->Extras().size());

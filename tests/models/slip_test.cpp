@@ -1,9 +1,9 @@
 // Passive SLIP: invariants and an independent integration of the stance phase.
+#include "packages/slip/slip.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "packages/slip/slip.hpp"
 
 namespace hopstab::models {
 namespace {
@@ -79,7 +79,8 @@ Vec ReferenceApex(const SlipParams& p, double y, double xd) {
   const double vy = -std::sqrt(2 * p.g * (y - ytd));
   // Cartesian velocity -> polar rates at the foot.
   const double x = p.l0 * std::cos(th);
-  std::array<double, 4> s = {p.l0, th, (x * xd + ytd * vy) / p.l0, (x * vy - ytd * xd) / (p.l0 * p.l0)};
+  std::array<double, 4> s = {p.l0, th, (x * xd + ytd * vy) / p.l0,
+                             (x * vy - ytd * xd) / (p.l0 * p.l0)};
   Polar P{p.k / p.mass, p.l0, p.g};
   const double h = 2e-5;
   bool compressed = false;
@@ -104,8 +105,8 @@ Vec ReferenceApex(const SlipParams& p, double y, double xd) {
 }
 
 TEST(Slip, ApexMapMatchesIndependentPolarRk4) {
-  for (auto [gamma, th, y, xd] : {std::tuple{20.0, 110.0, 1.2, 2.0}, {15.0, 105.0, 1.1, 3.0},
-                                  {30.0, 112.0, 1.3, 3.5}}) {
+  for (auto [gamma, th, y, xd] :
+       {std::tuple{20.0, 110.0, 1.2, 2.0}, {15.0, 105.0, 1.1, 3.0}, {30.0, 112.0, 1.3, 3.5}}) {
     SlipParams p = Params(gamma, th);
     SlipModel m(p, Tight());
     MapResult r = m.Map(Apex(y, xd), m.NominalInput());

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <map>
 
-#include "packages/registry.hpp"
-#include "packages/moving_mass/trajopt.hpp"
 #include "packages/moving_mass/moving_mass.hpp"
+#include "packages/moving_mass/trajopt.hpp"
+#include "packages/registry.hpp"
 
 namespace hopstab::analyses {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "packages/registry.hpp"
 #include "analyses/analysis.hpp"
 #include "models/registry.hpp"
+#include "packages/registry.hpp"
 
 namespace hopstab::test_support {
 

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <vector>
 
-#include "packages/registry.hpp"
 #include "analyses/stability_analysis.hpp"
 #include "models/registry.hpp"
+#include "packages/registry.hpp"
 #include "packages/tslip/tslip.hpp"
 #include "poincare/eigen.hpp"
 #include "poincare/fixed_point.hpp"

@@ -64,21 +64,21 @@
 namespace hopstab::models {
 
 struct AslipParams {
-  double mass = 80.0;             // M [kg]
-  double l0 = 1.0;                // leg rest length [m]
-  double l_k0 = 0.5;              // spring rest length [m]
-  double l_k_min = 0.05;          // spring stop [m]
-  double g = 9.81;                // [m/s^2]
-  double k = 0.0;                 // [N/m] (k, or gamma = k l0 / (M g); required)
+  double mass = 80.0;     // M [kg]
+  double l0 = 1.0;        // leg rest length [m]
+  double l_k0 = 0.5;      // spring rest length [m]
+  double l_k_min = 0.05;  // spring stop [m]
+  double g = 9.81;        // [m/s^2]
+  double k = 0.0;         // [N/m] (k, or gamma = k l0 / (M g); required)
   double theta_td = 103.0 * 3.14159265358979323846 / 180.0;  // nominal touch-down angle (Fig. 5)
-  double l_c1 = 0.0, l_c2 = 0.0;  // nominal actuator targets [m]
-  double v_c = 0.5;               // actuator speed of the l_c element [m/s]
-  double l_act_max = 0.1;         // |l_act| limit [m]
-  double v_act_max = 1.0;         // |v_act| limit [m/s]
-  double l_c_max = 0.05;          // |l_c1|, |l_c2| bound [m]
-  bool pfl = true;                // feedback = pfl (true) or none
-  bool approximate = false;       // stance = approximate
-  bool td_tension = false;  // td_tension = allow: a spring pre-extended at touch-down may pull
+  double l_c1 = 0.0, l_c2 = 0.0;                             // nominal actuator targets [m]
+  double v_c = 0.5;          // actuator speed of the l_c element [m/s]
+  double l_act_max = 0.1;    // |l_act| limit [m]
+  double v_act_max = 1.0;    // |v_act| limit [m/s]
+  double l_c_max = 0.05;     // |l_c1|, |l_c2| bound [m]
+  bool pfl = true;           // feedback = pfl (true) or none
+  bool approximate = false;  // stance = approximate
+  bool td_tension = false;   // td_tension = allow: a spring pre-extended at touch-down may pull
   // Approximate map: take-off root bracket tolerance [s] and iteration cap.
   double approx_time_tol = 1e-12;
   int approx_max_iter = 60;
@@ -355,11 +355,11 @@ class AslipModel : public Model, public ApproximateStanceMap, public FootPlaceme
   enum InputIndex { kThetaTd = 0, kLc1 = 1, kLc2 = 2 };
   // Extras (the step and phase times and the step length are MapResult's standard outputs).
   enum Extra {
-    kTdYdot = 0,    // vertical velocity at touch-down [m/s]
-    kLnlTd,         // l_nl at touch-down (spring pre-compression) [m]
-    kBottomTime,    // touch-down -> bottom (l' = 0) [s]
-    kBottomL,       // leg length at the bottom [m]
-    kToX,           // mass x from the foot at take-off [m]
+    kTdYdot = 0,  // vertical velocity at touch-down [m/s]
+    kLnlTd,       // l_nl at touch-down (spring pre-compression) [m]
+    kBottomTime,  // touch-down -> bottom (l' = 0) [s]
+    kBottomL,     // leg length at the bottom [m]
+    kToX,         // mass x from the foot at take-off [m]
     kToY,
     kToXdot,
     kToYdot,

@@ -36,6 +36,7 @@ class AslipErrorAnalysis : public Analysis {
  public:
   explicit AslipErrorAnalysis(const AslipErrorOptions& o);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 

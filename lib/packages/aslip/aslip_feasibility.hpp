@@ -34,6 +34,7 @@ class AslipFeasibilityAnalysis : public Analysis {
  public:
   explicit AslipFeasibilityAnalysis(const AslipFeasibilityOptions& o);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 

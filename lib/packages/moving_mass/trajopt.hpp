@@ -32,6 +32,7 @@ class TrajoptAnalysis : public Analysis {
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
   // One optimisation per clearance, each with its own opt_status: a failed clearance is data.
   bool KeepsPartialResults() const override { return true; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 
@@ -49,6 +50,7 @@ class TrajoptStabilityAnalysis : public Analysis {
   TrajoptStabilityAnalysis(const ParamSet& base, const control::TrajOptOptions& opt,
                            const poincare::NewtonOptions& newton);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
+
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;
 

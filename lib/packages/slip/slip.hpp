@@ -24,12 +24,12 @@ namespace hopstab::models {
 
 // The defaults here are the job table's defaults (models/spec.hpp reads them).
 struct SlipParams {
-  double mass = 80.0;                            // M [kg]
-  double l0 = 1.0;                               // rest length [m]
-  double g = 9.81;                               // gravity [m/s^2]
-  double k = 0.0;                                // stiffness [N/m] (k, or gamma = k l0 / (M g))
+  double mass = 80.0;  // M [kg]
+  double l0 = 1.0;     // rest length [m]
+  double g = 9.81;     // gravity [m/s^2]
+  double k = 0.0;      // stiffness [N/m] (k, or gamma = k l0 / (M g))
   double theta_td = 110.0 * 3.14159265358979323846 / 180.0;  // nominal touch-down angle [rad]
-  double l_min = 0.1;                            // leg length at which it bottoms out [m]
+  double l_min = 0.1;  // leg length at which it bottoms out [m]
 
   static const ParamSpecBinder<SlipParams>& Spec();
   static ParamTable Table() { return Spec().Table(); }
@@ -61,10 +61,14 @@ class SlipStance {
   }
   double GuardValue(int, int g, double, const State& s) const {
     switch (g) {
-      case kTakeOff: return std::sqrt(s[kX] * s[kX] + s[kY] * s[kY]) - p_.l0;
-      case kFell: return s[kY];
-      case kBackwards: return s[kXd];
-      default: return std::sqrt(s[kX] * s[kX] + s[kY] * s[kY]) - p_.l_min;
+      case kTakeOff:
+        return std::sqrt(s[kX] * s[kX] + s[kY] * s[kY]) - p_.l0;
+      case kFell:
+        return s[kY];
+      case kBackwards:
+        return s[kXd];
+      default:
+        return std::sqrt(s[kX] * s[kX] + s[kY] * s[kY]) - p_.l_min;
     }
   }
   // Sensitivities (hybrid/sensitivity.hpp). With a = (k/M)(l0/r - 1), the flow is
@@ -102,10 +106,14 @@ class SlipStance {
   }
   hybrid::Jump OnGuard(int, int g, double, State&) const {
     switch (g) {
-      case kTakeOff: return hybrid::Jump::Stop(Outcome::kSectionReached);
-      case kFell: return hybrid::Jump::Stop(Outcome::kFell);
-      case kBackwards: return hybrid::Jump::Stop(Outcome::kWentBackwards);
-      default: return hybrid::Jump::Stop(Outcome::kBottomedOut);
+      case kTakeOff:
+        return hybrid::Jump::Stop(Outcome::kSectionReached);
+      case kFell:
+        return hybrid::Jump::Stop(Outcome::kFell);
+      case kBackwards:
+        return hybrid::Jump::Stop(Outcome::kWentBackwards);
+      default:
+        return hybrid::Jump::Stop(Outcome::kBottomedOut);
     }
   }
 
@@ -123,7 +131,7 @@ class SlipModel : public Model, public FootPlacement {
     kTdX = 0,  // mass x relative to the foot at touch-down [m]
     kTdY,
     kTdYdot,
-    kToX,      // mass x relative to the foot at take-off [m]
+    kToX,  // mass x relative to the foot at take-off [m]
     kToY,
     kToXdot,
     kToYdot,

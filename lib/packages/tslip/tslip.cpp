@@ -95,8 +95,8 @@ Vec TslipModel::UprightApex(double y) const {
 
 double TslipModel::FinalHeightEstimate(const Vec& s0) const {
   // Eq. 13: the forward and trunk kinetic energy at the first apex goes into height.
-  return s0[kY] + (s0[kXdot] * s0[kXdot] + p_.inertia * s0[kPhidot] * s0[kPhidot] / p_.mass) /
-                      (2.0 * p_.g);
+  return s0[kY] +
+         (s0[kXdot] * s0[kXdot] + p_.inertia * s0[kPhidot] * s0[kPhidot] / p_.mass) / (2.0 * p_.g);
 }
 Vec TslipModel::NominalInput() const { return Vec::Constant(1, p_.gamma); }
 
