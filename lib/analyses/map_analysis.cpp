@@ -1,5 +1,7 @@
 #include "analyses/map_analysis.hpp"
 
+#include "analyses/loop_history.hpp"
+
 namespace hopstab::analyses {
 
 MapAnalysis::MapAnalysis(const models::Model& probe) {
@@ -15,10 +17,14 @@ Status MapAnalysis::Compute(const PointContext& ctx, const PointOutput& out) con
   const models::Model& m = ctx.model;
   models::MapResult r = m.Map(InitialState(m, ctx.params), m.NominalInput());
   if (!r.status.ok()) return r.status;  // every field NaN (Analysis::Run)
-  for (size_t i = 0; i < m.State().size(); ++i) out["next_" + m.State()[i].name].Set(r.next[i]);
+  // In declaration order (checked), without building field names per point: the map is the
+  // cheapest analysis, a few microseconds a point.
+  FieldWriter w(fields_, out);
+  for (size_t i = 0; i < m.State().size(); ++i) w.Scalar(r.next[Eigen::Index(i)]);
   for (const models::StandardOutputInfo& o : models::StandardOutputs())
-    if (m.Info().Reports(o.which)) out[o.component.name].Set(r.Standard(o.which));
-  for (size_t i = 0; i < m.Extras().size(); ++i) out[m.Extras()[i].name].Set(r.extras.at(i));
+    if (m.Info().Reports(o.which)) w.Scalar(r.Standard(o.which));
+  for (size_t i = 0; i < m.Extras().size(); ++i) w.Scalar(r.extras.at(i));
+  w.Done();
   return r.status;
 }
 

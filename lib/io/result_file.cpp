@@ -529,6 +529,6 @@ void WriteResultFile(const std::string& path, const ResultLayout& layout, const 
 
 bool Hdf5FileLeftOpen() { return g_hdf5_file_left_open; }
 
-// ReadResultFile and LayoutMismatch: io/result_read.cpp.
+// ReadResultFile: io/result_read.cpp.
 
 }  // namespace hopstab::io

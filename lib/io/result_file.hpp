@@ -117,10 +117,6 @@ void SetChildReadGuard(bool on);
 void ReadResultFile(const std::string& path, ResultLayout* layout, ResultData* data,
                     Provenance* prov, bool with_data = true);
 
-// "" if a file's layout (as read) has the grid shape and the fields (names, per-point shapes)
-// of `job`'s; else what differs (a resume must not load arrays sized for another layout).
-std::string LayoutMismatch(const ResultLayout& file, const ResultLayout& job);
-
 // True if PATH exists and is an HDF5 file (cheap check).
 bool IsHdf5File(const std::string& path);
 

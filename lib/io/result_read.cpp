@@ -662,21 +662,4 @@ void ReadResultFile(const std::string& path, ResultLayout* L, ResultData* D, Pro
   r.Fail("it was replaced " + std::to_string(kOpenAttempts) + " times while being read");
 }
 
-std::string LayoutMismatch(const ResultLayout& file, const ResultLayout& job) {
-  if (file.shape != job.shape)
-    return "its grid has shape " + Join(file.shape) + ", this job's " + Join(job.shape);
-  if (file.fields.size() != job.fields.size())
-    return "it has " + std::to_string(file.fields.size()) + " fields, this job " +
-           std::to_string(job.fields.size());
-  for (size_t k = 0; k < job.fields.size(); ++k) {
-    const FieldLayout &a = file.fields[k], &b = job.fields[k];
-    if (a.name != b.name)
-      return "its field " + std::to_string(k) + " is " + a.name + ", this job's " + b.name;
-    if (a.shape != b.shape)
-      return "its field " + a.name + " has per-point shape " + Join(a.shape) + ", this job's " +
-             Join(b.shape);
-  }
-  return {};
-}
-
 }  // namespace hopstab::io
