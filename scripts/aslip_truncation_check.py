@@ -12,6 +12,10 @@ saturation), seeded. N matches hopstab's numerical map (the check point is the c
 jobs/aslip_fig5.ini: next apex 1.47790 m, 1.71078 m/s). M1 differs from lib/models/aslip_approx in
 one respect: it expands over the whole stance, where the C++ restarts the expansion at the
 bottom of the stance (segment boundaries)."""
+import python_env  # re-runs under /usr/bin/python3, or one line naming what is missing
+
+python_env.require('numpy', 'scipy')
+
 import sys
 import numpy as np
 from scipy.integrate import solve_ivp

@@ -12,6 +12,10 @@ numpy and matplotlib.
 
 exit codes: 0 drawn, 2 bad usage / missing, unreadable or foreign file, 3 drawing failed.
 """
+import python_env  # re-runs under /usr/bin/python3, or one line naming what is missing
+
+python_env.require('h5py', 'numpy', 'matplotlib')
+
 import argparse
 import importlib.util
 import os

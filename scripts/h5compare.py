@@ -15,6 +15,10 @@ Exit status 1: the files differ (the differences are printed, one per line);
 2: bad usage or a file cannot be opened.
 """
 
+import python_env  # re-runs under /usr/bin/python3, or one line naming what is missing
+
+python_env.require('h5py', 'numpy')
+
 import argparse
 import sys
 

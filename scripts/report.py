@@ -18,6 +18,10 @@ a missing or unreadable manifest only drops the comparisons (and says so in the 
 exit codes: 0 written, 2 bad usage (no such folder, no result files), 4 DIR/report.html exists
 and was not written by this script (never overwritten).
 """
+import python_env  # re-runs under /usr/bin/python3, or one line naming what is missing
+
+python_env.require('h5py', 'numpy', 'matplotlib')
+
 import argparse
 import datetime
 import fcntl

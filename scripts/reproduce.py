@@ -13,6 +13,10 @@ or the test behind an explained entry no longer holds, or an entry cannot be eva
 result file; 2 bad usage or manifest (the message names the file, entry and key); 3 a job run
 failed or a result file is missing (without --run-missing); 4 a doc lacks a generated block.
 """
+import python_env  # re-runs under /usr/bin/python3, or one line naming what is missing
+
+python_env.require('h5py', 'numpy', 'matplotlib')
+
 import argparse
 import os
 import re

@@ -10,6 +10,7 @@ PACKAGES=(
   libhdf5-dev hdf5-tools libgtest-dev libbenchmark-dev
   libnlopt-cxx-dev coinor-libipopt-dev
   python3 python3-h5py python3-matplotlib python3-numpy
+  python3-scipy  # scripts/aslip_truncation_check.py: the independent all-orders check behind a manifest explanation
   clang libclang-rt-14-dev clang-format
   chromium
   python3-xarray python3-h5netcdf  # tests/cli/test_xarray.py: result files open in xarray
