@@ -104,7 +104,7 @@ TEST(TrajoptStabilityAnalysis, OpenLoopVerdictsAtPoint3m) {
     double kp, kd;
   };
   int idx = 0;
-  for (const Case& c : {Case{1, 0, 0}, Case{1, 1000, 60}, Case{2, 0, 0}}) {
+  for (const Case& c : {Case{1, 0, 0}, Case{1, 2000, 15}, Case{2, 0, 0}}) {
     const auto m = MakeModel(c.springs, c.kp, c.kd);
     const auto a = e->make(p, *m, "");
     size_t n = 0;
@@ -122,10 +122,10 @@ TEST(TrajoptStabilityAnalysis, OpenLoopVerdictsAtPoint3m) {
     stable[idx] = *f.at("stable");
     lam[idx++] = *f.at("lambda_max");
   }
-  // The paper's verdicts (sec. III-B): the single spring is not stable open loop (here its
-  // mover position is neutral, lambda = 1), PD on y stabilises it, the double spring is
-  // stable without feedback.
-  EXPECT_NEAR(lam[0], 1.0, 1e-6);
+  // The paper's verdicts (sec. III-B): the single spring is unstable open loop (an eigenvalue
+  // outside the unit circle: the paper's 1.711; beside it the neutral mover position has
+  // lambda = 1 exactly), PD on y stabilises it, the double spring is stable without feedback.
+  EXPECT_GT(lam[0], 1.0 + 1e-3);
   EXPECT_EQ(stable[0], 0.0);
   EXPECT_LT(lam[1], 1.0);
   EXPECT_EQ(stable[1], 1.0);

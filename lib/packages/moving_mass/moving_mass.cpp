@@ -34,7 +34,10 @@ const ParamSpecBinder<MovingMassParams>& MovingMassParams::Spec() {
            "body height above the foot at rest spring lengths (origin of z_b only)")
         .Above(0);
     s.Real(&P::y_max, "y_max", "m", "mover stroke: 0 <= y <= y_max").Above(0);
-    s.Real(&P::delta_solid, "delta_solid", "m", "lower spring deflection at solid length").Above(0);
+    s.Real(&P::delta_solid, "delta_solid", "m",
+           "lower spring deflection at solid length (inf = no limit; hardware variant 0.05 m)")
+        .Above(0)
+        .AtMost(std::numeric_limits<double>::infinity());
     s.Real(&P::u_max, "u_max", "N", "peak actuator force |u| <= u_max").Above(0);
     s.Real(&P::u_cont, "u_cont", "N", "continuous force rating (reported)").Above(0);
     s.Real(&P::k_m, "k_m", "N/sqrt(W)", "motor constant: electrical power u y' + u^2 / k_m^2")
@@ -241,7 +244,9 @@ double MovingMassSystem::GuardValue(int domain, int guard, double, const State& 
     case kStroke:
       return x[MM::kY] - p.y_max;
     case kSolid:
-      return x[MM::kDelta] - p.delta_solid;
+      // No solid limit (inf, the default) is a guard that never crosses; the engine refuses a
+      // non-finite guard value as a failed step.
+      return std::isfinite(p.delta_solid) ? x[MM::kDelta] - p.delta_solid : -1.0;
     default:
       return 0.0;
   }

@@ -60,6 +60,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -76,7 +77,10 @@ struct MovingMassParams {
   double g = 9.81;                          // [m/s^2]
   double l_b = 0.3;                         // body height above the foot at rest spring lengths [m]
   double y_max = 0.08;                      // mover stroke: 0 <= y <= y_max [m]
-  double delta_solid = 0.05;                // lower spring solid at this deflection [m]
+  // Lower spring solid at this deflection [m]. None by default: the paper names the solid
+  // length as what limited its hardware's hop height, not its Table I optimisation, which runs
+  // smoothly to 0.5 m (shared/PARAMETERS.md; a 0.05 m limit binds from 0.3 m on, issue 14).
+  double delta_solid = std::numeric_limits<double>::infinity();
   double u_max = 450.0;                     // peak actuator force [N]
   double u_cont = 75.0;                     // continuous force rating [N] (reported, not enforced)
   double k_m = 15.1;                // motor constant [N / sqrt(W)]: P_elec = u y' + u^2 / k_m^2

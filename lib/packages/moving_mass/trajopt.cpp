@@ -300,8 +300,10 @@ Status TrajoptStabilityAnalysis::Compute(const PointContext& ctx, const PointOut
   }
   *w("lambda_max") = full.lambda_max;
   *w("lambda_max_reduced") = sp.lambda_max;
-  // The neutral y has an eigenvalue exactly 1 by structure: never asymptotically stable.
-  *w("stable") = !neutral_y && full.lambda_max < 1.0 - newton_.stability_margin ? 1.0 : 0.0;
+  // The verdict is the eigenvalues' (sec. III-B: stable when every |lambda| < 1), of the full
+  // map: a neutral y contributes its eigenvalue 1 and is then not asymptotically stable, and a
+  // real unstable mode shows whatever the structure.
+  *w("stable") = full.lambda_max < 1.0 - newton_.stability_margin ? 1.0 : 0.0;
   models::Vec s = s_lin;
   s[0] += ctx.params.Get("perturb_z");
   size_t k = 0;
