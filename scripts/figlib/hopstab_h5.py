@@ -143,10 +143,53 @@ def written_values(f):
 _TUNING = re.compile(r"^(newton_|fd_|opt_|lqr_|rank_tol|flight_|traj_|approx_)")
 
 
+def fixed_point_guess(f):
+    """For a fixed-point file (a /results/pinned field over the state): (held, guessed), the
+    state components the search held at their [analysis] value at every computed point, and the others,
+    which were only its initial guess (issue 15: a guess is never labelled as the result)."""
+    r = f["results"] if "results" in f else None
+    if r is None or "pinned" not in r:
+        return None
+    p = r["pinned"]
+    try:
+        labels = [_s(x) for x in p.dims[p.ndim - 1][0].attrs["labels"]]
+        pinned = np.asarray(p[()], dtype=float).reshape(-1, p.shape[-1])
+    except (KeyError, IndexError, ValueError):
+        return None
+    if len(labels) != pinned.shape[1]:
+        return None
+    pinned = pinned[np.isfinite(pinned).all(axis=1)]  # failed points are NaN in every field
+    if not pinned.shape[0]:
+        return None
+    held = {labels[i] for i in range(len(labels)) if (pinned[:, i] == 1).all()}
+    return held, set(labels) - held
+
+
 def fixed_parameters(f, skip_keys=()):
-    """'gamma=20, y=1.2 m, controller=vpp_deadbeat, ...': the model and analysis values the job
-    wrote that are not grid axes, in the job's words (units, choice names); single-valued grid
-    axes are fixed values too."""
+    """'gamma=20, y=1.2 m (held), controller=vpp_deadbeat, guess: xdot=3 ...': the model and
+    analysis values the job wrote that are not grid axes, in the job's words (units, choice
+    names); single-valued grid axes are fixed values too. In a fixed-point file the initial
+    state keys the search solved for are marked as its guess, the pinned ones as held."""
+    text = _fixed_parameters(f, skip_keys)
+    guess = fixed_point_guess(f)
+    if not guess or not text:
+        return text
+    held, guessed = guess
+    parts, guesses = [], []
+    for part in text.split(", "):
+        key = part.split("=", 1)[0]
+        if key in guessed:
+            guesses.append(part)
+        elif key in held:
+            parts.append(part + " (held)")
+        else:
+            parts.append(part)
+    if guesses:
+        parts.append("Newton's initial guess: " + ", ".join(guesses))
+    return ", ".join(parts)
+
+
+def _fixed_parameters(f, skip_keys=()):
     axs = grid_axes(f)
     grid_keys = {a["key"] for a in axs if len(a["values"]) > 1}
     parts = []

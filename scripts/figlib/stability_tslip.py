@@ -54,7 +54,11 @@ def draw(h5file, out_png):
     mu = axes[idx["mu"]][1]
     rv = axes[idx["r_vpp"]][1]
     n = lam.shape[0]
-    fig, axs = plt.subplots(1, n, figsize=(4.2 * n + 1, 4.0), squeeze=False, sharey=True)
+    fig, axs = plt.subplots(1, n, figsize=(4.2 * n + 1, 4.6), squeeze=False, sharey=True)
+    # The file's own values: the held apex height, the rest marked as Newton's guess; room for
+    # the title's lines above the panels' own titles.
+    head = hh.title(f, "VPPC-FP: largest effective eigenvalue", 4.2 * n + 1, 9)
+    fig.subplots_adjust(top=1.0 - (0.07 + 0.045 * head.count("\n")))
     cmap = plt.get_cmap("viridis").copy()
     cmap.set_over("0.75")
     cmap.set_bad("white")
@@ -73,7 +77,7 @@ def draw(h5file, out_png):
             ax.set_ylabel("mu [-]")
         ax.set_title("k~ = %g" % ks[i] if np.isfinite(ks[i]) else "")
     fig.colorbar(pc, ax=axs[0, :].tolist(), extend="max", label="lambda_max (grey: >= 1)")
-    fig.suptitle("VPPC-FP: largest effective eigenvalue at y* = 1.125 m")
+    fig.suptitle(head, fontsize=9)
     fig.savefig(out_png, dpi=120)
     plt.close(fig)
 

@@ -101,6 +101,87 @@ TEST(AslipApprox, AngleDerivativeIsConsistent) {
   EXPECT_NEAR(ud, -1.0, 1e-14);
 }
 
+// The linear angle solution (eq. (8) on the exact leg) against odeint's Dormand-Prince on the
+// same equation, for transition (v != 0) and settled segments; RK4 + Hermite converge at 4th
+// order in the steps (halving h divides the error by ~16).
+TEST(AslipApprox, LinearAngleMatchesAnIndependentIntegration) {
+  using aslip_approx::AngleOrder;
+  for (double v : {-0.5, 0.0, 0.5}) {
+    const LegSegment leg = LegSegment::From(0.97, -1.1, 1.0, v, kW);
+    const double u0 = 0.15, ud0 = -1.3, tau_end = 0.22;
+    const AngleSegment ang(leg, u0, ud0, 1.0, kG, AngleOrder::kLinear, tau_end, 16);
+    for (double t : {0.0, 0.013, 0.1, 0.17, 0.22}) {
+      double u, ud, ur, udr;
+      ang.Eval(t, u, ud);
+      if (t > 0)
+        IntegrateU(leg, u0, ud0, t, ur, udr);
+      else
+        ur = u0, udr = ud0;
+      EXPECT_NEAR(u, ur, 2e-7) << v << " " << t;
+      EXPECT_NEAR(ud, udr, 2e-6) << v << " " << t;
+    }
+  }
+  const LegSegment leg = LegSegment::From(0.97, -1.1, 1.0, 0.5, kW);
+  auto err = [&](int steps) {
+    double u, ud, ur, udr;
+    AngleSegment(leg, 0.15, -1.3, 1.0, kG, AngleOrder::kLinear, 0.22, steps).Eval(0.22, u, ud);
+    IntegrateU(leg, 0.15, -1.3, 0.22, ur, udr);
+    return std::fabs(u - ur);
+  };
+  const double ratio = err(4) / err(8);
+  EXPECT_GT(ratio, 10.0);
+  EXPECT_LT(ratio, 24.0);
+}
+
+// With the leg held at constant length (A = B = v = 0) eq. (8) is u'' = (g / r0) u, solved by
+// u0 cosh(lambda t) + ud0 / lambda sinh(lambda t); the mesh's interpolation error is O(h^4).
+TEST(AslipApprox, LinearAngleMatchesTheClosedFormOnAConstantLeg) {
+  const LegSegment leg = LegSegment::From(1.0, 0.0, 1.0, 0.0, kW);
+  const double lam = std::sqrt(kG / 1.0);
+  const AngleSegment ang(leg, 0.2, 0.4, 1.0, kG, aslip_approx::AngleOrder::kLinear, 0.3, 32);
+  for (double t : {0.05, 0.15, 0.3}) {
+    double u, ud;
+    ang.Eval(t, u, ud);
+    EXPECT_NEAR(u, 0.2 * std::cosh(lam * t) + 0.4 / lam * std::sinh(lam * t), 1e-8);
+    EXPECT_NEAR(ud, 0.2 * lam * std::sinh(lam * t) + 0.4 * std::cosh(lam * t), 1e-7);
+  }
+}
+
+// The approximate map with the linear angle solution against the numerical map: its apex-speed
+// error is a small fraction of the first-order map's (issue 14: the truncation is the error;
+// the paper's examples imply errors of a few per cent). Errors in m/s, i.e. per cent of l0/tau
+// with tau = 1 s, as eq. (13)'s PE_xdot (relative errors blow up where the apex speed is ~0).
+TEST(AslipApprox, LinearAngleMapIsCloseToTheNumericalMap) {
+  AslipParams p;
+  p.k = 20 * p.mass * p.g;
+  AslipParams pl = p;
+  pl.approx_angle = 1;
+  AslipModel first(p, {}), lin(pl, {});
+  Vec s(2), u(3);
+  double e_first = 0, e_lin = 0, worst_lin = 0;
+  int n = 0;
+  for (double y : {1.2, 1.6, 2.0})
+    for (double xd : {1.0, 2.0, 3.0})
+      for (double th : {95.0, 105.0, 115.0}) {
+        s << y, xd;
+        u << th * kPi / 180, 0.02, -0.01;
+        const MapResult a = first.MapApproximate(s, u), b = lin.MapApproximate(s, u),
+                        nn = first.MapNumerical(s, u);
+        if (!a.status.ok() || !b.status.ok() || !nn.status.ok()) continue;
+        e_first += std::fabs(a.next[1] - nn.next[1]);
+        e_lin += std::fabs(b.next[1] - nn.next[1]);
+        worst_lin = std::max(worst_lin, std::fabs(b.next[1] - nn.next[1]));
+        ++n;
+      }
+  ASSERT_GE(n, 12);
+  e_first /= n;
+  e_lin /= n;
+  std::printf("mean |apex speed error|: first order %.4f m/s, linear %.4f m/s (worst %.4f)\n",
+              e_first, e_lin, worst_lin);
+  EXPECT_LT(e_lin, 0.01);  // 1 % of l0/tau on average
+  EXPECT_LT(e_lin, 0.1 * e_first);
+}
+
 // The constant-velocity transition forms reduce to the settled ones as v_c -> 0: the whole
 // approximate map with targets that l_c never reaches (v_c tiny) equals the one with l_c = 0.
 TEST(AslipApprox, TransitionReducesToSettledAsVcToZero) {

@@ -19,7 +19,7 @@ import unittest
 import h5py
 import numpy as np
 
-from hopstab_cli import SOURCE_DIR, TempDirTest, binary_available, run, write
+from hopstab_cli import SLIP_CONFIG, SOURCE_DIR, TempDirTest, binary_available, run, write
 
 import matplotlib  # noqa: E402
 
@@ -292,6 +292,37 @@ class FigureModulesTest(TempDirTest):
         with h5py.File(out, "r") as f, Captured() as cap:
             load("generic").draw(f, self.path("t1b.png"))
         self.assertShows(cap.last, "mu", "lambda_max", "r_vpp=0.08 m")
+
+    def test_titles_never_show_newtons_guess_as_the_result(self):
+        # Issue 15: "which touch-down angles are stable at 5 m/s" with xdot = 5 as a guess finds
+        # fixed points at other speeds; the title must not read "xdot=5" as the job's value.
+        for pin, held, guessed in (("default", "y=1.2 m (held)", "xdot=5 m/s"),
+                                   ("xdot", "xdot=5 m/s (held)", "y=1.2 m")):
+            with self.subTest(pin=pin):
+                job = textwrap.dedent("""\
+                    [job]
+                    name = fig_guess
+                    analysis = stability
+                    [model]
+                    include = {cfg}
+                    [grid]
+                    model.theta_td = 110, 115, 120 deg
+                    [analysis]
+                    y = 1.2 m
+                    xdot = 5 m/s
+                    pin = {pin}
+                    """).format(cfg=SLIP_CONFIG, pin=pin)
+                p = write(self.path(f"g_{pin}.ini"), job)
+                out = self.path(f"g_{pin}.h5")
+                r = run(["run", p, "--quiet", "--output", out])
+                self.assertEqual(r.returncode, 0, r.stderr)
+                with h5py.File(out, "r") as f, Captured() as cap:
+                    load("generic").draw(f, self.path(f"g_{pin}.png"))
+                title = " ".join(cap.last["titles"]).replace("\n", " ")
+                self.assertIn(held, title)
+                head, _, guess = title.partition("Newton's initial guess:")
+                self.assertIn(guessed, guess)
+                self.assertNotIn(guessed + ",", head + ",")
 
     def test_enumerated_axis_by_name(self):
         job = textwrap.dedent("""\

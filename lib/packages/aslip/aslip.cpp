@@ -64,6 +64,14 @@ const ParamSpecBinder<AslipParams>& AslipParams::Spec() {
             "approximate map: iteration cap of the take-off root search")
         .AtLeast(1)
         .AtMost(1e6);
+    s.Choice(&P::approx_angle, "approx_angle", {"first_order", "linear"},
+             "approximate map's leg angle: first_order = the paper's Mathieu expansion (eqs. "
+             "(9)-(10)); linear = eq. (8) integrated as it stands (RK4) on the exact leg "
+             "solution, without the first-order truncation");
+    s.Count(&P::approx_angle_steps, "approx_angle_steps",
+            "approximate map, approx_angle = linear: RK4 steps per stance segment")
+        .AtLeast(1)
+        .AtMost(aslip_approx::AngleSegment::kMaxSteps);
     s.Derive([](P& p, const ParamSet& v, const std::string& file) {
       if (!v.IsExplicit("k")) p.k = v.Get("gamma") * p.mass * p.g / p.l0;
       p.pfl = v.Get("feedback") == 0.0;
@@ -522,6 +530,15 @@ MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
   }
   (void)l_act0;  // the actuator work is not part of the approximation (extra left NaN)
 
+  // The angle over one segment from the current (u, u'): rb is the frozen R of the paper's
+  // expansion, tau_end the segment's length (the linear solution's mesh).
+  const aslip_approx::AngleOrder order = p_.approx_angle == 1
+                                             ? aslip_approx::AngleOrder::kLinear
+                                             : aslip_approx::AngleOrder::kFirstOrder;
+  auto angle = [&](const LegSegment& leg, double rb, double tau_end) {
+    return AngleSegment(leg, q.u, q.ud, rb, g, order, tau_end, p_.approx_angle_steps);
+  };
+
   // Compression: transition toward l_c1 (if any), then settled, until l' = 0.
   double t = 0.0, l_c = 0.0;
   auto advance = [&](const LegSegment& leg, const AngleSegment& ang, double tau) {
@@ -539,7 +556,7 @@ MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
       const LegSegment leg = LegSegment::From(q.l, q.ld, l0 + l_c + frozen, v, w);
       const double tb = leg.FirstLdZero(true);
       const double tau = (tb > 0.0 && tb <= t_tgt) ? tb : t_tgt;
-      const AngleSegment ang(leg, q.u, q.ud, leg.r0 + 0.5 * v * tau, g);
+      const AngleSegment ang = angle(leg, leg.r0 + 0.5 * v * tau, tau);
       advance(leg, ang, tau);
       if (tau == tb) {
         bottom = true;
@@ -556,7 +573,7 @@ MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
         r.status = Status::Fail(Outcome::kBottomedOut, "approximate leg never stops shortening");
         return r;
       }
-      const AngleSegment ang(leg, q.u, q.ud, leg.r0, g);
+      const AngleSegment ang = angle(leg, leg.r0, tb);
       advance(leg, ang, tb);
     }
   }
@@ -608,7 +625,7 @@ MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
       const LegSegment leg = LegSegment::From(q.l, q.ld, l0 + l_c + frozen, v, w);
       const double t_top = leg.FirstLdZero(false);
       const double tau_hi = t_top > 0.0 ? std::min(t_tgt, t_top) : t_tgt;
-      const AngleSegment ang(leg, q.u, q.ud, leg.r0 + 0.5 * v * tau_hi, g);
+      const AngleSegment ang = angle(leg, leg.r0 + 0.5 * v * tau_hi, tau_hi);
       if (take_off(leg, ang, tau_hi, tau_to)) {
         advance(leg, ang, tau_to);
         took_off = true;
@@ -625,7 +642,7 @@ MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
     if (!took_off) {
       const LegSegment leg = LegSegment::From(q.l, q.ld, l0 + l_c + frozen, 0.0, w);
       const double t_top = leg.FirstLdZero(false);
-      const AngleSegment ang(leg, q.u, q.ud, leg.r0, g);
+      const AngleSegment ang = angle(leg, leg.r0, std::max(t_top, 0.0));
       if (t_top <= 0.0 || !take_off(leg, ang, t_top, tau_to)) {
         finish_extras();
         r.status = Status::Fail(Outcome::kNoApex, "approximate stance never unloads");

@@ -82,6 +82,10 @@ struct AslipParams {
   // Approximate map: take-off root bracket tolerance [s] and iteration cap.
   double approx_time_tol = 1e-12;
   int approx_max_iter = 60;
+  // Approximate map: the angle solution (0 = first_order, the paper's; 1 = linear, eq. (8)
+  // integrated on the exact leg solution, aslip_approx.hpp) and its RK4 steps per segment.
+  int approx_angle = 0;
+  int approx_angle_steps = 16;
 
   // The declarative spec: the defaults above are the job table's defaults.
   static const ParamSpecBinder<AslipParams>& Spec();

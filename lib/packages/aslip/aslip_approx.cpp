@@ -1,5 +1,6 @@
 #include "packages/aslip/aslip_approx.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hopstab::models::aslip_approx {
@@ -45,7 +46,64 @@ double LegSegment::FirstLdZero(bool rising) const {
 
 AngleSegment::AngleSegment(const LegSegment& leg, double u0, double ud0, double rb, double g,
                            bool first_order)
-    : first_order_(first_order) {
+    : order_(first_order ? AngleOrder::kFirstOrder : AngleOrder::kZeroth) {
+  InitExpansion(leg, u0, ud0, rb, g);
+}
+
+AngleSegment::AngleSegment(const LegSegment& leg, double u0, double ud0, double rb, double g,
+                           AngleOrder order, double tau_end, int steps)
+    : order_(order) {
+  if (order == AngleOrder::kLinear)
+    InitLinear(leg, u0, ud0, g, tau_end, steps);
+  else
+    InitExpansion(leg, u0, ud0, rb, g);
+}
+
+void AngleSegment::InitLinear(const LegSegment& leg, double u0, double ud0, double g,
+                              double tau_end, int steps) {
+  n_ = std::clamp(steps, 1, kMaxSteps);
+  h_ = (tau_end > 0.0 ? tau_end : 0.0) / n_;
+  // cos / sin of w tau at the half steps tau = j h / 2 by rotation (re-anchored every 32
+  // half steps so that rounding does not build up over long meshes).
+  const double half = 0.5 * h_ * leg.w;
+  const double cr = std::cos(half), sr = std::sin(half);
+  double c = 1.0, sn = 0.0;
+  auto q_at = [&](int j) {  // q at tau = j h / 2, advancing (c, sn) to the next half step
+    const double l = leg.r0 + leg.v * (0.5 * h_ * j) + leg.A * c + leg.B * sn;
+    const double ldd = -leg.w * leg.w * (leg.A * c + leg.B * sn);
+    const double nc = c * cr - sn * sr, ns = sn * cr + c * sr;
+    if ((j + 1) % 32 == 0) {
+      c = std::cos(half * (j + 1));
+      sn = std::sin(half * (j + 1));
+    } else {
+      c = nc;
+      sn = ns;
+    }
+    return (ldd + g) / l;
+  };
+  double u = u0, ud = ud0;
+  double q0 = q_at(0);
+  nu_[0] = u;
+  nud_[0] = ud;
+  nq_[0] = q0;
+  for (int k = 0; k < n_; ++k) {
+    const double qm = q_at(2 * k + 1), q1 = q_at(2 * k + 2);
+    // y = (u, u'), y' = (u', q u).
+    const double k1u = ud, k1v = q0 * u;
+    const double k2u = ud + 0.5 * h_ * k1v, k2v = qm * (u + 0.5 * h_ * k1u);
+    const double k3u = ud + 0.5 * h_ * k2v, k3v = qm * (u + 0.5 * h_ * k2u);
+    const double k4u = ud + h_ * k3v, k4v = q1 * (u + h_ * k3u);
+    u += h_ / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
+    ud += h_ / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    q0 = q1;
+    nu_[k + 1] = u;
+    nud_[k + 1] = ud;
+    nq_[k + 1] = q1;
+  }
+}
+
+void AngleSegment::InitExpansion(const LegSegment& leg, double u0, double ud0, double rb,
+                                 double g) {
   const double lambda2 = g / rb;
   lambda_ = std::sqrt(lambda2);
   c_plus_ = u0 + ud0 / lambda_;
@@ -64,11 +122,27 @@ AngleSegment::AngleSegment(const LegSegment& leg, double u0, double ud0, double 
 }
 
 void AngleSegment::Eval(double tau, double& u, double& ud) const {
+  if (order_ == AngleOrder::kLinear) {
+    if (!(h_ > 0.0)) {
+      u = nu_[0];
+      ud = nud_[0];
+      return;
+    }
+    // Cubic Hermite on the node interval holding tau (the last one beyond the mesh).
+    const int k = std::clamp(int(tau / h_), 0, n_ - 1);
+    const double s = tau / h_ - k, s2 = s * s, s3 = s2 * s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2,
+                 h11 = s3 - s2;
+    u = h00 * nu_[k] + h_ * h10 * nud_[k] + h01 * nu_[k + 1] + h_ * h11 * nud_[k + 1];
+    ud = h00 * nud_[k] + h_ * h10 * nq_[k] * nu_[k] + h01 * nud_[k + 1] +
+         h_ * h11 * nq_[k + 1] * nu_[k + 1];
+    return;
+  }
   const double ep = std::exp(lambda_ * tau);
   const double em = 1.0 / ep;
   u = 0.5 * (c_plus_ * ep + c_minus_ * em);
   ud = 0.5 * lambda_ * (c_plus_ * ep - c_minus_ * em);
-  if (!first_order_) return;
+  if (order_ == AngleOrder::kZeroth) return;
   const double wt = sp_.imag() * tau;
   const std::complex<double> z(std::cos(wt), std::sin(wt));
   const double ch = 0.5 * (ep + em), sh = 0.5 * (ep - em);

@@ -28,8 +28,18 @@
 // u0 carrying the initial conditions and u1(0) = u1'(0) = 0; u1 is solved in closed form
 // with complex exponentials (forcing e^{(+-lambda + i w) tau}, never resonant since w > 0).
 // (u, u') is continuous across segment boundaries (u = l alpha, u' = l' alpha + l alpha').
+//
+// The first-order truncation is the approximation's error, not the small angle (issue 14:
+// scripts/aslip_truncation_check.py, median PE_xdot 14.8 % first order vs 0.17 % for eq. (8)
+// solved as it stands, gamma = 20). So there is a second angle solution, `linear`: eq. (8)
+// u'' = q(tau) u with q = (l'' + g) / l on the segment's own leg solution (no frozen R, no
+// expansion), integrated by classical RK4 on a uniform mesh of the segment and evaluated in
+// between by cubic Hermite interpolation (u' is the slope of u, q u the slope of u'). The
+// leg's cos / sin at the mesh's half steps come from one rotation recurrence, so a segment
+// costs a few hundred flops and no transcendental per step.
 #pragma once
 
+#include <array>
 #include <complex>
 
 namespace hopstab::models::aslip_approx {
@@ -52,23 +62,43 @@ struct LegSegment {
   double FirstLdZero(bool rising) const;
 };
 
-// Approximate u = l alpha over one segment (the Mathieu expansion above).
+// How u = l alpha is solved over a segment.
+enum class AngleOrder {
+  kZeroth,      // u0 alone (for tests)
+  kFirstOrder,  // u0 + eps u1, the paper's expansion (eqs. (9)-(10))
+  kLinear,      // eq. (8) integrated as it stands on the exact leg solution
+};
+
+// Approximate u = l alpha over one segment.
 class AngleSegment {
  public:
+  static constexpr int kMaxSteps = 256;
   // u0, ud0: u and u' at tau = 0; rb: the frozen R; g: gravity; includes the eps u1 term
   // when first_order is true (false gives the zeroth order u0 alone, for tests).
   AngleSegment(const LegSegment& leg, double u0, double ud0, double rb, double g,
                bool first_order = true);
+  // Any order; kLinear meshes [0, tau_end] with `steps` (1 ... kMaxSteps) RK4 steps (rb is
+  // then unused). Eval is meant for 0 <= tau <= tau_end.
+  AngleSegment(const LegSegment& leg, double u0, double ud0, double rb, double g, AngleOrder order,
+               double tau_end, int steps);
   // u(tau) and u'(tau).
   void Eval(double tau, double& u, double& ud) const;
 
  private:
+  void InitExpansion(const LegSegment& leg, double u0, double ud0, double rb, double g);
+  void InitLinear(const LegSegment& leg, double u0, double ud0, double g, double tau_end,
+                  int steps);
+  AngleOrder order_ = AngleOrder::kFirstOrder;
+  // kLinear: the mesh (step h_, n_ steps) and u, u', q at its nodes.
+  double h_ = 0.0;
+  int n_ = 0;
+  std::array<double, kMaxSteps + 1> nu_{}, nud_{}, nq_{};
+
   double lambda_ = 0.0;
   double c_plus_ = 0.0, c_minus_ = 0.0;  // u0 = (c+ e^{l tau} + c- e^{-l tau}) / 2
   std::complex<double> kp_, km_;         // particular-solution coefficients
   std::complex<double> sp_, sm_;         // exponents +-lambda + i w
   double d_ = 0.0, e_ = 0.0;             // homogeneous correction of u1 (cosh, sinh)
-  bool first_order_ = true;
 };
 
 }  // namespace hopstab::models::aslip_approx

@@ -81,8 +81,8 @@ struct MovingMassParams {
   // length as what limited its hardware's hop height, not its Table I optimisation, which runs
   // smoothly to 0.5 m (shared/PARAMETERS.md; a 0.05 m limit binds from 0.3 m on, issue 14).
   double delta_solid = std::numeric_limits<double>::infinity();
-  double u_max = 450.0;                     // peak actuator force [N]
-  double u_cont = 75.0;                     // continuous force rating [N] (reported, not enforced)
+  double u_max = 450.0;             // peak actuator force [N]
+  double u_cont = 75.0;             // continuous force rating [N] (reported, not enforced)
   double k_m = 15.1;                // motor constant [N / sqrt(W)]: P_elec = u y' + u^2 / k_m^2
   int springs = 2;                  // 1: single spring (series only), 2: double (series + parallel)
   double pd_kp = 0.0, pd_kd = 0.0;  // PD on y about the playback reference [N/m, N s/m]
