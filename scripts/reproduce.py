@@ -44,6 +44,22 @@ def find_hopstab(arg):
     return shutil.which("hopstab") or "hopstab"
 
 
+def lock_held(path):
+    """True while a hopstab run holds the output's lock (flock on PATH.lock, io/lock.cpp)."""
+    import fcntl
+    try:
+        fd = os.open(path + ".lock", os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        return False
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+
+
 def run_job(hopstab, run_name, run, results_dir, threads, log):
     out = os.path.join(results_dir, f"{run_name}.h5")
     cmd = [hopstab, "run", os.path.join(ROOT, run["job"]), "--output", out, "--quiet",
@@ -298,6 +314,12 @@ def main(argv=None):
         path = os.path.join(a.results, f"{r}.h5")
         if r in missing:
             continue
+        if lock_held(path):
+            # A run is writing it (its partial state is not evidence, and moving the file
+            # under a live run would let a second run start on the same output).
+            print(f"reproduce: {path}: a hopstab run holds its lock; wait for it or stop it",
+                  file=sys.stderr)
+            return 4
         try:
             h, complete = file_state(path)
         except (OSError, KeyError) as err:

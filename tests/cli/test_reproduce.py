@@ -72,6 +72,28 @@ class FastEntries(unittest.TestCase):
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         self.assertTrue(os.path.exists(os.path.join(stale, "tslip_fig2.0000000000000000.h5")))
 
+    def test_a_file_under_a_live_run_is_left_alone(self):
+        """A stale or partial result whose lock a run holds is not moved aside (a second run
+        would then start on the same output beside the live one): exit 4, file in place."""
+        import fcntl
+        import h5py
+        live = os.path.join(self.tmp, "live")
+        os.makedirs(live)
+        path = os.path.join(live, "tslip_fig2.h5")
+        shutil.copy(os.path.join(self.results, "tslip_fig2.h5"), path)
+        with h5py.File(path, "r+") as f:
+            f.attrs["job_hash"] = "0000000000000000"
+        fd = os.open(path + ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            p = reproduce("--fast", "--results", live, "--only", "tslip.fp_example",
+                          "--run-missing")
+        finally:
+            os.close(fd)
+        self.assertEqual(p.returncode, 4, p.stdout + p.stderr)
+        self.assertIn("holds its lock", p.stderr)
+        self.assertEqual(sorted(os.listdir(live)), ["tslip_fig2.h5", "tslip_fig2.h5.lock"])
+
     def test_missing_result_without_run_missing(self):
         empty = os.path.join(self.tmp, "empty")
         p = reproduce("--fast", "--results", empty, "--only", "tslip.fp_example")
