@@ -6,6 +6,7 @@
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 #include <limits>
+#include <mutex>
 
 namespace hopstab::control {
 namespace {
@@ -627,6 +628,13 @@ OptimalHop SolveOptimalHop(const models::MovingMassModel& model, double h_f,
     guess = InitialGuess(model, h_f, opt);
     if (!guess.status.ok()) return guess;
   }
+  // One IPOPT solve at a time in the process: Debian's IPOPT solves its linear systems with the
+  // sequential MUMPS (libmumps-seq), whose Fortran state is global, so two solves on two sweep
+  // threads corrupt each other (double free / SIGSEGV in 4 of 4 runs of jobs/moving_mass_table1.ini
+  // with --threads 2 and job.chunk = 1). The lock covers the application's whole life (MUMPS
+  // is torn down when `app` goes). Results do not depend on the order the solves take.
+  static std::mutex ipopt_mutex;
+  const std::lock_guard<std::mutex> one_solve_at_a_time(ipopt_mutex);
   Ipopt::SmartPtr<HopTnlp> nlp = new HopTnlp(tr, tr.Pack(guess));
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", opt.print_level);
