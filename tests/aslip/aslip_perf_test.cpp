@@ -118,5 +118,33 @@ TEST(AslipPerf, DISABLED_MedianMapTimes) {
   }
 }
 
+// The approximate map's two angle solutions (approx_angle = first_order / linear, issue 14)
+// and the numerical map, interleaved as above.
+TEST(AslipPerf, DISABLED_LinearAngleMapTimes) {
+  hybrid::IntegratorOptions o;
+  o.rtol = o.atol = 1e-8;
+  AslipParams ap;
+  ap.k = 20 * 80 * 9.81;
+  ap.theta_td = 110 * kPi / 180;
+  AslipParams al = ap;
+  al.approx_angle = 1;
+  AslipModel first(ap, o), lin(al, o);
+  Vec s(2);
+  s << 1.2, 2.0;
+  Vec u1(3);
+  u1 << ap.theta_td, 0.03, -0.02;
+  volatile double sink = 0;
+  const Timed r = Interleaved(
+      400, {500, 500, 100}, [&] { sink = sink + first.MapApproximate(s, u1).next[0]; },
+      [&] { sink = sink + lin.MapApproximate(s, u1).next[0]; },
+      [&] { sink = sink + first.MapNumerical(s, u1).next[0]; });
+  const std::vector<double> q = Ratios(r, 1, 0), qn = Ratios(r, 2, 1);
+  std::printf(
+      "l_c=(0.03,-0.02): approximate first_order %.3f us, linear (%d steps) %.3f us, numerical "
+      "%.2f us | linear / first_order %.2f (quartiles %.2f-%.2f) | numerical / linear %.1f\n",
+      Median(r.t[0]), al.approx_angle_steps, Median(r.t[1]), Median(r.t[2]), Median(q),
+      Quantile(q, 0.25), Quantile(q, 0.75), Median(qn));
+}
+
 }  // namespace
 }  // namespace hopstab::models
