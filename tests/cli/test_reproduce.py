@@ -39,7 +39,7 @@ class FastEntries(unittest.TestCase):
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         self.assertIn("reproduced", p.stdout)
         # the check covers the papers with fast jobs, not an empty selection
-        for prefix in ("tslip.", "aslip.", "control.", "mm."):
+        for prefix in ("tslip.", "aslip.", "control.", "mm.", "sea."):
             self.assertIn(prefix, p.stdout, f"no fast entry of {prefix}")
 
     def test_a_moved_number_fails(self):
@@ -137,11 +137,14 @@ verdict = { status = "STATUS", value = "a", tolerance = { abs = 0.1 } }
         m = repro_manifest.load(MANIFEST)
         ids = [e["id"] for e in m["entry"]]
         self.assertEqual(len(ids), len(set(ids)))
-        # the fourth paper's results are listed, waiting for its jobs
+        # the fourth paper's results are listed and come from the sea_leg jobs
         sea = [e for e in m["entry"] if e["paper"] == "hutter"]
         self.assertTrue(sea)
         for e in sea:
-            self.assertTrue(e["verdict"]["job"].startswith("jobs/sea_leg_"))
+            runs = {q["run"] for q in e.get("q", {}).values() if "run" in q}
+            self.assertTrue(runs, e["id"])
+            for r in runs:
+                self.assertTrue(m["runs"][r]["job"].startswith("jobs/sea_leg_"), (e["id"], r))
 
 
 if __name__ == "__main__":

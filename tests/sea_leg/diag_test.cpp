@@ -1,0 +1,61 @@
+// Diagnostic timeline of one adapted jump (not a correctness test):
+//   ./build/tests/test_sea_leg --gtest_also_run_disabled_tests --gtest_filter='*Diag*'
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "packages/sea_leg/hop.hpp"
+#include "packages/sea_leg/model.hpp"
+
+namespace hopstab::sea_leg {
+namespace {
+
+double Env(const char* k, double d) {
+  const char* v = std::getenv(k);
+  return v ? std::atof(v) : d;
+}
+
+TEST(SeaLegDiag, DISABLED_Timeline) {
+  SeaLegParams p;
+  p.hip_d = Env("HIP_D", 1.0);
+  p.knee_d_loaded = Env("KNEE_DL", p.knee_d_loaded);
+  ControllerParams c;
+  c.speed_matching = Env("THREE", 0) > 0;
+  c.omega_knee = Env("OMK", 5);
+  c.phi_k_takeoff = Env("PHIK_TO", c.phi_k_takeoff);
+  c.epsilon = Env("EPS", c.epsilon);
+  p.tau_max = Env("TAU_MAX", p.tau_max);
+  SeaLeg leg(p);
+  HoppingController ctrl(leg, c, Estimates::Zero(c.profile_samples));
+  State x = StartApex(leg, c, 0.1);
+  hybrid::IntegratorOptions o;
+  const int nj = static_cast<int>(Env("JUMPS", 12));
+  for (int j = 0; j < nj; ++j) {
+    const HopResult r = SimulateHop(leg, x, &ctrl, o);
+    ASSERT_TRUE(r.status.ok());
+    std::printf(
+        "jump %d apex %.4f td %.4f stance %.4f step %.4f eq7 %.4f tfl %.4f tsp %.4f imp %.4f lt "
+        "%.3f ln %.3f\n",
+        j, r.apex[kY], r.td_time, r.stance_time, r.step_time, ctrl.takeoff_time(),
+        ctrl.expected_flight(), ctrl.speed_phase_start(), r.impact_loss, r.impact_lambda_t,
+        r.impact_lambda_n);
+    ctrl.Adapt();
+    x = r.apex;
+  }
+  double last = -1;
+  SimulateHop(leg, x, &ctrl, o, [&](int d, double t, const State& s) {
+    if (t - last < 0.004) return;
+    last = t;
+    Terms tm;
+    leg.Evaluate(s, &tm);
+    std::printf(
+        "t %.3f d %d ph %d y %.4f yd %.3f gh %.3f gk %.3f phH %.3f phK %.3f omK %.2f dK %.3f dH "
+        "%.4f tauK %.2f\n",
+        t, d, ctrl.phase(), s[kY], s[kYd], s[kGh], s[kGk], s[kPhiH], s[kPhiK], s[kOmK],
+        s[kGk] - s[kPhiK], s[kGh] - s[kPhiH], tm.tau_k);
+  });
+}
+
+}  // namespace
+}  // namespace hopstab::sea_leg
