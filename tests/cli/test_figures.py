@@ -35,8 +35,8 @@ sys.path.insert(0, FIGLIB)
 sys.path.insert(0, SCRIPTS)
 SMOKE = ["aslip_error", "aslip_feasibility", "aslip_map", "control_convergence",
          "control_foothold", "control_recovery", "moving_mass_stability", "moving_mass_trajopt",
-         "slip_map", "slip_random", "slip_stability", "tslip_response", "tslip_robustness",
-         "tslip_stability", "tslip_vpp_control"]
+         "sea_leg_adaptation", "slip_map", "slip_random", "slip_stability", "tslip_response",
+         "tslip_robustness", "tslip_stability", "tslip_vpp_control"]
 
 
 def load(name):
@@ -210,6 +210,31 @@ class FigureModulesTest(TempDirTest):
 
     def test_trajopt_stability(self):
         self.assertShows(self.render("trajopt_stability", "moving_mass_stability"), "lambda")
+
+    def test_sea_leg_adaptation_fig5(self):
+        # the smoke grid (phases two / three): the foot point per adaptation iteration
+        self.assertShows(self.render("sea_leg_adaptation", "sea_leg_adaptation"),
+                         "horizontal foot motion [mm]", "phases = two", "phases = three")
+
+    def test_sea_leg_adaptation_fig6_fig7_fig8(self):
+        """The grids of jobs/sea_leg_fig6/7/8.ini, shortened: each draws its paper figure."""
+        cfg = os.path.join(SOURCE_DIR, "configs", "sea_leg.ini")
+        cases = (("model.update_k = 0.3, 0.9\nmodel.mu = 0.4, 0.8", "n_trace = 1",
+                  ["update factor k", "largest slip speed while adapting [m/s]"]),
+                 ("model.omega_knee = 4, 6", "n_trace = 60",
+                  ["hip motor angle [deg]", "(a) foot point, last recorded jump"]),
+                 ("model.start_clearance = 0.05, 0.1", "n_trace = 200",
+                  ["knee angle gamma_K [deg]", "knee rate [deg/s]"]))
+        for n, (grid, trace, labels) in enumerate(cases):
+            job = self.path(f"sea{n}.ini")
+            write(job, f"[job]\nname = sea{n}\nanalysis = sea_leg_adaptation\n[model]\n"
+                       f"include = {cfg}\nhip_d = 1.0\nphases = two\nadapt_jumps = 0\n"
+                       f"[grid]\n{grid}\n[analysis]\nn_jumps = 3\n{trace}\n")
+            out = self.path(f"sea{n}.h5")
+            r = run(["run", job, "--threads", "2", "--quiet", "--output", out], cwd=SOURCE_DIR,
+                    timeout=300)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertShows(self.render("sea_leg_adaptation", f"sea{n}", path=out), *labels)
 
     def test_vpp_control(self):
         self.assertShows(self.render("vpp_control", "tslip_vpp_control"), "r_vpp [m]")
