@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 
 #include "packages/sea_leg/hop.hpp"
 #include "packages/sea_leg/model.hpp"
@@ -15,6 +17,8 @@ namespace {
 TEST(SeaLegBench, DISABLED_OneControlledJump) {
   SeaLegParams p;
   p.hip_d = 1.0;
+  p.knee_d_loaded = 0.5;  // configs/sea_leg.ini
+  if (std::getenv("SEA_NO_ENERGY")) p.track_energy = false;
   ControllerParams c;
   c.speed_matching = false;
   SeaLeg leg(p);
@@ -29,6 +33,7 @@ TEST(SeaLegBench, DISABLED_OneControlledJump) {
   }
   const int n = 200;
   long rhs = 0, events = 0, steps = 0;
+  const std::clock_t c0 = std::clock();
   const auto t0 = std::chrono::steady_clock::now();
   for (int j = 0; j < n; ++j) {
     const HopResult r = SimulateHop(leg, x, &ctrl, o);
@@ -37,8 +42,11 @@ TEST(SeaLegBench, DISABLED_OneControlledJump) {
     steps += r.steps;
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("sea_leg one jump: %.3f ms, %ld rhs, %ld events, %ld steps per jump\n", 1e3 * s / n,
-              rhs / n, events / n, steps / n);
+  // CPU time too: on the shared machine the wall time includes waiting for a core.
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  std::printf(
+      "sea_leg one jump: %.3f ms wall, %.3f ms CPU, %ld rhs, %ld events, %ld steps per jump\n",
+      1e3 * s / n, 1e3 * cpu / n, rhs / n, events / n, steps / n);
 }
 
 }  // namespace

@@ -7,16 +7,23 @@ namespace {
 struct HopObserver {
   const SeaLeg& leg;
   const HopSampler& sampler;
+  const RunContext& ctx;
   double peak = 0.0;
   double ratio = 0.0;
   double weight = 0.0;  // m_total g [N]
   void See(int d, double t, const State& x) {
     if (d == kSlipPos || d == kSlipNeg) peak = std::max(peak, std::fabs(leg.FootSpeedX(x)));
     if (d == kStick) {
-      // How much of the friction cone the stance uses (0 for a purely vertical push).
-      Terms tm;
-      leg.Evaluate(x, &tm);
-      const Vec2 lam = SolveStickInv(tm.M.inverse(), tm.f, tm.ck).lambda;
+      // How much of the friction cone the stance uses (0 for a purely vertical push). At a
+      // step end the guards were just evaluated at this very point: reuse their forces.
+      Vec2 lam;
+      if (ctx.last.Holds(d, t, x)) {
+        lam = ctx.last.lambda;
+      } else {
+        Terms tm;
+        leg.Evaluate(x, &tm);
+        lam = SolveStickInv(tm.M.inverse(), tm.f, tm.ck).lambda;
+      }
       if (lam[0] > kLoadedFraction * weight) ratio = std::max(ratio, std::fabs(lam[1]) / lam[0]);
     }
     if (sampler) sampler(d, t, x);
@@ -40,7 +47,7 @@ HopResult SimulateHop(const SeaLeg& leg, const State& apex, HoppingController* c
   }
   ctx.Start(leg, 0.0, hold, apex);
   SeaLegSystem sys(leg, &ctx);
-  HopObserver obs{leg, sampler};
+  HopObserver obs{leg, sampler, ctx};
   const SeaLegParams& lp = leg.params();
   obs.weight = (lp.m_b + lp.m_t + lp.m_s) * lp.g;
   if (sampler) sampler(kFlight, 0.0, apex);

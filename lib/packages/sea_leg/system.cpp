@@ -82,22 +82,31 @@ Vec2 SeaLegSystem::ContactForce(int domain, const State& x) const {
   return Vec2(sl.lambda_n, -s * leg_.params().mu * sl.lambda_n);
 }
 
-void SeaLegSystem::Flow(int domain, double, const State& x, State& dx) const {
+void SeaLegSystem::Flow(int domain, double time, const State& x, State& dx) const {
   const SeaLegParams& p = leg_.params();
-  Terms t;
+  RunContext::EvalCache& ec = ctx_->last;
+  Terms& t = ec.terms;
   leg_.Evaluate(x, &t);
   const Mat3 Minv = t.M.inverse();
   Vec3 qdd;
   double fric_power = 0.0;
   if (domain == kFlight) {
     qdd = Minv * t.f;
+    ec.lambda = Vec2::Zero();
   } else if (domain == kStick) {
-    qdd = SolveStickInv(Minv, t.f, t.ck).qdd;
+    const StickSolution st = SolveStickInv(Minv, t.f, t.ck);
+    qdd = st.qdd;
+    ec.lambda = st.lambda;
   } else {
-    const SlipSolution sl = SolveSlipInv(Minv, t.f, t.ck, SlipSign(domain), p.mu);
+    const int s = SlipSign(domain);
+    const SlipSolution sl = SolveSlipInv(Minv, t.f, t.ck, s, p.mu);
     qdd = sl.qdd;
+    ec.lambda = Vec2(sl.lambda_n, -s * p.mu * sl.lambda_n);
     fric_power = p.mu * sl.lambda_n * std::fabs(t.ck.foot_vel[0]);
   }
+  ec.domain = domain;
+  ec.t = time;
+  ec.x = x;
   for (int i = 0; i < 3; ++i) {
     dx[kY + i] = x[kYd + i];
     dx[kYd + i] = qdd[i];
@@ -121,17 +130,24 @@ void SeaLegSystem::Flow(int domain, double, const State& x, State& dx) const {
 void SeaLegSystem::GuardValues(int domain, double t, const State& x, double* v) const {
   const SeaLegParams& p = leg_.params();
   const int ng = NumGuards(domain);
-  Terms tm;
-  leg_.Evaluate(x, &tm);
-  const Vec2 foot = tm.ck.foot, foot_vel = tm.ck.foot_vel;
-  Vec2 lam = Vec2::Zero();
-  if (domain == kStick) {
-    lam = SolveStickInv(tm.M.inverse(), tm.f, tm.ck).lambda;
-  } else if (domain != kFlight) {
-    const int s = SlipSign(domain);
-    const double ln = SolveSlipInv(tm.M.inverse(), tm.f, tm.ck, s, p.mu).lambda_n;
-    lam = Vec2(ln, -s * p.mu * ln);
+  RunContext::EvalCache& c = ctx_->last;
+  if (!c.Holds(domain, t, x)) {
+    Terms& tm = c.terms;
+    leg_.Evaluate(x, &tm);
+    c.lambda = Vec2::Zero();
+    if (domain == kStick) {
+      c.lambda = SolveStickInv(tm.M.inverse(), tm.f, tm.ck).lambda;
+    } else if (domain != kFlight) {
+      const int s = SlipSign(domain);
+      const double ln = SolveSlipInv(tm.M.inverse(), tm.f, tm.ck, s, p.mu).lambda_n;
+      c.lambda = Vec2(ln, -s * p.mu * ln);
+    }
+    c.domain = domain;
+    c.t = t;
+    c.x = x;
   }
+  const Vec2 foot = c.terms.ck.foot, foot_vel = c.terms.ck.foot_vel;
+  const Vec2 lam = c.lambda;
   for (int g = 0; g < ng; ++g) {
     switch (Kind(domain, g)) {
       case kTouchDown:

@@ -78,6 +78,21 @@ struct RunContext {
   bool stop_at_apex = false;
   double t_stop = std::numeric_limits<double>::infinity();
   ContactLog log;
+  // The terms and contact forces of the last flow or guard evaluation. Dormand-Prince's last
+  // stage of a step is the flow at the step end, where the engine then evaluates the guards and
+  // the observer sees the step: both reuse it instead of evaluating the leg and solving the
+  // contact again (about a tenth of a jump's work). Valid only for the same domain, time and
+  // state, so results are bit for bit those without it.
+  struct EvalCache {
+    int domain = -1;
+    double t = std::numeric_limits<double>::quiet_NaN();
+    State x{};
+    Terms terms;
+    Vec2 lambda = Vec2::Zero();  // [lambda_N, lambda_T] (zero in flight)
+    bool Holds(int d, double tt, const State& xx) const {
+      return d == domain && tt == t && xx == x;
+    }
+  } last;
 
   // Fill the delay line with `cmd` (what the servos held before t0) and run sample 0 at t0.
   void Start(const SeaLeg& leg, double t0_, const MotorCommand& cmd, const State& x);
