@@ -59,3 +59,40 @@ TEST(SeaLegDiag, DISABLED_Timeline) {
 
 }  // namespace
 }  // namespace hopstab::sea_leg
+
+namespace hopstab::sea_leg {
+namespace {
+
+// Which estimate drives the slow apex creep: eq. (4) on both profiles, on the knee only (hip
+// estimate held at zero) or on the hip only.
+TEST(SeaLegDiag, DISABLED_WhichEstimate) {
+  SeaLegParams p;
+  p.hip_d = 1.0;
+  p.knee_d_loaded = 0.5;
+  ControllerParams c;
+  c.speed_matching = Env("THREE", 0) > 0;
+  const double k = Env("K", 0.6);
+  SeaLeg leg(p);
+  hybrid::IntegratorOptions o;
+  for (int mode = 0; mode < 3; ++mode) {
+    Estimates est = Estimates::Zero(c.profile_samples);
+    State x = StartApex(leg, c, 0.1);
+    std::printf("mode %d (%s):", mode, mode == 0 ? "both" : mode == 1 ? "knee only" : "hip only");
+    for (int j = 0; j < 14; ++j) {
+      HoppingController ctrl(leg, c, est);
+      const HopResult r = SimulateHop(leg, x, &ctrl, o);
+      ASSERT_TRUE(r.status.ok());
+      const Estimates m = ctrl.Measurement();
+      for (int i = 0; i < c.profile_samples; ++i) {
+        if (mode != 2) est.knee[i] = (1 - k) * est.knee[i] + k * m.knee[i];
+        if (mode != 1) est.hip[i] = (1 - k) * est.hip[i] + k * m.hip[i];
+      }
+      std::printf(" %.4f(%.1f)", r.apex[kY], 1e3 * r.slip_distance);
+      x = r.apex;
+    }
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+}  // namespace hopstab::sea_leg
