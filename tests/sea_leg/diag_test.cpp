@@ -96,3 +96,47 @@ TEST(SeaLegDiag, DISABLED_WhichEstimate) {
 
 }  // namespace
 }  // namespace hopstab::sea_leg
+
+namespace hopstab::sea_leg {
+namespace {
+
+// The paper's start: estimates from "a simplified adaptation without actuator dynamics", then
+// the adaptation on the full leg.
+TEST(SeaLegDiag, DISABLED_IdealStart) {
+  SeaLegParams p;
+  p.hip_d = 1.0;
+  p.knee_d_loaded = 0.5;
+  SeaLegParams q = p;
+  q.motor_lag = Env("LAG", 0.002);
+  q.tau_max = 1e3;
+  q.omega_max = 1e3;
+  q.motor_kp = Env("KP", 250);
+  ControllerParams c;
+  c.speed_matching = Env("THREE", 0) > 0;
+  SeaLeg leg(p), ideal(q);
+  hybrid::IntegratorOptions o;
+  HoppingController pre(ideal, c, Estimates::Zero(c.profile_samples));
+  State x = StartApex(ideal, c, 0.1);
+  std::printf("ideal:");
+  for (int j = 0; j < static_cast<int>(Env("PRE", 10)); ++j) {
+    const HopResult r = SimulateHop(ideal, x, &pre, o);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    pre.Adapt();
+    std::printf(" %.4f(%.1f)", r.apex[kY], 1e3 * r.slip_distance);
+    x = r.apex;
+  }
+  std::printf("\nfull:");
+  HoppingController ctrl(leg, c, pre.estimates());
+  x = StartApex(leg, c, 0.1);
+  for (int j = 0; j < 12; ++j) {
+    const HopResult r = SimulateHop(leg, x, &ctrl, o);
+    ASSERT_TRUE(r.status.ok());
+    const double ch = ctrl.Adapt();
+    std::printf(" %.4f(%.1f,%.3f)", r.apex[kY], 1e3 * r.slip_distance, ch);
+    x = r.apex;
+  }
+  std::printf("\n");
+}
+
+}  // namespace
+}  // namespace hopstab::sea_leg
