@@ -81,7 +81,8 @@ struct RunContext {
   // The terms and contact forces of the last flow or guard evaluation. Dormand-Prince's last
   // stage of a step is the flow at the step end, where the engine then evaluates the guards and
   // the observer sees the step: both reuse it instead of evaluating the leg and solving the
-  // contact again (about a tenth of a jump's work). Valid only for the same domain, time and
+  // contact again (5 % of a jump's instructions, callgrind). Terms and forces depend on the state
+  // and domain only, never on the held command; valid only for the same domain, time and
   // state, so results are bit for bit those without it.
   struct EvalCache {
     int domain = -1;
