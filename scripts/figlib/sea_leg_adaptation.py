@@ -1,8 +1,7 @@
 """Figures for the `sea_leg_adaptation` analysis (Hutter, Remy & Siegwart), chosen by the grid:
 
-- update_k and mu axes (jobs/sea_leg_fig6.ini): Fig. 6, (a) jumps until the apex height settles
-  and until the estimate change stays small, (b) the largest slip speed while adapting, against
-  k, one line per mu;
+- update_k and mu axes (jobs/sea_leg_fig6.ini): Fig. 6, (a) jumps until the slip stops and until
+  the apex height settles, (b) the largest slip speed while adapting, against k, one line per mu;
 - an omega_knee axis (jobs/sea_leg_fig7.ini): Fig. 7, (a) horizontal foot motion and (b) hip
   motor angle from touch-down of the last recorded jump, one line per knee-thrust speed;
 - a start_clearance axis (jobs/sea_leg_fig8.ini): Fig. 8, knee angle against knee rate over
@@ -89,17 +88,17 @@ def _fig6(f, out_png):
     def grid(name):
         v = _raw(f, name)
         return v if order.index("update_k") == 0 else v.T
-    settle, est, vmax = grid("settle_jumps"), grid("estimate_jumps"), grid("max_slip_speed")
+    conv, settle, vmax = grid("jumps_to_converge"), grid("settle_jumps"), grid("max_slip_speed")
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.4))
     cmap = plt.get_cmap("viridis")
     for j, m in enumerate(mu):
         c = cmap(j / max(1, len(mu) - 1))
-        a.plot(k, settle[:, j], "-o", ms=3, color=c, label=f"mu = {m:.2f}")
-        a.plot(k, est[:, j], "--", color=c, lw=1)
+        a.plot(k, conv[:, j], "-o", ms=3, color=c, label=f"mu = {m:.2f}")
+        a.plot(k, settle[:, j], "--", color=c, lw=1)
         b.plot(k, vmax[:, j], "-o", ms=3, color=c, label=f"mu = {m:.2f}")
     a.set_xlabel("update factor k")
     a.set_ylabel("jumps to converge")
-    a.set_title("(a) apex settled (solid), estimate change < tol (dashed)", fontsize=9)
+    a.set_title("(a) slip stopped (solid; missing: never), apex settled (dashed)", fontsize=9)
     b.set_xlabel("update factor k")
     b.set_ylabel("largest slip speed while adapting [m/s]")
     b.set_yscale("log")
