@@ -193,6 +193,11 @@ int Validate(const std::vector<std::string>& args) {
     std::cout << ")";
   }
   std::cout << ", job hash " << job.hash << ", output " << job.output << "\n";
+  std::cout << "result size: " << jobs::BytesText(job.result_bytes) << " (" << job.result_bytes
+            << " bytes) in memory while it runs (" << job.grid.Size() << " points x "
+            << job.payload_doubles
+            << " doubles per point, status and grid values included; job.max_result_bytes = "
+            << job.max_result_bytes << "); the file holds as much plus its metadata\n";
   return kExitOk;
 }
 

@@ -1,5 +1,6 @@
 #include <cstdlib>
 #include <iostream>
+#include <new>
 #include <sstream>
 
 #include "commands.hpp"
@@ -140,6 +141,12 @@ int Dispatch(const std::vector<std::string>& args) {
     return kExitOutputConflict;
   } catch (const RuntimeFailure& e) {
     std::cerr << "hopstab: error: " << e.what() << "\n";
+    return kExitRuntime;
+  } catch (const std::bad_alloc&) {
+    // A job's size is checked before it runs (jobs::CheckResultSize); this is what is left
+    // (memory taken by other processes, a result file larger than this machine's memory).
+    std::cerr << "hopstab: error: out of memory (" << args[0]
+              << "); free memory or make the job smaller\n";
     return kExitRuntime;
   } catch (const std::exception& e) {
     std::cerr << "hopstab: internal error: " << e.what() << "\n";

@@ -56,6 +56,7 @@ std::string ResolvedJobText(const jobs::JobSpec& job) {
   if (!job.description.empty()) out << "description = " << job.description << "\n";
   out << "seed = " << job.seed << "\n";
   out << "max_points = " << job.max_points << "\n";
+  out << "max_result_bytes = " << job.max_result_bytes << "\n";
   out << "output = " << job.output << "\n";
   out << "journal_sync_seconds = " << ShortestText(job.journal_sync_seconds) << " s\n";
   out << "snapshot_seconds = " << ShortestText(job.snapshot_seconds) << " s\n";

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "analyses/loop_history.hpp"
+#include "common/errors.hpp"
 #include "control/foothold_planner.hpp"
 
 namespace hopstab::analyses {
@@ -134,7 +135,14 @@ FootholdAnalysis::FootholdAnalysis(const models::Model& probe, const ParamSet& b
   // Footholds out to (n + N_max + 1) maximal steps (N_max: the horizon key's upper bound, so
   // that a grid over the horizon is covered).
   const double reach = double(n_ + kMaxHorizon + 1) * base.Get("max_step_length");
-  n_foot_ = int(std::ceil(reach / base.Get("spacing_min"))) + 2;
+  // In floating point first: a tiny spacing_min would wrap an int (issue 18); the job's size
+  // check (jobs::CheckResultSize) refuses what does not fit in memory.
+  const double feet = std::ceil(reach / base.Get("spacing_min")) + 2;
+  if (!(feet <= 1e9))
+    throw ConfigError(file, "analysis.spacing_min",
+                      "gives more than 1e9 footholds per point (the terrain out to " +
+                          std::to_string(reach) + " m); make it larger");
+  n_foot_ = int(feet);
   const size_t na = size_t(n_) + 1, nd = size_t(n_);
   auto scalar = [this](const char* n, const char* u, const char* d) {
     fields_.push_back({n, u, d, {}});

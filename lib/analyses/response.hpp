@@ -27,7 +27,8 @@ class ResponseAnalysis : public Analysis {
   static AnalysisEntry Entry();
 
  private:
-  int n_apex_ = 0, n_t_ = 0;
+  int n_apex_ = 0;
+  size_t n_t_ = 0;  // samples per time history
   double dt_ = 0.0;
   std::vector<FieldSpec> fields_;
 };

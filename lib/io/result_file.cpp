@@ -437,7 +437,8 @@ std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, cons
   // The raw data exactly, then generously for HDF5's metadata: object headers, B-trees and
   // heaps of the groups, dimension-scale references and every attribute's text.
   std::uint64_t raw = L.points();  // status
-  if (AnyComputed(D)) raw += 8 * L.points() * L.payload();
+  if (AnyComputed(D))
+    raw = AddOrThrow(raw, MulOrThrow(8 * L.points(), L.payload(), "file size"), "file size");
   std::uint64_t text = L.canonical.size() + L.sources.size() + L.overrides.size() +
                        L.description.size() + L.job_name.size();
   std::uint64_t objects = 8 + L.fields.size() + L.axes.size();

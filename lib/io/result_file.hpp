@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "common/checked.hpp"
+
 namespace hopstab::io {
 
 // The root attribute format_version this hopstab writes (and the newest it reads).
@@ -32,9 +34,9 @@ struct FieldLayout {
   std::vector<std::string> dims = {};                 // names of the trailing dimensions
   std::vector<std::vector<std::string>> labels = {};  // per trailing dimension, or empty
   bool run_dependent = false;                         // stored under /timings (docs/CONTRACTS.md)
-  std::uint64_t size() const {
+  std::uint64_t size() const {  // checked: shapes come from job and result files
     std::uint64_t n = 1;
-    for (auto d : shape) n *= d;
+    for (auto d : shape) n = MulOrThrow(n, d, "field size");
     return n;
   }
 };
@@ -58,12 +60,12 @@ struct ResultLayout {
 
   std::uint64_t points() const {
     std::uint64_t n = 1;
-    for (auto d : shape) n *= d;
+    for (auto d : shape) n = MulOrThrow(n, d, "grid points");
     return n;
   }
   std::uint64_t payload() const {  // doubles per point over all fields
     std::uint64_t n = 0;
-    for (const auto& f : fields) n += f.size();
+    for (const auto& f : fields) n = AddOrThrow(n, f.size(), "doubles per point");
     return n;
   }
 };

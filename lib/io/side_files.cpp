@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
 
 #include "common/errors.hpp"
@@ -21,6 +22,7 @@ std::string CreateUniqueTemp(const std::string& base) {
     if (*c == '/' || *c == '.') *c = '_';
   std::random_device rd;
   std::string why;
+  int err = 0;
   for (int attempt = 0; attempt < 10; ++attempt) {
     char rnd[32];
     std::snprintf(rnd, sizeof rnd, "%08x%08x", unsigned(rd()), unsigned(rd()));
@@ -30,10 +32,42 @@ std::string CreateUniqueTemp(const std::string& base) {
       ::close(fd);
       return name;
     }
-    why = std::strerror(errno);
-    if (errno != EEXIST) break;
+    err = errno;
+    why = std::strerror(err);
+    if (err != EEXIST) break;
   }
-  throw RuntimeFailure("cannot create a temporary " + base + ".*: " + why);
+  throw CreateError("cannot create a temporary " + base + ".*: " + why +
+                        (IsNoSpace(err) ? " (disk full or quota exceeded)" : ""),
+                    err);
+}
+
+int RemoveStaleTemps(const std::string& base) {
+  namespace fs = std::filesystem;
+  const fs::path b(base);
+  const fs::path dir = b.has_parent_path() ? b.parent_path() : fs::path(".");
+  const std::string prefix = b.filename().string() + ".";
+  auto is_hex16 = [](const std::string& t) {
+    return t.size() == 16 && t.find_first_not_of("0123456789abcdef") == std::string::npos;
+  };
+  int removed = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    // <host>.<pid>.<hex16>: the host has no '.' (CreateUniqueTemp replaces them).
+    const std::string rest = name.substr(prefix.size());
+    const size_t d1 = rest.find('.'), d2 = d1 == std::string::npos ? d1 : rest.find('.', d1 + 1);
+    if (d1 == 0 || d1 == std::string::npos || d2 == std::string::npos) continue;
+    const std::string pid = rest.substr(d1 + 1, d2 - d1 - 1), rnd = rest.substr(d2 + 1);
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || !is_hex16(rnd))
+      continue;
+    struct stat st;
+    const std::string path = (dir / name).string();
+    if (::lstat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_uid != ::geteuid())
+      continue;
+    if (::unlink(path.c_str()) == 0) ++removed;
+  }
+  return removed;
 }
 
 int OpenSideFile(const std::string& path, int extra_flags) {

@@ -7,13 +7,33 @@
 // fails rather than follow or reuse anything already there.
 #pragma once
 
+#include <cerrno>
 #include <string>
+
+#include "common/errors.hpp"
 
 namespace hopstab::io {
 
+// A failed create, with its errno (a full disk is exit 3, a folder one may not write exit 4).
+class CreateError : public RuntimeFailure {
+ public:
+  CreateError(const std::string& what, int err) : RuntimeFailure(what), error(err) {}
+  int error;
+};
+
+// True for the errors of a full disk or quota (ENOSPC, EDQUOT, EFBIG), as opposed to a file
+// or folder one may not write (EACCES, EROFS, EPERM).
+inline bool IsNoSpace(int err) { return err == ENOSPC || err == EDQUOT || err == EFBIG; }
+
 // Creates an empty file `base.<host>.<pid>.<random hex>` (mode 0644) with O_EXCL|O_NOFOLLOW
-// and returns its name. Throws RuntimeFailure naming `base` if that fails ten times.
+// and returns its name. Throws CreateError naming `base` if that fails ten times.
 std::string CreateUniqueTemp(const std::string& base);
+
+// Removes what a killed writer left of CreateUniqueTemp(base): names base.<host>.<pid>.<16 hex
+// digits> exactly (nothing else beside it), regular files (never a symlink: lstat), owned by
+// this user. Only for a process that holds the output's lock, so no live writer owns them.
+// Returns how many were removed; errors are ignored (the files are only clutter).
+int RemoveStaleTemps(const std::string& base);
 
 // Opens (creating if absent) a side file for reading and writing, refusing a symlink or
 // anything that is not a regular file. Returns the fd; throws RuntimeFailure naming the file.

@@ -1,5 +1,6 @@
 #include "jobs/grid.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -60,7 +61,7 @@ GridMode ParseGridMode(const std::string& file, const std::string& text) {
 }
 
 Axis ParseAxis(const std::string& file, const std::string& key, const std::string& text,
-               GridMode mode, std::uint64_t max_values) {
+               GridMode mode, std::uint64_t max_values, bool materialise) {
   const std::string where = "grid." + key;
   Axis a;
   a.key = key;
@@ -84,6 +85,12 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
     body = body.substr(open + 1, close - open - 1);
   } else {
     // An explicit list; a unit may follow the last number ("100, 110, 120 deg").
+    // Counted before it is split: a 64 MiB list of one-character values is 32 M strings.
+    const std::uint64_t items_n = std::uint64_t(std::count(body.begin(), body.end(), ',')) + 1;
+    if (items_n > max_values)
+      throw ConfigError(file, where,
+                        "a list of " + std::to_string(items_n) +
+                            " values, more than job.max_points = " + std::to_string(max_values));
     std::vector<std::string> items = SplitCommas(body);
     std::string last = items.back();
     const size_t sp = last.find_last_of(" \t");
@@ -110,19 +117,17 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
     const double hi = Number(file, where, args[1]);
     const double n = Number(file, where, args[2]);
     if (n < 1 || n != std::floor(n) || n > 1e9)
-      throw ConfigError(file, where, "malformed '" + a.spec + "': n must be an integer >= 1");
+      throw ConfigError(file, where,
+                        "malformed '" + a.spec + "': n must be an integer >= 1 (at most 1e9)");
     const auto count = static_cast<std::uint64_t>(n);
     if (count > max_values)
       throw ConfigError(file, where,
                         "linspace with n = " + std::to_string(count) +
                             " values, more than job.max_points = " + std::to_string(max_values));
-    a.values.reserve(count);
-    for (std::uint64_t i = 0; i < count; ++i) {
-      // a + (b - a) i / (n - 1), with the end points exact.
-      const double v =
-          count == 1 ? lo : (i + 1 == count ? hi : lo + (hi - lo) * double(i) / double(count - 1));
-      a.values.push_back(v * a.factor);
-    }
+    a.lazy_n = count;
+    a.lazy_lo = lo;
+    a.lazy_hi = hi;
+    if (materialise) a.Materialise();
   } else if (fn == "uniform") {
     if (mode != GridMode::kRandom)
       throw ConfigError(file, where, "uniform(a, b) needs [grid] mode = random");
@@ -147,6 +152,21 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
   return a;
 }
 
+void Axis::Materialise() {
+  if (!lazy_n) return;
+  // a + (b - a) i / (n - 1) in the written unit with the end points exact, then to SI.
+  const double lo = lazy_lo, hi = lazy_hi;
+  const std::uint64_t count = lazy_n;
+  values.clear();
+  values.reserve(count);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const double v =
+        count == 1 ? lo : (i + 1 == count ? hi : lo + (hi - lo) * double(i) / double(count - 1));
+    values.push_back(v * factor);
+  }
+  lazy_n = 0;
+}
+
 std::uint64_t Grid::Size() const {
   if (axes.empty()) return 1;
   switch (mode) {
@@ -154,7 +174,7 @@ std::uint64_t Grid::Size() const {
       // Checked: axes whose product wraps past 2^64 once passed as a small grid (issue 18).
       std::uint64_t n = 1;
       for (const Axis& a : axes) {
-        const std::uint64_t m = a.values.size();
+        const std::uint64_t m = a.Count();
         if (m != 0 && n > std::numeric_limits<std::uint64_t>::max() / m)
           throw ConfigError("", "grid", "the axes' lengths multiply to more than 2^64 points");
         n *= m;
@@ -162,7 +182,7 @@ std::uint64_t Grid::Size() const {
       return n;
     }
     case GridMode::kZip:
-      return axes.front().values.size();
+      return axes.front().Count();
     case GridMode::kRandom:
       return samples;
   }
@@ -172,7 +192,7 @@ std::uint64_t Grid::Size() const {
 std::vector<std::uint64_t> Grid::Shape() const {
   if (mode == GridMode::kCartesian) {
     std::vector<std::uint64_t> s;
-    for (const Axis& a : axes) s.push_back(a.values.size());
+    for (const Axis& a : axes) s.push_back(a.Count());
     if (s.empty()) s.push_back(1);
     return s;
   }

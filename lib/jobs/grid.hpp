@@ -28,6 +28,19 @@ struct Axis {
   // indices (as the key's ParamSet value is), labels the choice names, one per value.
   std::vector<std::string> labels;
   double lo = 0, hi = 0;  // random mode: uniform bounds (SI)
+  // A linspace parsed with materialise = false: its length and end points (in the written
+  // unit), values empty until Materialise() (LoadJob counts and sizes the whole job before it
+  // allocates a value).
+  std::uint64_t lazy_n = 0;
+  double lazy_lo = 0, lazy_hi = 0;
+
+  std::uint64_t Count() const { return lazy_n ? lazy_n : values.size(); }
+  // SI end values (a lazy linspace's too: the same product Materialise() computes).
+  double First() const { return lazy_n ? lazy_lo * factor : values.front(); }
+  double Last() const {
+    return lazy_n ? (lazy_n == 1 ? lazy_lo : lazy_hi) * factor : values.back();
+  }
+  void Materialise();  // fills `values` of a lazy linspace (no-op otherwise)
 };
 
 class Grid {
@@ -49,9 +62,10 @@ class Grid {
 
 // Parses one axis spec; throws ConfigError(file, "grid.<key>", ...) when malformed, or when
 // it has more than `max_values` values (checked before any is materialised: a
-// linspace(a, b, 1e9) is refused at once, not after 8 GB).
+// linspace(a, b, 1e9) is refused at once, not after 8 GB). With `materialise` false a
+// linspace only records its length and end points (Axis::lazy_n; Materialise() later).
 Axis ParseAxis(const std::string& file, const std::string& key, const std::string& text,
-               GridMode mode, std::uint64_t max_values = UINT64_MAX);
+               GridMode mode, std::uint64_t max_values = UINT64_MAX, bool materialise = true);
 GridMode ParseGridMode(const std::string& file, const std::string& text);
 
 // SplitMix64: a counter-based generator, so the i-th random sample does not depend on how

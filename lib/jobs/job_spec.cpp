@@ -1,5 +1,7 @@
 #include "jobs/job_spec.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/checked.hpp"
 #include "common/errors.hpp"
 #include "common/units.hpp"
 #include "packages/registry.hpp"
@@ -182,6 +185,13 @@ const ParamTable& JobKeys() {
                     .AtLeast(1)
                     .AtMost(1e12)
                     .Integer());
+    k.push_back(ParamSpec::Real("max_result_bytes", "1",
+                                "refuse jobs whose result arrays (held in memory by a run, "
+                                "about the file's size) need more bytes than this")
+                    .Default(double(d.max_result_bytes))
+                    .AtLeast(1)
+                    .AtMost(1.8e19)
+                    .Integer());
     k.push_back(ParamSpec::Text("output", "result file (--output overrides)", "results/<name>.h5"));
     k.push_back(
         ParamSpec::Real("journal_sync_seconds", "s", "fsync the crash journal at most this often")
@@ -199,6 +209,80 @@ const ParamTable& JobKeys() {
     return k;
   }();
   return t;
+}
+
+std::string BytesText(std::uint64_t bytes) {
+  const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
+  double v = double(bytes);
+  int u = 0;
+  while (v >= 1000 && u < 6) v /= 1000, ++u;
+  char b[48];
+  if (u == 0)
+    std::snprintf(b, sizeof b, "%llu bytes", static_cast<unsigned long long>(bytes));
+  else
+    std::snprintf(b, sizeof b, "%.3g %s", v, units[u]);
+  return b;
+}
+
+void CheckResultSize(JobSpec* job, const std::vector<analyses::FieldSpec>& fields,
+                     const std::string& file) {
+  const std::string key = "job.max_result_bytes";
+  const std::uint64_t points = job->grid.Size();
+  // Per point: the payload doubles (every field's values; histories are fields), checked.
+  std::uint64_t payload = 0, largest = 0;
+  std::string largest_name;
+  bool fits = true;
+  for (const analyses::FieldSpec& f : fields) {
+    std::uint64_t n = 1;
+    for (size_t d : f.shape) fits = fits && MulFits(n, d, &n);
+    fits = fits && AddFits(payload, n, &payload);
+    if (n > largest || largest_name.empty()) largest = n, largest_name = f.name;
+  }
+  const std::string field_text = "; the largest field is " + largest_name + ", " +
+                                 (fits ? std::to_string(largest) : std::string("more than 2^64")) +
+                                 " values per point";
+  // Grid values: the axes of a cartesian grid, one value per point and axis otherwise.
+  std::uint64_t grid_values = 0;
+  for (const Axis& a : job->grid.axes) {
+    std::uint64_t n = job->grid.mode == GridMode::kCartesian ? a.Count() : points;
+    fits = fits && AddFits(grid_values, n, &grid_values);
+  }
+  std::uint64_t per_point = 0, bytes = 0, axis_bytes = 0;
+  fits = fits && MulFits(payload, 8, &per_point) && AddFits(per_point, 1, &per_point) &&
+         MulFits(points, per_point, &bytes) && MulFits(grid_values, 8, &axis_bytes) &&
+         AddFits(bytes, axis_bytes, &bytes);
+  const std::string how = std::to_string(points) + " points x (" +
+                          (fits ? std::to_string(payload) : std::string("?")) +
+                          " doubles + 1 status byte)" + field_text;
+  if (!fits)
+    throw ConfigError(file, key,
+                      "the result arrays would need more than 2^64 bytes (" + how +
+                          "); make the grid or the per-point histories smaller");
+  job->payload_doubles = payload;
+  job->result_bytes = bytes;
+  if (bytes > job->max_result_bytes)
+    throw ConfigError(
+        file, key,
+        "the result arrays would need " + BytesText(bytes) + " (" + how +
+            "), more than job.max_result_bytes = " + std::to_string(job->max_result_bytes) +
+            "; make the grid or the per-point histories smaller, or raise "
+            "job.max_result_bytes");
+  // The journal header counts a record's doubles in 32 bits (io/journal.hpp).
+  if (payload > UINT32_MAX)
+    throw ConfigError(file, key,
+                      std::to_string(payload) + " doubles per point" + field_text +
+                          ": more than a journal record holds (" + std::to_string(UINT32_MAX) +
+                          ")");
+  // A raised cap still cannot exceed the memory the machine has (a run holds the arrays, and
+  // a copy of them while an interval snapshot is written).
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  std::uint64_t phys = 0;
+  if (pages > 0 && page > 0 && MulFits(std::uint64_t(pages), std::uint64_t(page), &phys) &&
+      bytes > phys)
+    throw ConfigError(file, key,
+                      "the result arrays would need " + BytesText(bytes) + " (" + how +
+                          "), more than this machine's " + BytesText(phys) +
+                          " of memory; make the grid or the per-point histories smaller");
 }
 
 std::string Fnv1a64Hex(const std::string& text) {
@@ -267,6 +351,8 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     job.seed = PositiveInteger(*e, "job.seed", 0, 1.8e19);
   if (const IniEntry* e = doc.Find("job", "max_points"))
     job.max_points = PositiveInteger(*e, "job.max_points", 1, 1e12);
+  if (const IniEntry* e = doc.Find("job", "max_result_bytes"))
+    job.max_result_bytes = PositiveInteger(*e, "job.max_result_bytes", 1, 1.8e19);
   if (const IniEntry* e = doc.Find("job", "chunk"))
     job.chunk = PositiveInteger(*e, "job.chunk", 1, 1e6);
   if (const IniEntry* e = doc.Find("job", "journal_sync_seconds"))
@@ -322,8 +408,11 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     if (section == "model" || section == "analysis")
       spec = FindParam(section == "model" ? job.model->params : analysis_table, name);
     const bool enumerated = spec && !spec->choices.empty();
-    Axis a = enumerated ? ChoiceAxis(*e, *spec, job.grid.mode)
-                        : ParseAxis(e->file, e->key, e->value, job.grid.mode, job.max_points);
+    // Counted, not materialised: a linspace's values are allocated only once the whole job's
+    // size has been checked (below), so linspace(a, b, 1e9) costs nothing before its refusal.
+    Axis a = enumerated
+                 ? ChoiceAxis(*e, *spec, job.grid.mode)
+                 : ParseAxis(e->file, e->key, e->value, job.grid.mode, job.max_points, false);
     if (!spec || a.name == "name")
       throw ConfigError(e->file, "grid." + e->key,
                         "'" + a.section + "." + a.name + "' is not a key of [" + a.section + "]");
@@ -334,6 +423,12 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
                           UnitsFor(*spec, section == "model" ? job.model->params : analysis_table,
                                    doc, section, job.model->state));
     if (!bad_unit.empty()) throw ConfigError(e->file, "grid." + e->key, bad_unit);
+    // The end points now (they stand in for the key below); every value once materialised.
+    if (a.lazy_n)
+      for (double v : {a.First(), a.Last()}) {
+        std::string why = spec->Check(v);
+        if (!why.empty()) throw ConfigError(e->file, "grid." + e->key, "axis value " + why);
+      }
     for (double v : a.values) {
       std::string why = spec->Check(v);
       if (!why.empty()) throw ConfigError(e->file, "grid." + e->key, "axis value " + why);
@@ -346,7 +441,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     }
     for (const Axis& b : job.grid.axes)
       if (b.key == a.key) throw ConfigError(e->file, "grid." + e->key, "duplicate axis");
-    const double first = job.grid.mode == GridMode::kRandom ? a.lo : a.values.front();
+    const double first = job.grid.mode == GridMode::kRandom ? a.lo : a.First();
     (a.section == "model" ? model_first : analysis_first)[a.name] = first;
     job.grid.axes.push_back(std::move(a));
   }
@@ -354,7 +449,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     throw ConfigError(path, "grid.samples", "random mode needs samples = N (N >= 1)");
   if (job.grid.mode == GridMode::kZip)
     for (const Axis& a : job.grid.axes)
-      if (a.values.size() != job.grid.axes.front().values.size())
+      if (a.Count() != job.grid.axes.front().Count())
         throw ConfigError(path, "grid." + a.key, "zip mode needs lists of equal length");
   if (job.grid.mode != GridMode::kCartesian && job.grid.axes.empty())
     throw ConfigError(path, "grid.mode", "zip and random modes need at least one axis");
@@ -368,7 +463,6 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     throw ConfigError(path, "grid",
                       "the grid has " + std::to_string(job.grid.Size()) +
                           " points, more than job.max_points = " + std::to_string(job.max_points));
-  job.grid.Expand();
 
   // [model], [analysis], [integrator] against their tables.
   job.model_params = ResolveSection(doc, "model", job.model->params, {"name"}, model_first, path,
@@ -383,6 +477,19 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   std::unique_ptr<models::Model> probe = MakeModel(job, job.model_params);
   const std::unique_ptr<analyses::Analysis> base =
       job.analysis->make(job.analysis_params, *probe, path);
+  // The size of the result before any of it exists (the grid's values included): refused here
+  // with exit 2, not as std::bad_alloc hours into a run. Then the values are materialised.
+  CheckResultSize(&job, base->Fields(), path);
+  for (Axis& a : job.grid.axes) {
+    if (!a.lazy_n) continue;
+    a.Materialise();
+    const ParamSpec* spec =
+        FindParam(a.section == "model" ? job.model->params : analysis_table, a.name);
+    for (double v : a.values)
+      if (std::string why = spec->Check(v); !why.empty())
+        throw ConfigError(path, "grid." + a.key, "axis value " + why);
+  }
+  job.grid.Expand();
   // An analysis is built once per job and its fields are laid out from the [analysis] values,
   // so no [analysis] axis value may need larger fields (a longer history, say) than those: an
   // analysis that supports such an axis treats the [analysis] value as the capacity.

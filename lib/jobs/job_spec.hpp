@@ -28,7 +28,11 @@ struct JobSpec {
   std::string description;                // [job] description
   std::uint64_t seed = 0;                 // [job] seed
   std::uint64_t max_points = 10'000'000;  // [job] max_points: the grid-size cap
-  std::string output;                     // [job] output (default results/<name>.h5)
+  // [job] max_result_bytes: the cap on ResultBytes (the result arrays a run holds in memory).
+  std::uint64_t max_result_bytes = 4'000'000'000;
+  std::uint64_t payload_doubles = 0;  // doubles per point over all fields (the journal record)
+  std::uint64_t result_bytes = 0;     // the estimate CheckResultSize made (docs/JOBFILE.md)
+  std::string output;                 // [job] output (default results/<name>.h5)
   // Crash-safety and progress knobs ([job] section).
   double journal_sync_seconds = 1.0;  // fsync the journal at most this often
   double snapshot_seconds = 60.0;     // rewrite the HDF5 snapshot at most this often
@@ -52,6 +56,17 @@ const ParamTable& JobKeys();
 
 // Parses and validates; throws ConfigError naming file, key and what is allowed.
 JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrides);
+
+// The result arrays of a job: points x (1 status byte + 8 bytes per payload double) plus 8
+// bytes per grid value (axes; random and zip grids store one value per point and axis), in
+// checked arithmetic. Sets job->payload_doubles and job->result_bytes; throws ConfigError
+// (exit 2) naming `file`, job.max_result_bytes and the largest field when the arrays exceed
+// the cap or the machine's physical memory, or a point's record does not fit the journal.
+void CheckResultSize(JobSpec* job, const std::vector<analyses::FieldSpec>& fields,
+                     const std::string& file);
+
+// "1.5 GB" (decimal units), for sizes in messages.
+std::string BytesText(std::uint64_t bytes);
 
 std::string Fnv1a64Hex(const std::string& text);
 // Lines of `a` not in `b` and vice versa, as "- line" / "+ line" (for the exit-4 message).

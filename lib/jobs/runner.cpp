@@ -144,6 +144,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   };
   StoreOptions so;
   so.restart = opt.restart;
+  so.retry_failed = opt.retry_failed;
   so.journal_sync_seconds = job.journal_sync_seconds;
   so.snapshot_seconds = job.snapshot_seconds;
   so.job_file = job.file;

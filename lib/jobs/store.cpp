@@ -1,13 +1,18 @@
 #include "jobs/store.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/status.hpp"
+#include "io/side_files.hpp"
 #include "jobs/job_spec.hpp"
 #include "jobs/sweep_state.hpp"
 
@@ -18,21 +23,50 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 // The output's folder must exist (created if we can) and really be writable (access() says
-// yes to root on read-only or virtual file systems): an output conflict, exit 4.
-void CheckWritableFolder(const std::string& output, const std::string& job_file) {
+// yes to root on read-only or virtual file systems). A probe file of a name no one can
+// predict (io::CreateUniqueTemp: O_EXCL|O_NOFOLLOW) gets one byte, written and fsync'd.
+// Not writable (EACCES, EROFS, EPERM, no such folder, ...): an output conflict, exit 4,
+// thrown here. No space (ENOSPC, EDQUOT, EFBIG): returned as the reason, so that the caller
+// can still leave a complete result untouched (exit 0) and otherwise fail with exit 3.
+std::string CheckWritableFolder(const std::string& output, const std::string& job_file) {
   const fs::path dir = fs::absolute(output).parent_path();
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const std::string probe = (dir / (".hopstab-write-test." + std::to_string(getpid()))).string();
-  bool writable = false;
-  if (std::FILE* pf = fs::is_directory(dir) ? std::fopen(probe.c_str(), "w") : nullptr) {
-    const bool put = std::fputc('x', pf) != EOF;
-    writable = (std::fclose(pf) == 0) && put;
-    std::remove(probe.c_str());
+  int err = 0;
+  std::string probe;
+  if (!fs::is_directory(dir, ec)) {
+    err = ENOTDIR;
+  } else {
+    try {
+      probe = io::CreateUniqueTemp((dir / ".hopstab-write-test").string());
+    } catch (const io::CreateError& e) {
+      err = e.error;
+    }
   }
-  if (!writable)
-    throw OutputConflict(job_file + ": job.output: output directory " + dir.string() +
-                         " is not writable (choose another --output or [job] output)");
+  if (!probe.empty()) {
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) {
+      err = errno;
+    } else {
+      const char x = 'x';
+      ssize_t w;
+      do w = ::write(fd, &x, 1);
+      while (w < 0 && errno == EINTR);
+      if (w != 1)
+        err = w < 0 ? errno : ENOSPC;
+      else if (::fsync(fd) != 0)
+        err = errno;
+      if (::close(fd) != 0 && !err) err = errno;
+    }
+    ::unlink(probe.c_str());
+  }
+  if (err == 0) return {};
+  if (io::IsNoSpace(err))
+    return job_file + ": job.output: no space left in " + dir.string() + " (" + std::strerror(err) +
+           "): free space there or choose another --output or [job] output";
+  throw OutputConflict(job_file + ": job.output: output directory " + dir.string() +
+                       " is not writable (" + std::strerror(err) +
+                       "; choose another --output or [job] output)");
 }
 
 // The arrays of a file read back, in `to`'s field order (matched by name): a file written by
@@ -69,13 +103,17 @@ void ResultStore::Open(const std::string& output, const io::ResultLayout& layout
   layout_ = layout;
   opt_ = opt;
   provenance_ = std::move(provenance);
-  CheckWritableFolder(output, opt.job_file);
+  const std::string no_space = CheckWritableFolder(output, opt.job_file);
   try {
     lock_.Acquire(output);
   } catch (const RuntimeFailure& e) {
     throw OutputConflict(opt.job_file + ": job.output: cannot lock " + output + " (" + e.what() +
                          ")");
   }
+  // Temporaries of a killed run of this output (snapshots, the progress file): with the lock
+  // held no live writer owns one. Only names of that exact pattern, owned by this user.
+  io::RemoveStaleTemps(paths.h5 + ".tmp");
+  io::RemoveStaleTemps(paths.progress + ".tmp");
 
   // A run killed while it rewrote the journal leaves its copy (Journal::DropBefore); the
   // journal itself is whole, so the copy goes.
@@ -113,6 +151,21 @@ void ResultStore::Open(const std::string& output, const io::ResultLayout& layout
     fs::remove(paths.journal, ec);
     previous_ = {};
   }
+  // Nothing to compute (a complete file and no journal beside it): the file is left as it is,
+  // byte for byte, and nothing is written (on a full disk too: the rerun needs no space).
+  if (!opt.restart && fs::exists(paths.h5) && !fs::exists(fs::symlink_status(paths.journal, ec))) {
+    bool work = false;
+    for (std::int8_t st : data_.status) {
+      const Outcome o = Outcome(st);
+      work = work || o == Outcome::kPending || (opt.retry_failed && IsFailure(o));
+      if (work) break;
+    }
+    if (!work) {
+      untouched_ = true;
+      return;
+    }
+  }
+  if (!no_space.empty()) throw RuntimeFailure(no_space);
   // Snapshot first (a journal never exists without a snapshot beside it), then the journal.
   if (!fs::exists(paths.h5) || opt.restart)
     io::WriteResultFile(paths.h5, layout, data_, provenance_("running"));
@@ -124,6 +177,7 @@ void ResultStore::Open(const std::string& output, const io::ResultLayout& layout
 }
 
 void ResultStore::Start() {
+  if (untouched_) return;  // nothing will be stored: no journal, no snapshots
   thread_stop_ = false;
   thread_ = std::thread([this] { Background(); });
 }
@@ -235,6 +289,7 @@ void ResultStore::StopThread() {
 
 void ResultStore::Finish(const std::string& state, bool complete) {
   StopThread();  // waits for a snapshot in progress
+  if (untouched_) return;
   copy_ = {};
   // The snapshot is durable (fsync'd, renamed, directory fsync'd) before the journal is
   // dropped, so the journal needs no fsync of its own here.

@@ -33,6 +33,7 @@ namespace hopstab::jobs {
 
 struct StoreOptions {
   bool restart = false;               // discard what a previous run of the job left
+  bool retry_failed = false;          // failed points are work too (see Untouched)
   double journal_sync_seconds = 1.0;  // fsync the journal at most this often
   double snapshot_seconds = 60.0;     // interval snapshots (measured from the last one's start)
   std::string job_file;               // for messages ("JOB: job.output: ...")
@@ -69,6 +70,10 @@ class ResultStore {
   bool failed() const { return failed_.load(std::memory_order_relaxed); }
   std::string error() const;
   std::uint64_t interval_snapshots() const { return snapshots_.load(); }
+  // True when Open found nothing to compute (a complete file, no journal; with retry_failed
+  // no failures either): no journal is opened, Start and Finish write nothing, the file is
+  // left as it is. Commit must not be called then.
+  bool untouched() const { return untouched_; }
 
   // Stops the store's thread, writes the final snapshot in `state`, then deletes the journal
   // if `complete`, else empties it. Throws RuntimeFailure (the journal is then kept).
@@ -90,6 +95,7 @@ class ResultStore {
   io::ResultData copy_;  // the interval snapshot's copy (store thread only)
   io::Provenance previous_;
   std::uint64_t replayed_ = 0;
+  bool untouched_ = false;
 
   std::shared_mutex data_mu_;  // shared: scatter; exclusive: snapshot copy
   std::mutex journal_mu_;      // Append; lock order journal_mu_ -> data_mu_

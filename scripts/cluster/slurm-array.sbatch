@@ -41,6 +41,10 @@ case $mode in
     out=$dir/$name.h5
     tmp=$dir/$name.merging.h5
     rm -f "$tmp"
+    # merge locks $tmp (NAME.merging.h5.lock). The name is this step's own (submit never runs
+    # two merges of one sweep), so its lock goes when the step ends, failed or not (hopstab
+    # otherwise leaves lock files by design).
+    trap 'rm -f "$tmp.lock"' EXIT
     set -x
     # Merge into a temporary name and rename: RESULTS_DIR/NAME.h5 exists only when complete.
     "$hopstab" merge "$tmp" "${shards[@]}"

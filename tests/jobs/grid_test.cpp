@@ -70,5 +70,28 @@ TEST(Grid, MalformedAxesAreConfigErrors) {
   EXPECT_THROW(ParseAxis("j.ini", "model.gamma", "uniform(2, 1)", GridMode::kRandom), ConfigError);
 }
 
+// A linspace parsed without materialising (LoadJob sizes the job first) has its length and
+// end points at once and, materialised, the same values bit for bit as an eager parse.
+TEST(Grid, LazyLinspaceCountsFirstAndMaterialisesTheSameValues) {
+  const Axis eager =
+      ParseAxis("j.ini", "model.theta_td", "linspace(100, 130, 31) deg", GridMode::kCartesian);
+  Axis lazy = ParseAxis("j.ini", "model.theta_td", "linspace(100, 130, 31) deg",
+                        GridMode::kCartesian, UINT64_MAX, false);
+  EXPECT_TRUE(lazy.values.empty());
+  EXPECT_EQ(lazy.Count(), 31u);
+  EXPECT_EQ(lazy.First(), eager.values.front());
+  EXPECT_EQ(lazy.Last(), eager.values.back());
+  lazy.Materialise();
+  EXPECT_EQ(lazy.values, eager.values);
+  EXPECT_EQ(lazy.Count(), 31u);
+  // 1e9 values are counted, not allocated.
+  const Axis big = ParseAxis("j.ini", "model.gamma", "linspace(1, 2, 1e9)", GridMode::kCartesian,
+                             UINT64_MAX, false);
+  EXPECT_EQ(big.Count(), 1000000000u);
+  EXPECT_EQ(big.values.capacity(), 0u);
+  // A list longer than the cap is refused before it is split.
+  EXPECT_THROW(ParseAxis("j.ini", "model.gamma", "1, 2, 3", GridMode::kCartesian, 2), ConfigError);
+}
+
 }  // namespace
 }  // namespace hopstab::jobs
