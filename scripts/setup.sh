@@ -13,6 +13,7 @@ PACKAGES=(
   clang libclang-rt-14-dev clang-format
   chromium
   python3-xarray python3-h5netcdf  # tests/cli/test_xarray.py: result files open in xarray
+  strace  # tests/cli/test_status_counts.py: delays a reader's open to force a race
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -49,8 +49,13 @@ bool DecodeHeader(const char* b, JournalHeader* h) {
 long long Replay(int fd, const JournalHeader& h,
                  const std::function<void(const JournalRecord&)>& fn) {
   const size_t rs = 8 + 4 + 8 * size_t(h.payload) + 4;
-  std::vector<char> buf(rs * 4096);
   long long off = kHeaderSize;
+  // The buffer holds up to 4096 records but never more than the file: a header (CRC'd, yet
+  // anyone can write one) declaring 2^32 doubles per record once asked for 2^47 bytes here.
+  struct stat st;
+  if (fstat(fd, &st) != 0 || st.st_size < off || std::uint64_t(st.st_size - off) < rs) return off;
+  const std::uint64_t whole = std::uint64_t(st.st_size - off) / rs;
+  std::vector<char> buf(rs * size_t(std::min<std::uint64_t>(4096, whole)));
   std::vector<double> payload(h.payload);
   if (lseek(fd, off, SEEK_SET) < 0) return off;
   size_t have = 0;
@@ -137,9 +142,19 @@ void Journal::Open(const std::string& path, const JournalHeader& header,
     JournalHeader h;
     if (!DecodeHeader(b, &h))
       throw OutputConflict("journal " + path + " is not a hopstab journal (bad header)");
-    if (h.job_hash != header.job_hash || h.payload != header.payload || h.points != header.points)
+    if (h.job_hash != header.job_hash)
       throw OutputConflict("journal " + path + " belongs to another job (hash " + h.job_hash +
                            ", this job " + header.job_hash + ")");
+    // The same job hash with other record sizes: another hopstab version's journal, or a
+    // damaged header (its CRC matched); saying "hash X, this job X" explained nothing.
+    if (h.payload != header.payload || h.points != header.points)
+      throw OutputConflict("journal " + path + " of this job (hash " + h.job_hash +
+                           ") holds records of " + std::to_string(h.payload) + " doubles for " +
+                           std::to_string(h.points) + " points, this run " +
+                           std::to_string(header.payload) + " doubles for " +
+                           std::to_string(header.points) +
+                           " points (written by another hopstab version?); move it away to "
+                           "recompute its points, or run with --restart");
     end_ = Replay(fd_, h, on_record);
     if (end_ != st.st_size && ftruncate(fd_, end_) != 0)  // drop a torn last record
       throw RuntimeFailure(Errno("cannot truncate torn journal record in", path));

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "common/errors.hpp"
 #include "common/status.hpp"
@@ -105,20 +106,36 @@ std::map<int, std::uint64_t> CountStatus(const io::ResultData& D) {
 bool LoadSweep(const std::string& path, io::ResultLayout* L, io::ResultData* D,
                io::Provenance* prov, std::uint64_t* journal_records) {
   OutputPaths paths(path);
+  // The journal first, then the snapshot: a run may write a snapshot and drop the journal's
+  // records it holds between the two reads. Read the other way round (old snapshot, then the
+  // shortened journal) the points of the dropped records were lost and two `status` calls
+  // during a run could count fewer points done the second time. Read this way the snapshot is
+  // at least as new as the journal, and everything persisted when the journal was read is in
+  // one of them, so counts never go backwards between calls.
+  io::JournalHeader h;
+  std::vector<std::uint64_t> index;
+  std::vector<std::int32_t> status;
+  std::vector<double> payloads;
+  const bool have_journal = fs::exists(paths.journal) &&
+                            io::ReadJournal(paths.journal, &h, [&](const io::JournalRecord& r) {
+                              index.push_back(r.index);
+                              status.push_back(r.status);
+                              payloads.insert(payloads.end(), r.payload, r.payload + h.payload);
+                            });
   const bool have_h5 = fs::exists(paths.h5);
   if (have_h5) io::ReadResultFile(paths.h5, L, D, prov, true);
   std::uint64_t n = 0;
-  if (have_h5 && fs::exists(paths.journal)) {
-    io::JournalHeader h;
-    io::ReadJournal(paths.journal, &h, [&](const io::JournalRecord& r) {
-      // Another job's, or records of another size than this file's fields (another hopstab's
-      // or a damaged journal): applying one would read past its payload.
-      if (h.job_hash != L->job_hash || h.payload != L->payload() || h.points != L->points() ||
-          r.index >= L->points())
-        return;
-      ApplyRecord(*L, r.index, r.status, r.payload, D);
-      ++n;
-    });
+  // Another job's journal, or records of another size than this file's fields (another
+  // hopstab's or a damaged journal): applying one would read past its payload.
+  if (have_h5 && have_journal && h.job_hash == L->job_hash && h.payload == L->payload() &&
+      h.points == L->points()) {
+    for (size_t k = 0; k < index.size(); ++k) {
+      if (index[k] >= L->points()) continue;
+      // A record the snapshot already holds (written since the journal was read) is not new.
+      const bool fresh = D->status[index[k]] != status[k];
+      ApplyRecord(*L, index[k], status[k], payloads.data() + k * h.payload, D);
+      n += fresh;
+    }
   }
   if (journal_records) *journal_records = n;
   return have_h5;
