@@ -15,6 +15,8 @@
 #include "jobs/ini.hpp"
 
 namespace {
+const std::uint64_t kMaxPoints = 10'000'000;  // JobSpec::max_points' default
+
 std::string InputPath() {
   const char* dir = std::getenv("TMPDIR");
   return std::string(dir && *dir ? dir : "/tmp") + "/hopstab-fuzz-job." + std::to_string(getpid()) +
@@ -36,7 +38,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
         continue;
       }
       try {
-        hopstab::jobs::ParseAxis(e->file, e->key, e->value, hopstab::jobs::GridMode::kCartesian);
+        // As LoadJob does: counted under the default max_points, materialised after (an
+        // unbounded parse of linspace(a, b, 1e9) is 8 GB, an out-of-memory, not a finding).
+        hopstab::jobs::Axis a = hopstab::jobs::ParseAxis(
+            e->file, e->key, e->value, hopstab::jobs::GridMode::kCartesian, kMaxPoints, false);
+        a.Materialise();
       } catch (const hopstab::ConfigError&) {
       }
     }
