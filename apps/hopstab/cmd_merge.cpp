@@ -10,6 +10,7 @@
 #include "common/version.hpp"
 #include "io/lock.hpp"
 #include "io/result_file.hpp"
+#include "io/side_files.hpp"
 #include "jobs/sweep_state.hpp"
 
 namespace hopstab::cli {
@@ -37,6 +38,8 @@ int Merge(const std::vector<std::string>& argv) {
   } catch (const RuntimeFailure& e) {
     throw OutputConflict("cannot lock " + out + " (" + e.what() + ")");
   }
+  // A killed merge's temporary (with the lock held, no live writer owns one).
+  io::RemoveStaleTemps(out + ".tmp");
   std::error_code ec;
   if (fs::exists(fs::symlink_status(out, ec)))
     throw OutputConflict(out + " exists; refusing to overwrite it (remove it first)");

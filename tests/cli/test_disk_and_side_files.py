@@ -7,7 +7,8 @@
   (same mtime) and nothing is written beside it, on a full disk too.
 - Leftover `OUT.h5.tmp.<host>.<pid>.<hex>` temporaries of a killed run are removed by the next
   run that holds the lock: that exact pattern only, never a symlink, never another user's file.
-- scripts/cluster/slurm-array.sbatch's merge step left `NAME.merging.h5.lock` behind.
+- scripts/cluster/slurm-array.sbatch's merge step left `NAME.merging.h5.lock` behind (and a
+  killed merge's temporary stayed forever; `merge` now removes it under the lock too).
 
 Full disks are a small tmpfs as in test_resume.py's test_disk_full; where mount is not allowed,
 `ulimit -f` (EFBIG, also "no space") stands in for the full disk and the read-only case is
@@ -173,6 +174,8 @@ class DiskAndSideFiles(TempDirTest):
             r = run(["run", self.job, "--quiet", "--shard", "%d/2" % i, "--output", s])
             self.assertEqual(r.returncode, 0, r.stderr)
             shards.append(s)
+        # A killed earlier merge's temporary: removed by the merge that holds the lock.
+        write(self.path("res", "clitest.merging.h5.tmp.node9.12.0123456789abcdef"), "torn")
         r = subprocess.run(["bash", SBATCH, "merge", BINARY, self.job, "2", self.path("res"),
                             "clitest"], capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stderr)
