@@ -77,7 +77,7 @@ int OpenSideFile(const std::string& path, int extra_flags) {
     const int e = errno;
     if (e == ELOOP)
       throw RuntimeFailure(path + " is a symbolic link; refusing to write through it (remove it)");
-    throw RuntimeFailure("cannot open " + path + ": " + std::strerror(e));
+    throw CreateError("cannot open " + path + ": " + std::strerror(e), e);
   }
   struct stat st;
   if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {

@@ -36,7 +36,8 @@ std::string CreateUniqueTemp(const std::string& base);
 int RemoveStaleTemps(const std::string& base);
 
 // Opens (creating if absent) a side file for reading and writing, refusing a symlink or
-// anything that is not a regular file. Returns the fd; throws RuntimeFailure naming the file.
+// anything that is not a regular file. Returns the fd; throws RuntimeFailure naming the file
+// (CreateError, with the errno, when the open itself failed).
 int OpenSideFile(const std::string& path, int extra_flags = 0);
 
 }  // namespace hopstab::io

@@ -273,15 +273,16 @@ void CheckResultSize(JobSpec* job, const std::vector<analyses::FieldSpec>& field
                       std::to_string(payload) + " doubles per point" + field_text +
                           ": more than a journal record holds (" + std::to_string(UINT32_MAX) +
                           ")");
-  // A raised cap still cannot exceed the memory the machine has (a run holds the arrays, and
-  // a copy of them while an interval snapshot is written).
+  // A raised cap still cannot exceed the memory the machine has: a run holds the arrays and,
+  // while an interval snapshot is written, a copy of them (jobs/store.hpp), so twice them.
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
   std::uint64_t phys = 0;
   if (pages > 0 && page > 0 && MulFits(std::uint64_t(pages), std::uint64_t(page), &phys) &&
-      bytes > phys)
+      bytes > phys / 2)
     throw ConfigError(file, key,
                       "the result arrays would need " + BytesText(bytes) + " (" + how +
-                          "), more than this machine's " + BytesText(phys) +
+                          "), twice that while a snapshot is written, more than this machine's " +
+                          BytesText(phys) +
                           " of memory; make the grid or the per-point histories smaller");
 }
 

@@ -106,6 +106,13 @@ void ResultStore::Open(const std::string& output, const io::ResultLayout& layout
   const std::string no_space = CheckWritableFolder(output, opt.job_file);
   try {
     lock_.Acquire(output);
+  } catch (const io::CreateError& e) {
+    // A new lock file on a full disk (or past an inode quota): no space, not a conflict.
+    if (io::IsNoSpace(e.error))
+      throw RuntimeFailure(opt.job_file + ": job.output: cannot create the lock of " + output +
+                           " (" + e.what() + ")");
+    throw OutputConflict(opt.job_file + ": job.output: cannot lock " + output + " (" + e.what() +
+                         ")");
   } catch (const RuntimeFailure& e) {
     throw OutputConflict(opt.job_file + ": job.output: cannot lock " + output + " (" + e.what() +
                          ")");

@@ -123,6 +123,28 @@ class DiskAndSideFiles(TempDirTest):
         self.assertEqual(r.returncode, 4, r.stderr)
         self.assertRegex(r.stderr, r"not writable \(Read-only file system")
 
+    def test_no_inodes_left(self):
+        # A file system out of inodes: the probe and the new lock file cannot be created
+        # (ENOSPC); exit 3, not exit 4 "cannot lock".
+        mnt = self.path("inodes")
+        os.makedirs(mnt)
+        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m,nr_inodes=16", "tmpfs", mnt],
+                           capture_output=True, text=True)
+        if m.returncode != 0:
+            self.skipTest("cannot mount a tmpfs here")
+        self.addCleanup(lambda: subprocess.run(["umount", mnt], check=False))
+        k = 0
+        try:
+            while True:
+                open(os.path.join(mnt, "f%d" % k), "w").close()
+                k += 1
+        except OSError:
+            pass
+        r = run(["run", self.job, "--quiet", "--output", os.path.join(mnt, "o.h5")])
+        self.assertEqual(r.returncode, 3, r.stderr)
+        self.assertRegex(r.stderr, r"job\.output: .*No space left on device")
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+
     def test_no_space_without_mount(self):
         # ulimit -f 0: every write of a byte fails with EFBIG (SIGXFSZ ignored), the stand-in
         # for a full disk where mount is not allowed.
