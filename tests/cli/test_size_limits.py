@@ -9,6 +9,7 @@ points passed validate (bad_alloc when run).
 of a real file (read with h5py, an independent count of the bytes), and the cap
 `[job] max_result_bytes` against it (refused one byte below, accepted at it)."""
 
+import math
 import os
 import re
 import resource
@@ -79,9 +80,12 @@ class SizeLimits(TempDirTest):
     def test_raised_cap_still_refuses_more_than_the_machine_has(self):
         phys = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
         points = int(phys // (14 * 8)) + 1000  # 14 doubles per point of the map job
-        self.assertLess(points, 1e12)
+        if points > 1e12:
+            self.skipTest("more memory than max_points can reach (%d bytes)" % phys)
+        n = int(math.isqrt(points)) + 1  # two axes of n values each (a linspace takes 1e9)
         self.assert_refused(self.job(), ["job.max_points=1e12", "job.max_result_bytes=1.8e19",
-                                         "grid.analysis.xdot=linspace(1, 3, %d)" % (points // 3 + 1)],
+                                         "grid.model.theta_td=linspace(100, 120, %d) deg" % n,
+                                         "grid.analysis.xdot=linspace(1, 3, %d)" % n],
                             r"job\.max_result_bytes: .*more than this machine's", cmds=("validate",))
 
     def test_estimate_matches_the_file_and_the_cap_applies(self):
