@@ -34,7 +34,12 @@ void RunOptions(Options& o) {
                                                      "result file (default: [job] output)")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "override section.key=value (repeatable)")(
-      "dry-run", "print grid size and an estimate; write nothing")("quiet,q", "no progress line")(
+      "dry-run",
+      "print the grid size and a run-time estimate from a few sample points timed within a few "
+      "seconds; write nothing")("progress", po::value<std::string>()->default_value("auto"),
+                                "progress on stderr: auto (bar on a terminal, else lines), bar "
+                                "(one line redrawn), lines (a line every few seconds, for logs), "
+                                "none")("quiet,q", "no progress (--progress none)")(
       "restart", "discard previous results of this job")("retry-failed", "recompute failed points")(
       "shard", po::value<std::string>(), "compute shard I of N (1-based)");
   o.hidden.add_options()("job", po::value<std::vector<std::string>>(), "job files");
@@ -110,7 +115,18 @@ int Run(const std::vector<std::string>& args) {
   opt.quiet = vm.count("quiet");
   opt.restart = vm.count("restart");
   opt.retry_failed = vm.count("retry-failed");
-  opt.progress = isatty(STDOUT_FILENO) && !opt.quiet;
+  const std::string progress = vm["progress"].as<std::string>();
+  if (progress == "auto")
+    opt.progress = isatty(STDERR_FILENO) ? jobs::ProgressMode::kBar : jobs::ProgressMode::kLines;
+  else if (progress == "bar")
+    opt.progress = jobs::ProgressMode::kBar;
+  else if (progress == "lines")
+    opt.progress = jobs::ProgressMode::kLines;
+  else if (progress == "none")
+    opt.progress = jobs::ProgressMode::kNone;
+  else
+    throw ConfigError("", "--progress", "'" + progress + "'; allowed: auto, bar, lines, none");
+  if (opt.quiet) opt.progress = jobs::ProgressMode::kNone;
   if (vm.count("shard")) {
     const std::string s = vm["shard"].as<std::string>();
     unsigned long long i = 0, n = 0;

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "analyses/loop_history.hpp"
+#include "common/cancel.hpp"
 #include "control/foothold_planner.hpp"
 
 namespace hopstab::analyses {
@@ -206,6 +207,8 @@ Status FootholdAnalysis::Compute(const PointContext& ctx, const PointOutput& out
   const int n_run = int(ctx.params.Get("n_steps"));
   if (n_run > n_) return Status::Fail(Outcome::kInvalidPoint, "n_steps above the [analysis] value");
   for (int k = 0; k < n_run; ++k) {
+    // A stop request or the point's cap (common/cancel.hpp): the point is not a result.
+    if (const Outcome c = cancel::Poll(); c != Outcome::kOk) return Status::Fail(c, "stopped");
     models::Vec u = models::Vec::Constant(long(ni), kNaN);
     control::DecisionInfo info;
     st.step = k;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "common/cancel.hpp"
 #include "control/closed_loop.hpp"
 #include "control/controller_registry.hpp"
 
@@ -104,6 +105,9 @@ Status RobustnessAnalysis::Compute(const PointContext& ctx, const PointOutput& o
   // One trial: tolerated?, the hold-window error and the apices reached.
   auto trial = [&](double delta, double* err, int* reached) {
     ++evals;
+    *reached = 0;
+    *err = std::numeric_limits<double>::quiet_NaN();
+    if (cancel::Poll() != Outcome::kOk) return false;  // the point is not a result
     models::Vec s0 = base;
     s0[comp] += dir * delta;
     const control::ClosedLoopRun run = control::RunClosedLoop(m, lc.get(), s0, loop);
@@ -134,6 +138,7 @@ Status RobustnessAnalysis::Compute(const PointContext& ctx, const PointOutput& o
   }
   // Bisect.
   while (std::isfinite(hi) && hi - lo > res) {
+    if (const Outcome c = cancel::Poll(); c != Outcome::kOk) return Status::Fail(c, "stopped");
     const double mid = 0.5 * (lo + hi);
     if (trial(mid, &e, &reached)) {
       lo = mid;

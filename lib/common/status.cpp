@@ -28,6 +28,9 @@ constexpr Entry kTable[] = {
     {Outcome::kInvalidPoint, "invalid_point", "parameters outside the model's valid range"},
     {Outcome::kApexTooLow, "apex_too_low", "apex lower than the leg needs to swing"},
     {Outcome::kSectionReached, "section_reached", "the Poincare section was reached"},
+    {Outcome::kCancelled, "cancelled", "stopped by a signal before it finished (never stored)"},
+    {Outcome::kWallTimeLimit, "wall_time_limit",
+     "the point ran longer than integrator.wall_time_max (wall clock)"},
     {Outcome::kInternalError, "internal_error", "an exception escaped the analysis"},
 };
 const Entry* Find(Outcome o) {

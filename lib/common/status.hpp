@@ -31,6 +31,9 @@ enum class Outcome : std::int8_t {
   kInvalidPoint = 14,     // the parameters of this point are outside the model's valid range
   kApexTooLow = 15,       // apex lower than the leg needs to swing
   kSectionReached = 16,   // engine only: the Poincare section was reached (not a failure)
+  kCancelled = 17,        // a stop was requested (signal) while it ran: never stored, the
+                          // point stays pending (common/cancel.hpp)
+  kWallTimeLimit = 18,    // the point exceeded integrator.wall_time_max of wall-clock time
   kInternalError = 99,    // an exception escaped the analysis (a bug: report it)
 };
 

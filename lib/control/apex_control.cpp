@@ -6,6 +6,7 @@
 #include <limits>
 #include <nlopt.hpp>
 
+#include "common/cancel.hpp"
 #include "common/errors.hpp"
 
 namespace hopstab::control {
@@ -28,6 +29,8 @@ struct Objective {
 double Evaluate(unsigned n, const double* x, double* grad, void* data) {
   (void)grad;  // derivative-free
   auto* ob = static_cast<Objective*>(data);
+  // A stop request or the point's cap ends the search (caught below; common/cancel.hpp).
+  if (cancel::Poll() != Outcome::kOk) throw nlopt::forced_stop();
   for (unsigned i = 0; i < n; ++i) ob->u[i] = x[i];
   ++ob->evals;
   models::MapResult r = ob->inner->Map(*ob->s, ob->u);

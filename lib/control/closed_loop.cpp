@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "common/cancel.hpp"
+
 namespace hopstab::control {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -18,6 +20,11 @@ ClosedLoopRun RunClosedLoop(const models::Model& plant, const Controller* ctrl, 
   run.apex.push_back(o.first_offset ? Vec(s0 + *o.first_offset) : s0);
   double t_apex = 0.0;  // time of the current apex
   for (int k = 0; k < o.n_steps; ++k) {
+    // A stop request or the point's cap (common/cancel.hpp) ends the run between steps.
+    if (const Outcome c = cancel::Poll(); c != Outcome::kOk) {
+      run.status = Status::Fail(c, "closed loop stopped");
+      return run;
+    }
     Vec u = plant.NominalInput();
     DecisionInfo info;
     info.cost = kNaN;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <nlopt.hpp>
 
+#include "common/cancel.hpp"
 #include "common/errors.hpp"
 
 namespace hopstab::control {
@@ -28,6 +29,8 @@ struct PlanObjective {
 double PlanCost(unsigned n, const double* x, double* grad, void* data) {
   (void)grad;
   auto* ob = static_cast<PlanObjective*>(data);
+  // A stop request or the point's cap ends the search (caught in RunNelderMead).
+  if (cancel::Poll() != Outcome::kOk) throw nlopt::forced_stop();
   ++ob->evals;
   const int N = ob->horizon;
   Vec s = *ob->s0, u(ob->ni);

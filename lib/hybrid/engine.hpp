@@ -43,7 +43,10 @@
 //  - a guard that touches zero without changing side does not fire;
 //  - when several guards cross within one step, the earliest crossing is taken; after its
 //    reset integration restarts there, so the later ones are found in order;
-//  - a guard or state value that is not finite ends the simulation with kNonFinite.
+//  - a guard or state value that is not finite ends the simulation with kNonFinite;
+//  - a stop request or the point's wall-clock cap (common/cancel.hpp), polled every
+//    cancel::kPollSteps accepted steps and before the first, ends it with kCancelled or
+//    kWallTimeLimit.
 #pragma once
 
 #include <algorithm>
@@ -58,6 +61,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/cancel.hpp"
 #include "common/status.hpp"
 #include "hybrid/options.hpp"
 
@@ -209,6 +213,10 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     if (res.steps >= opt.max_steps) {
       return finish(Outcome::kStepLimit, -1, stepper.current_time(), stepper.current_state());
     }
+    // A stop request or the point's wall-clock cap (common/cancel.hpp), every kPollSteps.
+    if (res.steps % cancel::kPollSteps == 0)
+      if (const Outcome c = cancel::Poll(); c != Outcome::kOk)
+        return finish(c, -1, stepper.current_time(), stepper.current_state());
     const auto [ta, tb] = stepper.do_step(rhs_fn);
     ++res.steps;
     const State& xb = stepper.current_state();

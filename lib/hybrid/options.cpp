@@ -35,6 +35,12 @@ const ParamTable& IntegratorOptions::Table() {
           .AtMost(1e9)
           .Integer(),
       ParamSpec::Real("t_max", "s", "simulated time cap per simulation").Default(d.t_max).Above(0),
+      ParamSpec::Real("wall_time_max", "s",
+                      "wall-clock cap per grid point (inf = none): a point still running then "
+                      "ends as wall_time_limit; not part of the job's identity")
+          .Default(d.wall_time_max)
+          .Above(0)
+          .AtMost(std::numeric_limits<double>::infinity()),
   };
   return t;
 }
@@ -50,6 +56,7 @@ IntegratorOptions IntegratorOptions::FromParams(const ParamSet& p) {
   o.max_steps = int(p.Get("max_steps"));
   o.max_events = int(p.Get("max_events"));
   o.t_max = p.Get("t_max");
+  o.wall_time_max = p.Get("wall_time_max");
   return o;
 }
 

@@ -3,6 +3,8 @@
 // result file (/options/integrator).
 #pragma once
 
+#include <limits>
+
 #include "common/params.hpp"
 
 namespace hopstab::hybrid {
@@ -24,6 +26,11 @@ struct IntegratorOptions {
   int max_steps = 100000;
   int max_events = 1000;
   double t_max = 100.0;
+  // Wall-clock cap per grid point [s] (inf = none): a point still running after this long
+  // ends with outcome wall_time_limit, fields NaN. It is a run-time knob, not part of the
+  // job's identity (docs/CONTRACTS.md "Stopping"); read by jobs/point_eval through
+  // common/cancel.hpp, not by the engine itself.
+  double wall_time_max = std::numeric_limits<double>::infinity();
 
   // The [integrator] section's table (key, unit, default, range, doc).
   static const ParamTable& Table();

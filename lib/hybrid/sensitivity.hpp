@@ -232,6 +232,10 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
     if (res.steps >= opt.max_steps) {
       return finish(Outcome::kStepLimit, -1, stepper.current_time(), stepper.current_state());
     }
+    // A stop request or the point's wall-clock cap (common/cancel.hpp), every kPollSteps.
+    if (res.steps % cancel::kPollSteps == 0)
+      if (const Outcome c = cancel::Poll(); c != Outcome::kOk)
+        return finish(c, -1, stepper.current_time(), stepper.current_state());
     const auto [ta, tb] = stepper.do_step(rhs_fn);
     ++res.steps;
     const Aug& ab = stepper.current_state();

@@ -435,7 +435,9 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   for (const Axis& a : job.grid.axes) (a.section == "model" ? m_axes : a_axes).insert(a.name);
   add("model", job.model_params, m_axes);
   add("analysis", job.analysis_params, a_axes);
-  add("integrator", job.integrator_params, {});
+  // wall_time_max decides whether a point is computed, never what it computes: a run-time
+  // knob (raise it and --retry-failed to compute what it cut), like [job] chunk.
+  add("integrator", job.integrator_params, {"wall_time_max"});
   lines.push_back("grid.mode = " + std::string(job.grid.mode == GridMode::kCartesian ? "cartesian"
                                                : job.grid.mode == GridMode::kZip     ? "zip"
                                                                                      : "random"));

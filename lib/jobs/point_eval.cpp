@@ -5,6 +5,7 @@
 #include <mutex>
 #include <ostream>
 
+#include "common/cancel.hpp"
 #include "common/errors.hpp"
 
 namespace hopstab::jobs {
@@ -13,8 +14,11 @@ namespace {
 class JobEvaluator : public PointEvaluator {
  public:
   JobEvaluator(const JobSpec& job, const analyses::Analysis& analysis,
-               const io::ResultLayout& layout, std::ostream& err)
-      : job_(job), analysis_(analysis), err_(err) {
+               const io::ResultLayout& layout, std::ostream& err, const double* wall_time_max)
+      : job_(job),
+        analysis_(analysis),
+        err_(err),
+        wall_time_max_(wall_time_max ? wall_time_max : &job.integrator.wall_time_max) {
     model_params_ = job.model_params;
     analysis_params_ = job.analysis_params;
     // The layout stores run-dependent fields last; the analysis writes in its own order.
@@ -40,7 +44,15 @@ class JobEvaluator : public PointEvaluator {
 
   Outcome Evaluate(std::uint64_t index, double* payload) override {
     double* out = segments_.empty() ? payload : scratch_.data();
-    const Outcome o = Run(index, out, scratch_.size());
+    const cancel::PointDeadline deadline(*wall_time_max_);
+    Outcome o = Run(index, out, scratch_.size());
+    // A stop during the point may have cut any part of it short: not a result (the sweep
+    // drops it; it stays pending). Nor is a point its deadline cut: time_limit, fields NaN.
+    if (deadline.StopSeen() || cancel::StopRequested()) return Outcome::kCancelled;
+    if (deadline.Hit()) {
+      o = Outcome::kWallTimeLimit;
+      std::fill(out, out + scratch_.size(), std::numeric_limits<double>::quiet_NaN());
+    }
     if (!segments_.empty())
       for (const auto& [from, n] : segments_)
         payload = std::copy_n(scratch_.data() + from, n, payload);
@@ -85,6 +97,7 @@ class JobEvaluator : public PointEvaluator {
   const JobSpec& job_;
   const analyses::Analysis& analysis_;
   std::ostream& err_;
+  const double* wall_time_max_;  // the cap per point [s]
   ParamSet model_params_, analysis_params_;
   std::vector<double> model_key_;  // model-axis values of the cached model
   std::vector<double> key_;        // model-axis values of the current point
@@ -97,9 +110,9 @@ class JobEvaluator : public PointEvaluator {
 
 std::unique_ptr<PointEvaluator> MakeJobEvaluator(const JobSpec& job,
                                                  const analyses::Analysis& analysis,
-                                                 const io::ResultLayout& layout,
-                                                 std::ostream& err) {
-  return std::make_unique<JobEvaluator>(job, analysis, layout, err);
+                                                 const io::ResultLayout& layout, std::ostream& err,
+                                                 const double* wall_time_max) {
+  return std::make_unique<JobEvaluator>(job, analysis, layout, err, wall_time_max);
 }
 
 }  // namespace hopstab::jobs

@@ -15,9 +15,11 @@ std::string FormatDuration(double s) {
   if (s < 60) {
     o << std::fixed << std::setprecision(s < 10 ? 1 : 0) << s << " s";
   } else if (s < 3600) {
-    o << int(s / 60) << " min " << int(std::fmod(s, 60)) << " s";
+    o << int(s / 60) << " min " << std::setw(2) << std::setfill('0') << int(std::fmod(s, 60))
+      << " s";
   } else {
-    o << int(s / 3600) << " h " << int(std::fmod(s, 3600) / 60) << " min";
+    o << int(s / 3600) << " h " << std::setw(2) << std::setfill('0') << int(std::fmod(s, 3600) / 60)
+      << " min";
   }
   return o.str();
 }

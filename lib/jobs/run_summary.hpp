@@ -7,7 +7,7 @@
 
 namespace hopstab::jobs {
 
-// "4.2 s", "3 min 5 s", "2 h 10 min"; "?" if not finite.
+// "4.2 s", "45 s", "3 min 05 s", "2 h 10 min"; "?" if not finite.
 std::string FormatDuration(double seconds);
 
 struct RunFigures {

@@ -8,7 +8,9 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iomanip>
@@ -16,9 +18,11 @@
 #include <sstream>
 #include <thread>
 
+#include "common/cancel.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
 #include "io/side_files.hpp"
+#include "jobs/dry_run.hpp"
 #include "jobs/point_eval.hpp"
 #include "jobs/run_summary.hpp"
 #include "jobs/store.hpp"
@@ -30,9 +34,22 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-std::atomic<int> g_stop_signal{0};
+// What a second signal prints before the process ends (set before each sweep; read by the
+// handler, so a plain buffer).
+char g_second_signal_note[4096] = "\nhopstab: second signal: exiting now\n";
 
-extern "C" void OnStopSignal(int sig) { g_stop_signal.store(sig); }
+extern "C" void OnStopSignal(int sig) {
+  if (cancel::StopRequested()) {
+    // The second signal: leave now. Only async-signal-safe calls; the journal holds every
+    // point handed to the store (a torn last record is cut on the next open).
+    const ssize_t w = write(STDERR_FILENO, g_second_signal_note, strlen(g_second_signal_note));
+    (void)w;
+    _exit(sig == SIGINT ? kExitInterrupted : kExitTerminated);
+  }
+  cancel::RequestStop(sig);
+}
+
+int StopExitCode(int sig) { return sig == SIGINT ? kExitInterrupted : kExitTerminated; }
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -51,28 +68,6 @@ std::string Hostname() {
   char b[256] = {0};
   gethostname(b, sizeof b - 1);
   return b;
-}
-
-// Times a few points spread over the grid; nothing is written.
-int DryRun(const JobSpec& job, const RunOptions& opt, const std::string& output,
-           const PointList& owned, const analyses::Analysis& analysis,
-           const io::ResultLayout& layout, int threads, std::ostream& out, std::ostream& err) {
-  auto eval = MakeJobEvaluator(job, analysis, layout, err);
-  std::vector<double> payload(layout.payload());
-  const size_t samples = std::min<size_t>(owned.size(), 12);
-  const auto t0 = Clock::now();
-  for (size_t k = 0; k < samples; ++k)
-    eval->Evaluate(owned[k * owned.size() / samples], payload.data());
-  const double per_point = samples ? Seconds(t0, Clock::now()) / double(samples) : 0.0;
-  out << job.name << ": " << layout.points() << " grid points";
-  if (opt.shard_count)
-    out << " (" << owned.size() << " in shard " << opt.shard_index << "/" << opt.shard_count << ")";
-  out << ", analysis " << job.analysis->name << ", model " << job.model->name << "\n";
-  out << "estimated run time: " << FormatDuration(per_point * double(owned.size()) / threads)
-      << " on " << threads << " thread" << (threads > 1 ? "s" : "") << " (" << std::setprecision(3)
-      << per_point * 1e3 << " ms per point from " << samples << " sampled points)\n";
-  out << "output would be: " << output << " (dry run: nothing written)\n";
-  return kExitOk;
 }
 
 }  // namespace
@@ -109,11 +104,15 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   const std::unique_ptr<analyses::Analysis> analysis =
       job.analysis->make(job.analysis_params, *MakeModel(job, job.model_params), job.file);
 
-  if (opt.dry_run) return DryRun(job, opt, output, owned, *analysis, layout, threads, out, err);
+  if (opt.dry_run) {
+    DryRunPlan plan{output, owned, threads, opt.shard_index, opt.shard_count, opt.dry_run_budget};
+    plan.restart = opt.restart;
+    plan.retry_failed = opt.retry_failed;
+    return DryRun(job, *analysis, layout, plan, out, err);
+  }
 
   // A signal that came before the sweep started: stop without writing anything.
-  if (const int sig = g_stop_signal.load())
-    return sig == SIGINT ? kExitInterrupted : kExitTerminated;
+  if (const int sig = cancel::StopSignal()) return StopExitCode(sig);
 
   ResultStore store;
   auto provenance = [&](const std::string& state) {
@@ -140,6 +139,9 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     p.numbers["threads"] = threads;
     p.numbers["wall_seconds"] = number("wall_seconds") + Seconds(t_start, Clock::now());
     p.numbers["runs"] = number("runs") + 1;
+    // A run-time knob, not part of the identity (docs/CONTRACTS.md "Stopping").
+    if (std::isfinite(job.integrator.wall_time_max))
+      p.numbers["wall_time_max"] = job.integrator.wall_time_max;
     return p;
   };
   StoreOptions so;
@@ -184,7 +186,13 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   };
 
   const auto t_sweep = Clock::now();  // set-up (load, first snapshot, journal) ends here
-  const bool draw = opt.progress && !opt.quiet;
+  std::uint64_t failed_before = 0;
+  for (std::uint64_t k = 0; k < owned.size(); ++k)
+    if (IsFailure(Outcome(store.data().status[owned[k]])) && !needs_work(owned[k])) ++failed_before;
+  std::atomic<std::uint64_t> failed_now{0};
+  ProgressReporter progress(
+      opt.quiet ? ProgressMode::kNone : opt.progress, err,
+      opt.progress == ProgressMode::kBar ? TerminalColumns(STDERR_FILENO) : 0);
   auto last_progress = t_sweep;
   SweepOptions sw;
   sw.threads = threads;
@@ -197,10 +205,13 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   const std::uint64_t kill_after = kill_env ? std::strtoull(kill_env, nullptr, 10) : 0;
   cb.on_finished = [&](FinishedPoints& p) {
     const size_t n = p.size();
+    std::uint64_t nf = 0;
+    for (std::int32_t st : p.status) nf += IsFailure(Outcome(st));
     if (!store.Commit(p)) return;
+    failed_now.fetch_add(nf);
     if (done_count.fetch_add(n) + n >= kill_after && kill_after) raise(SIGKILL);
   };
-  cb.stop = [&] { return store.failed() || g_stop_signal.load(std::memory_order_relaxed) != 0; };
+  cb.stop = [&] { return store.failed() || cancel::StopRequested(); };
   cb.on_tick = [&] {
     const auto now = Clock::now();
     const double d = double(done_count.load());
@@ -209,18 +220,25 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
       write_progress("running", rate);
       last_progress = now;
     }
-    if (!draw) return;
-    const double eta = rate > 0 ? (double(todo.size()) - d) / rate : NAN;
-    out << "\r" << job.name << ": " << already + std::uint64_t(d) << "/" << owned.size()
-        << " points  " << std::fixed << std::setprecision(0) << rate << " points/s  ETA "
-        << FormatDuration(eta) << "    " << std::flush;
-    out.unsetf(std::ios::fixed);
+    ProgressFigures pf;
+    pf.job_name = job.name;
+    pf.total = owned.size();
+    pf.computed = done_count.load();
+    pf.done = already + pf.computed;
+    pf.failed = failed_before + failed_now.load();
+    pf.todo = todo.size();
+    pf.elapsed = Seconds(t_sweep, now);
+    progress.Update(pf);
   };
+  std::snprintf(g_second_signal_note, sizeof g_second_signal_note,
+                "\nhopstab: second signal: exiting now; the points already journalled are kept "
+                "(%s). Resume with: %s\n",
+                paths.journal.c_str(), opt.resume_command.c_str());
   store.Start();
   RunSweep(todo, layout.payload(), sw, cb);
-  if (draw) out << "\n";
+  progress.Finish();
 
-  const int sig = g_stop_signal.load();
+  const int sig = cancel::StopSignal();
   const auto t_swept = Clock::now();
   RunFigures fig;
   fig.computed = done_count.load();
@@ -263,7 +281,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
     err << "hopstab: stopped by " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << "; "
         << Totals(fig.counts).pending << " points pending. Resume with: " << opt.resume_command
         << "\n";
-    return sig == SIGINT ? kExitInterrupted : kExitTerminated;
+    return StopExitCode(sig);
   }
   return kExitOk;
 }

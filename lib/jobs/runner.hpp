@@ -7,6 +7,7 @@
 #include <string>
 
 #include "jobs/job_spec.hpp"
+#include "jobs/progress.hpp"
 
 namespace hopstab::jobs {
 
@@ -17,7 +18,8 @@ struct RunOptions {
   bool retry_failed = false;  // recompute points whose status is a failure
   bool quiet = false;
   bool dry_run = false;
-  bool progress = false;  // draw the in-place progress line (a TTY and not quiet)
+  ProgressMode progress = ProgressMode::kNone;  // on stderr (the CLI resolves --progress auto)
+  double dry_run_budget = 3.0;  // --dry-run: wall-clock seconds spent timing sample points
   std::uint64_t shard_index = 0, shard_count = 0;  // 1-based I of N, or 0/0
   std::string resume_command;                      // printed after an interruption
   std::string command_line;                        // for provenance
@@ -29,7 +31,10 @@ std::string OutputPath(const JobSpec& job, const RunOptions& opt);
 // Returns the process exit code (errors.hpp); messages go to `out` / `err`.
 int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::ostream& err);
 
-// Installs SIGINT/SIGTERM handlers that ask a running job to stop.
+// Installs SIGINT/SIGTERM handlers: the first signal asks the run to stop (the process-wide
+// stop token, common/cancel.hpp: points in progress are cut short and stay pending, the
+// journal and a final snapshot are written, exit 130/143); a second one ends the process at
+// once with the same exit code (what was journalled is kept, as after SIGKILL).
 void InstallStopHandlers();
 
 }  // namespace hopstab::jobs

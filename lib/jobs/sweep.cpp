@@ -72,6 +72,7 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
               if (cb.stop()) break;
               const std::uint64_t index = todo[k];
               const Outcome o = w.eval->Evaluate(index, w.payload.data());
+              if (o == Outcome::kCancelled) break;  // not a result: the point stays pending
               w.done.index.push_back(index);
               w.done.status.push_back(std::int32_t(o));
               w.done.payload.insert(w.done.payload.end(), w.payload.begin(), w.payload.end());

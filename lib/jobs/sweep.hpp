@@ -49,7 +49,8 @@ class PointEvaluator {
  public:
   virtual ~PointEvaluator() = default;
   // Computes point `index` into `payload` (its size is the sweep's payload size; contents on
-  // entry are unspecified) and returns its outcome. Must not throw.
+  // entry are unspecified) and returns its outcome. Must not throw. kCancelled means "not
+  // computed" (a stop cut it short): the sweep drops the point and stops.
   virtual Outcome Evaluate(std::uint64_t index, double* payload) = 0;
 };
 

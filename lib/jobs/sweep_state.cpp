@@ -64,6 +64,7 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
   L.options["model"] = job.model_params.values();
   L.options["analysis"] = job.analysis_params.values();
   L.options["integrator"] = job.integrator_params.values();
+  L.options["integrator"].erase("wall_time_max");  // a run-time knob: /provenance has it
   L.shard_index = shard_index;
   L.shard_count = shard_count;
   // An analysis whose fields cannot form one dataset is a programming error, not a bad job.

@@ -7,6 +7,8 @@
 #include <coin/IpTNLP.hpp>
 #include <limits>
 
+#include "common/cancel.hpp"
+
 namespace hopstab::control {
 namespace {
 using models::MovingMass;
@@ -601,6 +603,14 @@ class HopTnlp : public Ipopt::TNLP {
     }
     return true;
   }
+  // Between iterations: false ends the solve (User_Requested_Stop) on a stop request or the
+  // point's wall-clock cap (common/cancel.hpp); the point is then not stored as a result.
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    return cancel::Poll() == Outcome::kOk;
+  }
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
@@ -647,6 +657,8 @@ OptimalHop SolveOptimalHop(const models::MovingMassModel& model, double h_f,
   hop.iterations = Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
   if (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level) {
     hop.status = Status::Ok();
+  } else if (const Outcome c = cancel::Poll(); c != Outcome::kOk) {
+    hop.status = Status::Fail(c, "IPOPT stopped: stop request or wall-clock cap");
   } else {
     hop.status =
         Status::Fail(Outcome::kOptimizerFailed, "IPOPT returned status " + std::to_string(int(st)));

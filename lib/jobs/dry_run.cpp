@@ -1,0 +1,121 @@
+#include "jobs/dry_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+#include <vector>
+
+#include "common/errors.hpp"
+#include "jobs/point_eval.hpp"
+#include "jobs/run_summary.hpp"
+#include "jobs/sweep_state.hpp"
+
+namespace hopstab::jobs {
+namespace {
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+int DryRun(const JobSpec& job, const analyses::Analysis& analysis, const io::ResultLayout& layout,
+           const DryRunPlan& plan, std::ostream& out, std::ostream& err) {
+  const auto t0 = Clock::now();
+  // What a run would compute: every owned point, or the pending ones of an existing output.
+  std::vector<std::uint64_t> todo;
+  bool existing = false;
+  if (!plan.restart && std::filesystem::exists(plan.output)) {
+    io::ResultLayout old;
+    io::ResultData data;
+    LoadSweep(plan.output, &old, &data, nullptr, nullptr);
+    if (old.job_hash != layout.job_hash || old.points() != layout.points()) {
+      out << "output " << plan.output << " holds another job (hash " << old.job_hash
+          << ", this job " << layout.job_hash << "): a run would refuse it (exit 4)\n";
+      return kExitOutputConflict;
+    }
+    existing = true;
+    for (std::uint64_t k = 0; k < plan.owned.size(); ++k) {
+      const Outcome s = Outcome(data.status[plan.owned[k]]);
+      if (s == Outcome::kPending || (plan.retry_failed && IsFailure(s)))
+        todo.push_back(plan.owned[k]);
+    }
+  }
+  // The budget is for sampling: reading a large existing output is the reader's cost (it
+  // checks the whole file), the same as `hopstab status` pays.
+  const double read_seconds = Since(t0);
+  const auto t_sample = Clock::now();
+  const std::uint64_t n_todo = existing ? todo.size() : plan.owned.size();
+  auto todo_at = [&](std::uint64_t k) { return existing ? todo[k] : plan.owned[k]; };
+
+  // Samples spread over the points to do (golden-ratio order: the first few already span the
+  // grid, whatever the budget lets through), each under the budget that is left.
+  const int max_samples = int(std::min<std::uint64_t>(n_todo, kDryRunMaxSamples));
+  double wall_cap = job.integrator.wall_time_max;
+  auto eval = MakeJobEvaluator(job, analysis, layout, err, &wall_cap);
+  std::vector<double> payload(layout.payload());
+  std::vector<std::uint64_t> used;
+  int finished = 0;
+  bool cut = false;  // the last sample ran out of budget: its time is a lower bound
+  double total = 0;
+  for (int j = 0; j < max_samples; ++j) {
+    const double left = plan.budget - Since(t_sample);
+    if (left <= 0) break;
+    std::uint64_t k = std::uint64_t(std::fmod(0.5 + j * 0.6180339887498949, 1.0) * double(n_todo));
+    k = std::min(k, n_todo - 1);
+    while (std::find(used.begin(), used.end(), k) != used.end()) k = (k + 1) % n_todo;
+    used.push_back(k);
+    // The job's own cap stays in force; the budget cuts a sample that would outlast it.
+    const bool budget_cuts = left < job.integrator.wall_time_max;
+    wall_cap = std::min(job.integrator.wall_time_max, left);
+    const auto ts = Clock::now();
+    const Outcome o = eval->Evaluate(todo_at(k), payload.data());
+    const double dt = Since(ts);
+    if (o == Outcome::kCancelled) return kExitInterrupted;  // unreachable: no handlers
+    total += dt;
+    if (o == Outcome::kWallTimeLimit && budget_cuts) {
+      cut = true;
+      break;
+    }
+    ++finished;  // a point the job's own cap cuts costs that cap in a real run, too
+  }
+  const int timed = finished + (cut ? 1 : 0);
+  const double per_point = timed ? total / timed : 0.0;
+
+  out << job.name << ": " << layout.points() << " grid points";
+  if (plan.shard_count)
+    out << " (" << plan.owned.size() << " in shard " << plan.shard_index << "/" << plan.shard_count
+        << ")";
+  out << ", analysis " << job.analysis->name << ", model " << job.model->name << "\n";
+  if (existing)
+    out << "to do: " << n_todo << " of " << plan.owned.size() << " points (the rest are in "
+        << plan.output << ", read in " << FormatDuration(read_seconds) << ")\n";
+  if (n_todo == 0) {
+    out << "nothing to compute: a run would leave " << plan.output << " as it is\n";
+    out << "output would be: " << plan.output << " (dry run: nothing written)\n";
+    return kExitOk;
+  }
+  if (timed == 0) {  // cannot happen with a positive budget; said plainly if it does
+    out << "estimated run time: unknown (no sample point ran within the "
+        << FormatDuration(plan.budget) << " budget)\n";
+    out << "output would be: " << plan.output << " (dry run: nothing written)\n";
+    return kExitOk;
+  }
+  // Points are dealt to the threads: no faster than one point per thread at a time.
+  const double estimate = per_point * std::ceil(double(n_todo) / plan.threads);
+  out << "estimated run time: " << (cut ? "at least " : "") << FormatDuration(estimate) << " on "
+      << plan.threads << " thread" << (plan.threads > 1 ? "s" : "") << " ("
+      << (cut ? "at least " : "") << std::setprecision(3) << per_point * 1e3 << " ms per point, "
+      << finished << " of " << n_todo << " points timed within the " << FormatDuration(plan.budget)
+      << " budget" << (cut ? ", the last one cut at the budget" : "") << ")\n";
+  if (finished < std::min<int>(kDryRunSamplesForEstimate, int(n_todo)))
+    out << "the estimate is rough: " << finished << " sample point" << (finished == 1 ? "" : "s")
+        << " finished (" << kDryRunSamplesForEstimate
+        << " or more make it firmer); expensive points make the real run longer\n";
+  out << "output would be: " << plan.output << " (dry run: nothing written)\n";
+  return kExitOk;
+}
+
+}  // namespace hopstab::jobs
