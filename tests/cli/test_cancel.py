@@ -18,7 +18,6 @@ at max_step 1e-9); now:
 import os
 import shlex
 import signal
-import subprocess
 import textwrap
 import time
 import unittest
@@ -26,7 +25,7 @@ import unittest
 import h5py
 import numpy as np
 
-from hopstab_cli import (BINARY, SLIP_CONFIG, TempDirTest, binary_available, compare, popen, run,
+from hopstab_cli import (SLIP_CONFIG, TempDirTest, binary_available, compare, popen, run,
                          status_counts, write)
 
 PENDING, NO_TOUCHDOWN, WALL_TIME_LIMIT = -1, 6, 18
