@@ -75,7 +75,7 @@ class ProgressTest(TempDirTest):
 
     def test_lines_mode_prints_a_line_every_few_seconds(self):
         # stderr is a pipe here: --progress auto is lines mode.
-        out, err = self.stopped_run([], 4.8)
+        out, err = self.stopped_run([], 6.5)  # lines at 2 s and 4 s of the sweep
         lines = [l for l in err.splitlines() if l.startswith("slowpoint: ")]
         self.assertGreaterEqual(len(lines), 2, err)
         for l in lines:
