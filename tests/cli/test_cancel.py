@@ -9,7 +9,7 @@ at max_step 1e-9); now:
   are stored, the slow one is pending in `hopstab status` (not journalled as a failure), and
   the printed resume command computes it; the resumed file equals an uninterrupted run
   (scripts/h5compare.py, /provenance aside);
-- a second SIGINT right after the first still exits 130 with the journal intact;
+- a second signal ends the process at once (no final snapshot) with the journal intact;
 - integrator.wall_time_max = 1 s: the slow point is stored as wall_time_limit (fields NaN),
   the run completes in about a second, the cap is not part of the job's identity (a resume
   without it is accepted) and --retry-failed recomputes the point.
@@ -126,13 +126,37 @@ class CancelTest(TempDirTest):
         st = run(["status", out])
         self.assertIn("0 ok, 2 failed, 1 pending", st.stdout)
 
-    def test_second_sigint_exits_at_once_with_the_journal_intact(self):
-        _job, out, _stdout, stderr = self.stop_during_slow_point(signal.SIGINT, second=True)
-        # Either the first signal's clean stop won the race or the second signal's exit: the
-        # two fast points are kept either way and the slow one is pending.
+    def test_second_signal_exits_at_once_with_the_journal_intact(self):
+        # Two signals while the process is stopped are both delivered when it continues: the
+        # first asks to stop, the second (a handler that sees the stop already requested)
+        # ends the process at once, before the final snapshot.
+        job = slow_job(self.dir)
+        out = self.path("o.h5")
+        p = popen(["run", job, "-j", "1", "-o", out, "--progress", "none"])
+        self.assertTrue(wait_for_stored(out, 2), "the fast points were never journalled")
+        time.sleep(0.5)
+        p.send_signal(signal.SIGSTOP)
+        p.send_signal(signal.SIGINT)
+        p.send_signal(signal.SIGTERM)
+        t0 = time.monotonic()
+        p.send_signal(signal.SIGCONT)
+        _stdout, stderr = p.communicate(timeout=30)
+        self.assertLess(time.monotonic() - t0, 2.0)
+        self.assertIn(p.returncode, (130, 143), stderr)
+        self.assertIn("second signal: exiting now", stderr)
+        self.assertIn("Resume with: hopstab run", stderr)
+        # No final snapshot: the two fast points are in the journal, the slow one pending.
+        self.assertTrue(os.path.getsize(out + ".journal") > 64)
         st = run(["status", out])
         self.assertEqual(st.returncode, 0, st.stderr)
         self.assertIn("0 ok, 2 failed, 1 pending", st.stdout)
+        # A resume is not refused (the lock died with the process); stop it at once.
+        p = popen(["run", job, "-j", "1", "-o", out, "--progress", "none"])
+        time.sleep(1.0)
+        p.send_signal(signal.SIGTERM)
+        _o, e = p.communicate(timeout=30)
+        self.assertEqual(p.returncode, 143, e)
+        self.assertIn("recovered from the journal", _o)
 
     def test_wall_time_max_stores_the_point_as_wall_time_limit(self):
         out = self.path("capped.h5")
