@@ -25,7 +25,7 @@ import unittest
 import h5py
 import numpy as np
 
-from hopstab_cli import (SLIP_CONFIG, TempDirTest, binary_available, compare, popen, run,
+from hopstab_cli import (SLIP_CONFIG, SOURCE_DIR, TempDirTest, binary_available, compare, popen, run,
                          status_counts, write)
 
 PENDING, NO_TOUCHDOWN, WALL_TIME_LIMIT = -1, 6, 18
@@ -125,6 +125,24 @@ class CancelTest(TempDirTest):
         self.assertEqual(status_counts(out), {NO_TOUCHDOWN: 2, PENDING: 1})
         st = run(["status", out])
         self.assertIn("0 ok, 2 failed, 1 pending", st.stdout)
+
+    def test_sigint_stops_the_foothold_planner_within_two_seconds(self):
+        # jobs/aslip_fig14.ini: each point runs thousands of planner decisions (Nelder-Mead on
+        # the approximate map, which never enters the engine) and goes on after a failed step
+        # (on_failure = reinit), so only the polls in the loop and the NLopt objective stop
+        # it; the issue saw it ignore two Ctrl-C and a SIGTERM for over 25 s.
+        out = self.path("f14.h5")
+        p = popen(["run", "jobs/aslip_fig14.ini", "-j", "2", "-o", out, "--progress", "none"],
+                  cwd=SOURCE_DIR)
+        time.sleep(3.0)
+        self.assertIsNone(p.poll())
+        t0 = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        _stdout, stderr = p.communicate(timeout=60)
+        dt = time.monotonic() - t0
+        self.assertEqual(p.returncode, 130, stderr)
+        self.assertLess(dt, 2.0, "took %.2f s to stop after SIGINT" % dt)
+        self.assertEqual(status_counts(out), {PENDING: 6})
 
     def test_second_signal_exits_at_once_with_the_journal_intact(self):
         # Two signals while the process is stopped are both delivered when it continues: the
