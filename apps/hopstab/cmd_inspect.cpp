@@ -12,6 +12,7 @@
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "io/lock.hpp"
+#include "jobs/run_summary.hpp"
 #include "jobs/sweep_state.hpp"
 
 namespace hopstab::cli {
@@ -178,7 +179,8 @@ StatusRow StatusOne(const std::string& path) {
   if (!rate_text.empty() && end && *end == '\0' && std::isfinite(rate)) {
     std::cout << "; last rate " << rate << " points/s (" << prog["threads"] << " threads, "
               << prog["updated_utc"] << ")";
-    if (pending && rate > 0) std::cout << "; ETA " << double(pending) / rate << " s at that rate";
+    if (pending && rate > 0)
+      std::cout << "; ETA " << jobs::FormatDuration(double(pending) / rate) << " at that rate";
   }
   std::cout << "\n";
   return {path, L.job_name, state, counts};
