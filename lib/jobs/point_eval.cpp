@@ -47,7 +47,7 @@ class JobEvaluator : public PointEvaluator {
     const cancel::PointDeadline deadline(*wall_time_max_);
     Outcome o = Run(index, out, scratch_.size());
     // A stop during the point may have cut any part of it short: not a result (the sweep
-    // drops it; it stays pending). Nor is a point its deadline cut: time_limit, fields NaN.
+    // drops it; it stays pending). Nor is a point its deadline cut: wall_time_limit, NaN.
     if (deadline.StopSeen() || cancel::StopRequested()) return Outcome::kCancelled;
     if (deadline.Hit()) {
       o = Outcome::kWallTimeLimit;
