@@ -50,6 +50,9 @@ class JobEvaluator : public PointEvaluator {
     // drops it; it stays pending). Nor is a point its deadline cut: wall_time_limit, NaN.
     if (deadline.StopSeen() || cancel::StopRequested()) return Outcome::kCancelled;
     if (deadline.Hit()) {
+      // The cut may have been in the model's own build (sea_leg adapts when built): the
+      // next point must not inherit a model the cap broke.
+      model_.reset();
       o = Outcome::kWallTimeLimit;
       std::fill(out, out + scratch_.size(), std::numeric_limits<double>::quiet_NaN());
     }
