@@ -49,7 +49,10 @@ bool DecodeHeader(const char* b, JournalHeader* h) {
 long long Replay(int fd, const JournalHeader& h,
                  const std::function<void(const JournalRecord&)>& fn) {
   const size_t rs = 8 + 4 + 8 * size_t(h.payload) + 4;
-  std::vector<char> buf(rs * 4096);
+  // About 1 MiB of whole records per read (at least one): 4096 records of a large payload
+  // (aslip_fig14's foothold histories: 2 MB each) were an 8 GB zero-filled buffer, 80 s of
+  // page faults in every `status`, resume and dry run of such a job.
+  std::vector<char> buf(rs * std::max<size_t>(1, (size_t(1) << 20) / rs));
   long long off = kHeaderSize;
   std::vector<double> payload(h.payload);
   if (lseek(fd, off, SEEK_SET) < 0) return off;

@@ -143,6 +143,19 @@ class CancelTest(TempDirTest):
         self.assertEqual(p.returncode, 130, stderr)
         self.assertLess(dt, 2.0, "took %.2f s to stop after SIGINT" % dt)
         self.assertEqual(status_counts(out), {PENDING: 6})
+        # Its journal records are 2 MB (foothold histories): reading the stopped output for
+        # status and a dry run took 80 s and more (an 8 GB replay buffer); now a few seconds.
+        t0 = time.monotonic()
+        r = run(["status", out], timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("0 ok, 0 failed, 6 pending", r.stdout)
+        self.assertLess(time.monotonic() - t0, 10.0)
+        t0 = time.monotonic()
+        r = run(["run", "--dry-run", "jobs/aslip_fig14.ini", "-o", out], cwd=SOURCE_DIR,
+                timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("to do: 6 of 6 points", r.stdout)
+        self.assertLess(time.monotonic() - t0, 10.0)
 
     def test_second_signal_exits_at_once_with_the_journal_intact(self):
         # Two signals while the process is stopped are both delivered when it continues: the
