@@ -9,6 +9,9 @@ at max_step 1e-9); now:
   are stored, the slow one is pending in `hopstab status` (not journalled as a failure), and
   the printed resume command computes it; the resumed file equals an uninterrupted run
   (scripts/h5compare.py, /provenance aside);
+- the loops that never enter the engine stop as promptly: jobs/aslip_fig14.ini (foothold
+  planner, NLopt on the approximate map; SIGINT) and one fine moving-mass hop optimisation
+  (IPOPT's intermediate callback; SIGTERM: 5.0 s to stop without the callback);
 - a second signal ends the process at once (no final snapshot) with the journal intact;
 - integrator.wall_time_max = 1 s: the slow point is stored as wall_time_limit (fields NaN),
   the run completes in about a second, the cap is not part of the job's identity (a resume
@@ -156,6 +159,25 @@ class CancelTest(TempDirTest):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("to do: 6 of 6 points", r.stdout)
         self.assertLess(time.monotonic() - t0, 10.0)
+
+    def test_sigterm_stops_ipopt_within_two_seconds(self):
+        # One moving-mass hop optimisation with a fine transcription (n_flight = 400,
+        # n_stance = 300): about 10 s, nearly all inside IPOPT, whose intermediate callback
+        # is the only poll there.
+        out = self.path("mm.h5")
+        p = popen(["run", "jobs/moving_mass_table1.ini", "-j", "1", "-o", out, "--progress",
+                   "none", "--set", "analysis.n_clearances=1", "--set", "analysis.n_flight=400",
+                   "--set", "analysis.n_stance=300", "--set", "grid.model.springs=1"],
+                  cwd=SOURCE_DIR)
+        time.sleep(2.5)
+        self.assertIsNone(p.poll())
+        t0 = time.monotonic()
+        p.send_signal(signal.SIGTERM)
+        _stdout, stderr = p.communicate(timeout=60)
+        dt = time.monotonic() - t0
+        self.assertEqual(p.returncode, 143, stderr)
+        self.assertLess(dt, 2.0, "took %.2f s to stop after SIGTERM" % dt)
+        self.assertEqual(status_counts(out), {PENDING: 1})
 
     def test_second_signal_exits_at_once_with_the_journal_intact(self):
         # Two signals while the process is stopped are both delivered when it continues: the
