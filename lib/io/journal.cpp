@@ -50,12 +50,16 @@ long long Replay(int fd, const JournalHeader& h,
                  const std::function<void(const JournalRecord&)>& fn) {
   const size_t rs = 8 + 4 + 8 * size_t(h.payload) + 4;
   long long off = kHeaderSize;
-  // The buffer holds up to 4096 records but never more than the file: a header (CRC'd, yet
-  // anyone can write one) declaring 2^32 doubles per record once asked for 2^47 bytes here.
+  // The buffer holds about 1 MiB of whole records (at least one) but never more than the
+  // file: 4096 records of a large payload (aslip_fig14's foothold histories: 2 MB each) were
+  // an 8 GB zero-filled buffer, 80 s of page faults in every `status`, resume and dry run of
+  // such a job; and a header (CRC'd, yet anyone can write one) declaring 2^32 doubles per
+  // record once asked for 2^47 bytes here.
   struct stat st;
   if (fstat(fd, &st) != 0 || st.st_size < off || std::uint64_t(st.st_size - off) < rs) return off;
   const std::uint64_t whole = std::uint64_t(st.st_size - off) / rs;
-  std::vector<char> buf(rs * size_t(std::min<std::uint64_t>(4096, whole)));
+  const std::uint64_t per_mib = std::max<std::uint64_t>(1, (std::uint64_t(1) << 20) / rs);
+  std::vector<char> buf(rs * size_t(std::min<std::uint64_t>(per_mib, whole)));
   std::vector<double> payload(h.payload);
   if (lseek(fd, off, SEEK_SET) < 0) return off;
   size_t have = 0;
