@@ -12,6 +12,7 @@
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "io/lock.hpp"
+#include "io/side_files.hpp"
 #include "jobs/run_summary.hpp"
 #include "jobs/sweep_state.hpp"
 
@@ -115,7 +116,8 @@ void InspectOne(const std::string& path) {
   io::ResultData D;
   io::Provenance P;
   std::uint64_t jr = 0;
-  jobs::LoadSweep(path, &L, &D, &P, &jr);
+  const std::string real = io::RealOutputPath(path);  // side files sit beside a link's target
+  jobs::LoadSweep(real, &L, &D, &P, &jr);
   std::cout << path << ": job " << L.job_name << " (hash " << L.job_hash << "), analysis "
             << L.analysis << ", model " << L.model;
   if (L.shard_count) std::cout << ", shard " << L.shard_index << "/" << L.shard_count;
@@ -143,7 +145,7 @@ void InspectOne(const std::string& path) {
   }
   PrintCounts(D, std::cout);
   if (jr)
-    std::cout << "(" << jr << " points from the journal " << path
+    std::cout << "(" << jr << " points from the journal " << real
               << ".journal not yet in the snapshot)\n";
   if (P.text.count("state"))
     std::cout << "state: " << P.text["state"] << ", updated " << P.text["updated_utc"] << "\n";
@@ -159,7 +161,8 @@ StatusRow StatusOne(const std::string& path) {
   io::ResultData D;
   io::Provenance P;
   std::uint64_t jr = 0;
-  jobs::LoadSweep(path, &L, &D, &P, &jr);
+  const std::string real = io::RealOutputPath(path);  // side files sit beside a link's target
+  jobs::LoadSweep(real, &L, &D, &P, &jr);
   std::cout << path << ": job " << L.job_name << ", hash " << L.job_hash;
   if (L.shard_count) std::cout << ", shard " << L.shard_index << "/" << L.shard_count;
   std::cout << "\n";
@@ -167,7 +170,7 @@ StatusRow StatusOne(const std::string& path) {
   std::uint64_t pending = 0;
   for (auto s : D.status) pending += Outcome(s) == Outcome::kPending;
   const bool running = io::OutputLock::IsHeld(path);
-  auto prog = ReadProgress(path + ".progress");
+  auto prog = ReadProgress(real + ".progress");
   std::string state = running ? "running" : (pending == 0 ? "complete" : "stopped (resumable)");
   std::cout << "state: " << state;
   // The progress file is advisory (and anyone may have written it): a value that is not a

@@ -27,8 +27,8 @@ int Merge(const std::vector<std::string>& argv) {
   const std::vector<std::string> args =
       vm.count("files") ? vm["files"].as<std::vector<std::string>>() : std::vector<std::string>{};
   if (args.size() < 2) throw ConfigError("", "", "usage: hopstab merge OUT.h5 SHARD.h5 ...");
-  const std::string out = args[0];
-  if (out.empty()) throw ConfigError("", "OUT.h5", "empty output path");
+  if (args[0].empty()) throw ConfigError("", "OUT.h5", "empty output path");
+  const std::string out = io::RealOutputPath(args[0]);  // a symlink's target, as `run` writes
   // The output's lock, as `run` takes it: of two merges into one output (the "last array task
   // merges" pattern) or a merge and a run, one writes and the other exits 4. The existence
   // check is made under the lock, so the loser cannot overwrite the winner's file.

@@ -87,4 +87,18 @@ int OpenSideFile(const std::string& path, int extra_flags) {
   return fd;
 }
 
+std::string RealOutputPath(const std::string& output) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p = output;
+  // Link by link (the target may not exist yet: a dangling link names the file to create);
+  // a loop is left to the open that follows, which fails with ELOOP and names the file.
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    const fs::path t = fs::read_symlink(p, ec);
+    if (ec || t.empty()) return output;
+    p = t.is_absolute() ? t : p.parent_path() / t;
+  }
+  return p.lexically_normal().string();
+}
+
 }  // namespace hopstab::io

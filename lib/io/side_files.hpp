@@ -35,6 +35,13 @@ std::string CreateUniqueTemp(const std::string& base);
 // Returns how many were removed; errors are ignored (the files are only clutter).
 int RemoveStaleTemps(const std::string& base);
 
+// The path an output is really written at: `output` itself, or the target of a symlink named
+// `output` (resolved through every link). The snapshot is renamed into place, which would
+// replace a link by a regular file beside the link's target (whose lock a run through the
+// real path takes), so a run through the link and one through the target wrote different
+// files under one lock. Every side file then sits beside the real file too.
+std::string RealOutputPath(const std::string& output);
+
 // Opens (creating if absent) a side file for reading and writing, refusing a symlink or
 // anything that is not a regular file. Returns the fd; throws RuntimeFailure naming the file
 // (CreateError, with the errno, when the open itself failed).

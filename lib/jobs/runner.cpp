@@ -91,7 +91,7 @@ std::string OutputPath(const JobSpec& job, const RunOptions& opt) {
 
 int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::ostream& err) {
   const auto t_start = Clock::now();
-  const std::string output = OutputPath(job, opt);
+  const std::string output = io::RealOutputPath(OutputPath(job, opt));  // a symlink's target
   const OutputPaths paths(output);
   const int threads =
       opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));

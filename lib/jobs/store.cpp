@@ -95,8 +95,9 @@ io::ResultData AlignFields(const io::ResultLayout& to, const io::ResultLayout& f
 
 ResultStore::~ResultStore() { StopThread(); }
 
-void ResultStore::Open(const std::string& output, const io::ResultLayout& layout,
+void ResultStore::Open(const std::string& output_as_given, const io::ResultLayout& layout,
                        const StoreOptions& opt, ProvenanceFn provenance) {
+  const std::string output = io::RealOutputPath(output_as_given);  // a symlink's target
   const OutputPaths paths(output);
   output_ = output;
   journal_path_ = paths.journal;
