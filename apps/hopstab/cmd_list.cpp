@@ -216,10 +216,12 @@ std::string Reference() {
   MarkdownKeys(out, jobs::JobKeys());
   out << "## [grid]\n\n"
          "`mode = cartesian | zip | random` (default cartesian); `samples = N` (random mode).\n"
-         "Every other key is an axis over a `[model]` or `[analysis]` key: `model.KEY = "
-         "linspace(a, b, n) UNIT`,\n`analysis.KEY = v1, v2, v3 UNIT`, `model.KEY = uniform(a, "
-         "b) UNIT` (random mode), or a list of\nchoice words for an enumerated key. Axis "
-         "values are checked against the key's range and\ndimension.\n\n";
+         "Every other key is an axis over a `[model]`, `[analysis]` or `[integrator]` key: "
+         "`model.KEY = linspace(a, b, n) UNIT`,\n`analysis.KEY = v1, v2, v3 UNIT`, "
+         "`integrator.rtol = 1e-6, 1e-8, 1e-10`, `model.KEY = uniform(a, b) UNIT`\n(random "
+         "mode), or a list of choice words for an enumerated key. Axis values are checked "
+         "against the\nkey's range and dimension. The last axis varies fastest (the "
+         "`stability` analysis' warm starts and\nboundaries run along it).\n\n";
   out << "## [integrator]\n\n";
   MarkdownKeys(out, hybrid::IntegratorOptions::Table());
   out << "## [model]\n\n`name` is one of the models below; the other keys are the model's.\n\n";

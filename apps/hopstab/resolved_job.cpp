@@ -60,11 +60,13 @@ std::string ResolvedJobText(const jobs::JobSpec& job) {
   out << "journal_sync_seconds = " << ShortestText(job.journal_sync_seconds) << " s\n";
   out << "snapshot_seconds = " << ShortestText(job.snapshot_seconds) << " s\n";
   out << "chunk = " << job.chunk << "\n";
-  std::set<std::string> m_axes, a_axes;
-  for (const jobs::Axis& a : job.grid.axes) (a.section == "model" ? m_axes : a_axes).insert(a.name);
+  std::set<std::string> m_axes, a_axes, i_axes;
+  for (const jobs::Axis& a : job.grid.axes)
+    (a.section == "model" ? m_axes : a.section == "analysis" ? a_axes : i_axes).insert(a.name);
   Section(out, job, "model", job.model->params, job.model_params, m_axes);
   Section(out, job, "analysis", job.analysis->params(*job.model), job.analysis_params, a_axes);
-  Section(out, job, "integrator", hybrid::IntegratorOptions::Table(), job.integrator_params, {});
+  Section(out, job, "integrator", hybrid::IntegratorOptions::Table(), job.integrator_params,
+          i_axes);
   out << "\n[grid]\n";
   out << "mode = "
       << (job.grid.mode == jobs::GridMode::kCartesian ? "cartesian"

@@ -39,6 +39,8 @@ struct FieldSpec {
   }
 };
 
+class GridLine;
+
 // Everything one point needs: its model (built from this point's parameters), the analysis
 // parameters of this point ([analysis] keys, with grid overrides applied) and the options.
 struct PointContext {
@@ -51,6 +53,49 @@ struct PointContext {
   // no cast, docs/CONTRACTS.md). Null in contexts without a job.
   const ParamSet* model_params = nullptr;
   const hybrid::IntegratorOptions* integrator = nullptr;
+  // The grid line through this point along the fastest axis (warm starts and boundaries of
+  // `stability`); null outside a job's sweep.
+  GridLine* line = nullptr;
+};
+
+// What an analysis keeps between the points one worker evaluates (stability's neighbour
+// cache). Owned by the worker's GridLine; the analysis defines the subclass.
+struct LineScratch {
+  virtual ~LineScratch() = default;
+};
+
+// The grid line through a point along the grid's fastest-varying axis: the last axis of a
+// cartesian grid, the whole point list of a zip or random grid. Position k of the line is
+// grid index LineStart() + k. One per worker thread (the job's point evaluator implements
+// it), so a worker may carry state from point to point; a point's result must still depend
+// only on the job and its index, so what an analysis carries must be exactly what it would
+// recompute (docs/ARCHITECTURE.md "Determinism").
+class GridLine {
+ public:
+  virtual ~GridLine() = default;
+  virtual std::uint64_t LineStart() const = 0;
+  virtual std::uint64_t Position() const = 0;  // of the point being evaluated
+  virtual std::uint64_t Length() const = 0;
+  // The fast axis' SI value at position k.
+  virtual double Value(std::uint64_t k) const = 0;
+  // Calls f with the context of position k of this line (another grid point: its model,
+  // parameters and options, built as for its own evaluation), or of the fast axis set to an
+  // arbitrary value v (between grid values: boundary location; only for a numeric [model] or
+  // [analysis] axis of a cartesian grid, see AnalysisEntry::check_grid). A point that cannot
+  // be built (a model refusing the parameters) gives kInvalidPoint without calling f.
+  using PointFn = std::function<Status(const PointContext&)>;
+  virtual Status AtPosition(std::uint64_t k, const PointFn& f) = 0;
+  virtual Status AtValue(double v, const PointFn& f) = 0;
+
+  std::unique_ptr<LineScratch> scratch;
+};
+
+// What LoadJob tells an analysis about the grid's fastest axis (AnalysisEntry::check_grid).
+struct FastAxis {
+  bool cartesian = true;  // false: zip or random (the line is the point list)
+  std::string key;        // "model.r_vpp"; "" for a grid without axes
+  bool numeric = false;   // a [model] or [analysis] key that takes any value between its grid
+                          // values (not an enumerated or integer key, not [integrator])
 };
 
 // A point's output buffer seen through its fields: every write names its field and is
@@ -119,6 +164,10 @@ struct AnalysisEntry {
   unsigned needs_outputs = 0;  // bit set over models::StandardOutput
   // The package that owns the analysis (set by the package registry), "" for generic ones.
   std::string package = {};
+  // Optional: refuses a grid the job's [analysis] values cannot use (stability's boundaries
+  // need a numeric fastest axis); throws ConfigError naming the key.
+  std::function<void(const ParamSet& base, const FastAxis& fast, const std::string& file)>
+      check_grid = {};
 };
 
 // The generic analyses (analyses/registry.cpp); with the package-owned ones they form

@@ -2,16 +2,37 @@
 
 #include <algorithm>
 
+#include "analyses/stability_line.hpp"
 #include "common/errors.hpp"
-#include "poincare/eigen.hpp"
-#include "poincare/fixed_point.hpp"
 
 namespace hopstab::analyses {
 namespace {
-// The [analysis] key `pin`: index 0 = the model's own choice, i + 1 = state component i.
-std::vector<int> Pinned(const models::Model& m, double pin) {
-  if (pin == 0.0) return m.DefaultPinned();
-  return {int(pin) - 1};
+LineOptions LineOptionsFrom(const ParamSet& p) {
+  LineOptions o;
+  o.warm = p.Get("warm_start") == 1.0;
+  o.block = std::uint64_t(p.Get("warm_block"));
+  o.boundaries = p.Get("boundaries") == 1.0;
+  o.boundary = poincare::BoundaryOptions::FromParams(p);
+  return o;
+}
+
+// Boundaries are located by moving the fastest axis between its grid values: it must be a
+// numeric [model] or [analysis] key of a cartesian grid.
+void CheckGrid(const ParamSet& base, const FastAxis& fast, const std::string& file) {
+  if (base.Get("boundaries") != 1.0) return;
+  std::string why;
+  if (!fast.cartesian)
+    why = "a zip or random grid has no grid lines";
+  else if (fast.key.empty())
+    why = "the grid has no axes";
+  else if (!fast.numeric)
+    why = "the fastest axis " + fast.key +
+          " is not a numeric [model] or [analysis] key (enumerated, integer or [integrator])";
+  if (!why.empty())
+    throw ConfigError(file, "analysis.boundaries",
+                      "boundaries = 1 needs a cartesian grid whose last (fastest) axis is a "
+                      "numeric model or analysis key: " +
+                          why + "; put such an axis last or set boundaries = 0");
 }
 
 std::string Names(const models::Model& m, const std::vector<int>& idx) {
@@ -50,8 +71,9 @@ void CheckPin(const models::Model& probe, const ParamSet& base, const std::strin
 }
 }  // namespace
 
-StabilityAnalysis::StabilityAnalysis(const models::Model& probe, const poincare::NewtonOptions& opt)
-    : opt_(opt) {
+StabilityAnalysis::StabilityAnalysis(const models::Model& probe, const poincare::NewtonOptions& opt,
+                                     const LineOptions& line)
+    : opt_(opt), line_(line) {
   n_ = probe.State().size();
   n_eff_ = n_ - probe.DefaultPinned().size();
   std::vector<std::string> names;
@@ -87,48 +109,82 @@ StabilityAnalysis::StabilityAnalysis(const models::Model& probe, const poincare:
                      {n_},
                      {"state"},
                      {names}});
+  if (line_.warm)
+    fields_.push_back({"newton_start",
+                       "1",
+                       "where Newton started: 0 = the job's guess (first point of a warm-start "
+                       "block), 1 = the fixed point of the previous point along the fastest axis, "
+                       "2 = the job's guess after the warm start failed",
+                       {}});
+  if (line_.boundaries) {
+    fields_.push_back({"boundary_offset",
+                       "1",
+                       "stability boundary (lambda_max = 1) between this point and the next along "
+                       "the fastest axis, as the fraction of the way there (x + offset dx); NaN "
+                       "when lambda_max - 1 keeps its sign or either point failed",
+                       {}});
+    fields_.push_back({"boundary_type",
+                       "1",
+                       "the boundary's type: 1 fold (eigenvalue +1), -1 period doubling (-1), 2 "
+                       "Neimark-Sacker (complex pair), 0 a jump (no continuous crossing: another "
+                       "branch, or the solver failed inside the bracket)",
+                       {}});
+    fields_.push_back({"boundary_eig_re",
+                       "1",
+                       "the critical (largest effective) eigenvalue at the boundary, real part",
+                       {}});
+    fields_.push_back({"boundary_eig_im", "1", "the critical eigenvalue, imaginary part", {}});
+    fields_.push_back(
+        {"boundary_solves", "1", "fixed-point solves spent locating the boundary", {}});
+  }
 }
 
 Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
   const models::Model& m = ctx.model;
-  const models::Vec u = m.NominalInput();
-  const std::vector<int> pinned = Pinned(m, ctx.params.Get("pin"));
-  poincare::FixedPointResult fp =
-      poincare::FindFixedPoint(m, InitialState(m, ctx.params), u, pinned, opt_);
-  if (!fp.status.ok()) return fp.status;  // every field NaN, never the guess (Analysis::Run)
+  // Along a grid line (warm starts, boundaries) the point is solved by the line's rule and
+  // cached for its neighbours; alone, from the job's guess (the same computation when cold).
+  const bool on_line = ctx.line && (line_.warm || line_.boundaries);
+  SolvedPoint alone;
+  if (!on_line) alone = SolvePoint(ctx, nullptr, opt_);
+  const SolvedPoint& sp = on_line ? SolveOnLine(ctx, ctx.line->Position(), opt_, line_) : alone;
+  if (!sp.status.ok()) return sp.status;  // every field NaN, never the guess (Analysis::Run)
+  const poincare::FixedPointResult& fp = sp.fp;
   const FieldSpan pin_field = out["pinned"];
   for (size_t i = 0; i < n_; ++i) pin_field[i] = 0.0;
-  for (int i : pinned) pin_field[size_t(i)] = 1.0;
+  for (int i : sp.pinned) pin_field[size_t(i)] = 1.0;
   for (size_t i = 0; i < n_; ++i) out["fp_" + m.State()[i].name].Set(fp.s[i]);
   out["newton_iterations"].Set(fp.iterations);
   out["residual"].Set(fp.residual);
-  // Newton with exact Jacobians already has dF/ds at s* (same variational map); otherwise
-  // central differences (or the exact map, if Newton did not need an iteration's Jacobian).
-  poincare::JacobianResult jr;
-  if (fp.jacobian.size() > 0) {
-    jr.status = Status::Ok();
-    jr.A = fp.jacobian;
-  } else {
-    jr = poincare::MapJacobian(m, fp.s, u, opt_.fd_step, false, opt_.jacobian);
-  }
-  if (!jr.status.ok()) return jr.status;
   const FieldSpan jac = out["jacobian"];
   for (size_t i = 0; i < n_; ++i)
-    for (size_t j = 0; j < n_; ++j) jac[i * n_ + j] = jr.A(i, j);
-  poincare::Spectrum sp = poincare::ComputeSpectrum(jr.A, m.NeutralLeftVectors(fp.s, u));
+    for (size_t j = 0; j < n_; ++j) jac[i * n_ + j] = sp.J(i, j);
+  const poincare::Spectrum& spec = sp.spectrum;
   const FieldSpan re = out["eig_re"], im = out["eig_im"];
   for (size_t i = 0; i < n_; ++i) {
-    re[i] = sp.all[i].real();
-    im[i] = sp.all[i].imag();
+    re[i] = spec.all[i].real();
+    im[i] = spec.all[i].imag();
   }
   // Fewer effective eigenvalues than n_eff_ (a deflation that removed more) stay NaN.
   const FieldSpan ere = out["eig_eff_re"], eim = out["eig_eff_im"];
-  for (size_t i = 0; i < n_eff_ && i < size_t(sp.effective.size()); ++i) {
-    ere[i] = sp.effective[i].real();
-    eim[i] = sp.effective[i].imag();
+  for (size_t i = 0; i < n_eff_ && i < size_t(spec.effective.size()); ++i) {
+    ere[i] = spec.effective[i].real();
+    eim[i] = spec.effective[i].imag();
   }
-  out["lambda_max"].Set(sp.lambda_max);
-  out["stable"].Set(sp.lambda_max < 1.0 - opt_.stability_margin ? 1.0 : 0.0);
+  out["lambda_max"].Set(spec.lambda_max);
+  out["stable"].Set(spec.lambda_max < 1.0 - opt_.stability_margin ? 1.0 : 0.0);
+  if (line_.warm) out["newton_start"].Set(double(int(sp.start)));
+  if (line_.boundaries && on_line) {
+    const poincare::Boundary b = BoundaryToRight(ctx, opt_, line_);
+    if (!std::isnan(b.value)) {
+      const std::uint64_t k = ctx.line->Position();
+      const double x0 = ctx.line->Value(k), x1 = ctx.line->Value(k + 1);
+      out["boundary_offset"].Set((b.value - x0) / (x1 - x0));
+      out["boundary_type"].Set(double(int(b.type)));
+      out["boundary_eig_re"].Set(b.critical.real());
+      out["boundary_eig_im"].Set(b.critical.imag());
+    }
+    out["boundary_solves"].Set(b.evals);
+  }
   return Status::Ok();
 }
 
@@ -148,13 +204,44 @@ AnalysisEntry StabilityAnalysis::Entry() {
                             .Default(0)
                             .Choices(words));
             for (const ParamSpec& p : poincare::NewtonOptions::Table()) t.push_back(p);
+            // Warm starts and boundaries along the fastest axis (issue 17, stability_line.hpp).
+            t.push_back(ParamSpec::Real("warm_start", "",
+                                        "where Newton starts: none = the job's guess at every "
+                                        "point; neighbour = the fixed point of the previous "
+                                        "point along the fastest axis, in blocks of warm_block "
+                                        "points that each start from the guess (deterministic "
+                                        "whatever the threads, shards or resume; the guess "
+                                        "again where the warm start fails); stored in "
+                                        "newton_start")
+                            .Default(0)
+                            .Choices({"none", "neighbour"}));
+            t.push_back(ParamSpec::Real("warm_block", "1",
+                                        "points per warm-start block along the fastest axis")
+                            .Default(16)
+                            .AtLeast(1)
+                            .AtMost(1e9)
+                            .Integer());
+            t.push_back(ParamSpec::Real("boundaries", "1",
+                                        "1: locate the stability boundary (lambda_max = 1) "
+                                        "between neighbours along the fastest axis and its type "
+                                        "(fold, period doubling, Neimark-Sacker): fields "
+                                        "boundary_*")
+                            .Default(0)
+                            .AtLeast(0)
+                            .AtMost(1)
+                            .Integer());
+            for (const ParamSpec& p : poincare::BoundaryOptions::Table()) t.push_back(p);
             return t;
           },
           [](const ParamSet& base, const models::Model& probe, const std::string& file) {
             CheckPin(probe, base, file);
-            return std::unique_ptr<Analysis>(
-                new StabilityAnalysis(probe, poincare::NewtonOptions::FromParams(base)));
-          }};
+            return std::unique_ptr<Analysis>(new StabilityAnalysis(
+                probe, poincare::NewtonOptions::FromParams(base), LineOptionsFrom(base)));
+          },
+          {},
+          0,
+          "",
+          CheckGrid};
 }
 
 }  // namespace hopstab::analyses

@@ -66,11 +66,11 @@ Axis ParseAxis(const std::string& file, const std::string& key, const std::strin
   a.key = key;
   const size_t dot = key.find('.');
   if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
-    throw ConfigError(file, where, "an axis key must be model.KEY or analysis.KEY");
+    throw ConfigError(file, where, "an axis key must be model.KEY, analysis.KEY or integrator.KEY");
   a.section = key.substr(0, dot);
   a.name = key.substr(dot + 1);
-  if (a.section != "model" && a.section != "analysis")
-    throw ConfigError(file, where, "an axis key must be model.KEY or analysis.KEY");
+  if (a.section != "model" && a.section != "analysis" && a.section != "integrator")
+    throw ConfigError(file, where, "an axis key must be model.KEY, analysis.KEY or integrator.KEY");
   a.spec = Trim(text);
   std::string body = a.spec;
   std::string fn;

@@ -1,9 +1,10 @@
-// The parameter grid of a job: axes over [model] or [analysis] keys, combined as a cartesian
-// product (default), zipped lists, or seeded random samples.
+// The parameter grid of a job: axes over [model], [analysis] or [integrator] keys, combined as a
+// cartesian product (default), zipped lists, or seeded random samples.
 //
 // Axis syntax in [grid] (values converted to SI; the unit may follow the closing bracket):
 //   model.theta_td = linspace(100, 130, 31) deg
 //   analysis.xdot  = 1, 2, 3.5
+//   integrator.rtol = 1e-6, 1e-8, 1e-10  (a tolerance-convergence study in one job)
 //   model.gamma    = uniform(20, 200)          (random mode only; needs `samples = N`)
 // Point order: row-major over the axes in file order (the last axis varies fastest).
 #pragma once
@@ -18,7 +19,7 @@ enum class GridMode { kCartesian, kZip, kRandom };
 
 struct Axis {
   std::string key;             // "model.theta_td"
-  std::string section;         // "model"
+  std::string section;         // "model", "analysis" or "integrator"
   std::string name;            // "theta_td"
   std::string spec;            // the text as written (for provenance)
   std::string unit;            // unit as written ("deg"), "" if none

@@ -305,7 +305,14 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   job.grid.mode = gm ? ParseGridMode(gm->file, gm->value) : GridMode::kCartesian;
   job.grid.seed = job.seed;
   const ParamTable analysis_table = job.analysis->params(*job.model);
-  std::map<std::string, double> model_first, analysis_first;
+  std::map<std::string, double> model_first, analysis_first, integrator_first;
+  // The table an axis' key belongs to ([integrator] keys are axes too: a tolerance study).
+  auto table_of = [&](const std::string& section) -> const ParamTable* {
+    if (section == "model") return &job.model->params;
+    if (section == "analysis") return &analysis_table;
+    if (section == "integrator") return &hybrid::IntegratorOptions::Table();
+    return nullptr;
+  };
   for (const IniEntry* e : doc.Section("grid")) {
     if (e->key == "mode") continue;
     if (e->key == "samples") {
@@ -318,9 +325,8 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     const size_t dot = e->key.find('.');
     const std::string section = dot == std::string::npos ? "" : e->key.substr(0, dot);
     const std::string name = dot == std::string::npos ? "" : e->key.substr(dot + 1);
-    const ParamSpec* spec = nullptr;
-    if (section == "model" || section == "analysis")
-      spec = FindParam(section == "model" ? job.model->params : analysis_table, name);
+    const ParamTable* table = table_of(section);
+    const ParamSpec* spec = table ? FindParam(*table, name) : nullptr;
     const bool enumerated = spec && !spec->choices.empty();
     Axis a = enumerated ? ChoiceAxis(*e, *spec, job.grid.mode)
                         : ParseAxis(e->file, e->key, e->value, job.grid.mode, job.max_points);
@@ -330,9 +336,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     const std::string bad_unit =
         enumerated
             ? ""
-            : UnitProblem(a.unit, *spec,
-                          UnitsFor(*spec, section == "model" ? job.model->params : analysis_table,
-                                   doc, section, job.model->state));
+            : UnitProblem(a.unit, *spec, UnitsFor(*spec, *table, doc, section, job.model->state));
     if (!bad_unit.empty()) throw ConfigError(e->file, "grid." + e->key, bad_unit);
     for (double v : a.values) {
       std::string why = spec->Check(v);
@@ -347,7 +351,9 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     for (const Axis& b : job.grid.axes)
       if (b.key == a.key) throw ConfigError(e->file, "grid." + e->key, "duplicate axis");
     const double first = job.grid.mode == GridMode::kRandom ? a.lo : a.values.front();
-    (a.section == "model" ? model_first : analysis_first)[a.name] = first;
+    (a.section == "model"      ? model_first
+     : a.section == "analysis" ? analysis_first
+                               : integrator_first)[a.name] = first;
     job.grid.axes.push_back(std::move(a));
   }
   if (job.grid.mode == GridMode::kRandom && job.grid.samples == 0)
@@ -376,13 +382,26 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   job.analysis_params =
       ResolveSection(doc, "analysis", analysis_table, {}, analysis_first, path, job.model->state);
   job.integrator_params = ResolveSection(doc, "integrator", hybrid::IntegratorOptions::Table(), {},
-                                         {}, path, job.model->state);
+                                         integrator_first, path, job.model->state);
   job.integrator = hybrid::IntegratorOptions::FromParams(job.integrator_params);
 
   // The model and analysis must accept the base point (catches invalid combinations now).
   std::unique_ptr<models::Model> probe = MakeModel(job, job.model_params);
   const std::unique_ptr<analyses::Analysis> base =
       job.analysis->make(job.analysis_params, *probe, path);
+  if (job.analysis->check_grid) {
+    // What the analysis may need of the grid's fastest axis (stability's boundaries).
+    analyses::FastAxis fast;
+    fast.cartesian = job.grid.mode == GridMode::kCartesian;
+    if (!job.grid.axes.empty()) {
+      const Axis& last = job.grid.axes.back();
+      fast.key = last.key;
+      const ParamSpec* spec =
+          last.section == "integrator" ? nullptr : FindParam(*table_of(last.section), last.name);
+      fast.numeric = spec && spec->choices.empty() && !spec->integer;
+    }
+    job.analysis->check_grid(job.analysis_params, fast, path);
+  }
   // An analysis is built once per job and its fields are laid out from the [analysis] values,
   // so no [analysis] axis value may need larger fields (a longer history, say) than those: an
   // analysis that supports such an axis treats the [analysis] value as the capacity.
@@ -431,11 +450,12 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     for (const auto& [k, v] : ps.values())
       if (!axis_keys.count(k)) lines.push_back(sec + "." + k + " = " + Num17(v));
   };
-  std::set<std::string> m_axes, a_axes;
-  for (const Axis& a : job.grid.axes) (a.section == "model" ? m_axes : a_axes).insert(a.name);
+  std::set<std::string> m_axes, a_axes, i_axes;
+  for (const Axis& a : job.grid.axes)
+    (a.section == "model" ? m_axes : a.section == "analysis" ? a_axes : i_axes).insert(a.name);
   add("model", job.model_params, m_axes);
   add("analysis", job.analysis_params, a_axes);
-  add("integrator", job.integrator_params, {});
+  add("integrator", job.integrator_params, i_axes);
   lines.push_back("grid.mode = " + std::string(job.grid.mode == GridMode::kCartesian ? "cartesian"
                                                : job.grid.mode == GridMode::kZip     ? "zip"
                                                                                      : "random"));
@@ -452,6 +472,11 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
 
 std::unique_ptr<models::Model> MakeModel(const JobSpec& job, const ParamSet& model_params) {
   return job.model->make(model_params, job.integrator, job.file);
+}
+
+std::unique_ptr<models::Model> MakeModel(const JobSpec& job, const ParamSet& model_params,
+                                         const hybrid::IntegratorOptions& integrator) {
+  return job.model->make(model_params, integrator, job.file);
 }
 
 }  // namespace hopstab::jobs

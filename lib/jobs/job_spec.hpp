@@ -57,7 +57,10 @@ std::string Fnv1a64Hex(const std::string& text);
 // Lines of `a` not in `b` and vice versa, as "- line" / "+ line" (for the exit-4 message).
 std::vector<std::string> DiffCanonical(const std::string& a, const std::string& b);
 
-// Builds the model for one point from its parameter values.
+// Builds the model for one point from its parameter values (and its integrator options,
+// which [integrator] grid axes change per point; default: the job's).
 std::unique_ptr<models::Model> MakeModel(const JobSpec& job, const ParamSet& model_params);
+std::unique_ptr<models::Model> MakeModel(const JobSpec& job, const ParamSet& model_params,
+                                         const hybrid::IntegratorOptions& integrator);
 
 }  // namespace hopstab::jobs

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <ostream>
 
 #include "common/errors.hpp"
@@ -10,13 +11,28 @@
 namespace hopstab::jobs {
 namespace {
 
-class JobEvaluator : public PointEvaluator {
+// The parameters of one point (grid values applied to the job's base values) and the model
+// built from them, cached while the model's inputs ([model] and [integrator] axis values)
+// repeat.
+struct PointState {
+  ParamSet model_params, analysis_params, integrator_params;
+  hybrid::IntegratorOptions integrator;
+  std::vector<double> key, model_key;  // model inputs of this point / of the cached model
+  std::unique_ptr<models::Model> model;
+};
+
+class JobEvaluator : public PointEvaluator, public analyses::GridLine {
  public:
   JobEvaluator(const JobSpec& job, const analyses::Analysis& analysis,
                const io::ResultLayout& layout, std::ostream& err)
       : job_(job), analysis_(analysis), err_(err) {
-    model_params_ = job.model_params;
-    analysis_params_ = job.analysis_params;
+    for (PointState* p : {&main_, &other_}) {
+      p->model_params = job.model_params;
+      p->analysis_params = job.analysis_params;
+      p->integrator_params = job.integrator_params;
+      p->integrator = job.integrator;
+    }
+    for (const Axis& a : job.grid.axes) has_integrator_axis_ |= a.section == "integrator";
     // The layout stores run-dependent fields last; the analysis writes in its own order.
     const auto& fields = analysis.Fields();
     size_t total = 0;
@@ -36,6 +52,12 @@ class JobEvaluator : public PointEvaluator {
     }
     if (identity) segments_.clear();
     scratch_.assign(total, 0.0);
+    // The grid line along the fastest axis (analyses::GridLine): a cartesian grid's last
+    // axis, or a zip / random grid's whole point list.
+    const auto& axes = job.grid.axes;
+    line_length_ = job.grid.mode == GridMode::kCartesian
+                       ? (axes.empty() ? 1 : axes.back().values.size())
+                       : job.grid.Size();
   }
 
   Outcome Evaluate(std::uint64_t index, double* payload) override {
@@ -47,31 +69,77 @@ class JobEvaluator : public PointEvaluator {
     return o;
   }
 
+  // analyses::GridLine
+  std::uint64_t LineStart() const override { return index_ - Position(); }
+  std::uint64_t Position() const override { return index_ % line_length_; }
+  std::uint64_t Length() const override { return line_length_; }
+  double Value(std::uint64_t k) const override {
+    return job_.grid.axes.empty() ? 0.0
+                                  : job_.grid.Value(LineStart() + k, job_.grid.axes.size() - 1);
+  }
+  Status AtPosition(std::uint64_t k, const PointFn& f) override {
+    const std::uint64_t index = LineStart() + k;
+    if (index == index_) return f(Context(main_, index));
+    return AtPoint(index, std::nullopt, f);
+  }
+  Status AtValue(double v, const PointFn& f) override { return AtPoint(index_, v, f); }
+
  private:
-  Outcome Run(std::uint64_t index, double* out, size_t n) {
-    key_.clear();  // reused: no allocation per point
-    for (size_t a = 0; a < job_.grid.axes.size(); ++a) {
+  // Sets p's parameters to point `index`'s (the fastest axis to `fast` when given) and builds
+  // its model if its inputs changed. Throws ConfigError when the model refuses them.
+  void Prepare(PointState& p, std::uint64_t index, std::optional<double> fast) {
+    p.key.clear();  // reused: no allocation per point
+    const size_t n = job_.grid.axes.size();
+    for (size_t a = 0; a < n; ++a) {
       const Axis& ax = job_.grid.axes[a];
-      const double v = job_.grid.Value(index, a);
+      const double v = fast && a + 1 == n ? *fast : job_.grid.Value(index, a);
       if (ax.section == "model") {
-        model_params_.Set(ax.name, v);
-        key_.push_back(v);
+        p.model_params.Set(ax.name, v);
+        p.key.push_back(v);
+      } else if (ax.section == "integrator") {
+        p.integrator_params.Set(ax.name, v);
+        p.key.push_back(v);
       } else {
-        analysis_params_.Set(ax.name, v);
+        p.analysis_params.Set(ax.name, v);
       }
     }
+    if (!p.model || p.key != p.model_key) {
+      p.model.reset();
+      if (has_integrator_axis_)
+        p.integrator = hybrid::IntegratorOptions::FromParams(p.integrator_params);
+      p.model = MakeModel(job_, p.model_params, p.integrator);
+      p.model_key = p.key;
+    }
+  }
+
+  analyses::PointContext Context(PointState& p, std::uint64_t index) {
+    return analyses::PointContext{*p.model,
+                                  p.analysis_params,
+                                  index,
+                                  job_.seed,
+                                  &p.model_params,
+                                  &p.integrator,
+                                  static_cast<analyses::GridLine*>(this)};
+  }
+
+  Status AtPoint(std::uint64_t index, std::optional<double> fast, const PointFn& f) {
+    try {
+      Prepare(other_, index, fast);
+    } catch (const ConfigError& e) {
+      other_.model.reset();
+      return Status::Fail(Outcome::kInvalidPoint, e.what());
+    }
+    return f(Context(other_, index));
+  }
+
+  Outcome Run(std::uint64_t index, double* out, size_t n) {
+    index_ = index;
     std::fill(out, out + n, std::numeric_limits<double>::quiet_NaN());
     try {
-      if (!model_ || key_ != model_key_) {
-        model_.reset();
-        model_ = MakeModel(job_, model_params_);
-        model_key_ = key_;
-      }
-      analyses::PointContext ctx{*model_,   analysis_params_, index,
-                                 job_.seed, &model_params_,   &job_.integrator};
-      return analysis_.Run(ctx, out).code;
+      Prepare(main_, index, std::nullopt);
+      return analysis_.Run(Context(main_, index), out).code;
     } catch (const ConfigError&) {
-      model_.reset();
+      main_.model.reset();
       return Outcome::kInvalidPoint;
     } catch (const std::exception& e) {
       static std::once_flag once;
@@ -85,10 +153,11 @@ class JobEvaluator : public PointEvaluator {
   const JobSpec& job_;
   const analyses::Analysis& analysis_;
   std::ostream& err_;
-  ParamSet model_params_, analysis_params_;
-  std::vector<double> model_key_;  // model-axis values of the cached model
-  std::vector<double> key_;        // model-axis values of the current point
-  std::unique_ptr<models::Model> model_;
+  bool has_integrator_axis_ = false;
+  PointState main_;   // the point being evaluated
+  PointState other_;  // its neighbours and in-between values (GridLine)
+  std::uint64_t index_ = 0;
+  std::uint64_t line_length_ = 1;
   std::vector<std::pair<size_t, size_t>> segments_;  // per layout field: (analysis offset, size)
   std::vector<double> scratch_;
 };

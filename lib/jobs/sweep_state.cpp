@@ -33,7 +33,9 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
     ax.name = a.name;
     for (const Axis& b : job.grid.axes)
       if (&b != &a && b.name == a.name) ax.name = a.section + "_" + a.name;
-    const auto& table = a.section == "model" ? job.model->params : job.analysis->params(*job.model);
+    const ParamTable table = a.section == "model"        ? job.model->params
+                             : a.section == "integrator" ? hybrid::IntegratorOptions::Table()
+                                                         : job.analysis->params(*job.model);
     const ParamSpec* spec = FindParam(table, a.name);
     ax.units = spec ? spec->unit : "";
     ax.written_unit = a.unit;

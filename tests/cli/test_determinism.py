@@ -9,7 +9,15 @@ from outside), with interval snapshots every millisecond and one point per chunk
 killed run leaves both a snapshot holding points and a journal. The killed run uses one
 thread: with one point per chunk, two threads would run moving_mass_trajopt's two IPOPT
 solves at once, and MUMPS (libdmumps_seq) crashes on concurrent solves (a separate bug);
-the 2-thread reference and the resume cover the threads."""
+the 2-thread reference and the resume cover the threads.
+
+Warm starts (issue 17, lib/analyses/stability_line.hpp): a point's Newton run may start from
+its neighbour's fixed point, so its bytes depend on the neighbour's being computed by the same
+rule whichever worker, chunk, shard or run computes it. The smoke job
+slip_stability_warm (blocks of 4 along gamma, boundaries on) is one of the smoke jobs above;
+the second test splits it further: chunks of 1, 3 and 5 points on 2 threads (each chunk
+starting mid-block, so the worker recomputes the block's prefix), 3 shards (no shard holds a
+point's neighbour), and kills at several points of a block before resuming."""
 
 import glob
 import os
@@ -75,6 +83,45 @@ class DeterminismTest(TempDirTest):
                     self.assertTrue(os.path.exists(killed + ".journal"), "no journal left")
                 r = self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", killed])
                 self.same(killed, ref, "killed + resumed")
+
+    def test_warm_started_stability_across_chunks_shards_and_resume(self):
+        job = os.path.join(SOURCE_DIR, "jobs", "smoke", "slip_stability_warm.ini")
+        ref = self.path("warm.ref.h5")
+        self.run_ok(["run", job, "--threads", 1, "--quiet", "--output", ref,
+                     "--set", "job.chunk=100000"])
+        with h5py.File(ref, "r") as f:
+            start = f["results/newton_start"][...]
+            kinds = f["results/boundary_type"][...]
+        # The job exercises what it is meant to: warm starts inside blocks, guesses at the
+        # block starts (every 4th gamma), and located boundaries.
+        self.assertTrue((start[:, 0::4] == 0).all(), start)
+        self.assertTrue((start[:, 1::4] >= 1).all(), start)
+        self.assertGreater(int((kinds == kinds).sum()), 0, "no boundary located")
+        for chunk in (1, 3, 5):
+            out = self.path("warm.chunk%d.h5" % chunk)
+            self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", out,
+                         "--set", "job.chunk=%d" % chunk])
+            self.same(out, ref, "chunk %d on 2 threads" % chunk)
+        shards = []
+        for i in (1, 2, 3):
+            s = self.path("warm.shard%d.h5" % i)
+            self.run_ok(["run", job, "--threads", 2, "--quiet", "--shard", "%d/3" % i,
+                         "--set", "job.chunk=2", "--output", s])
+            shards.append(s)
+        merged = self.path("warm.merged.h5")
+        self.run_ok(["merge", merged] + shards)
+        self.same(merged, ref, "3 shards merged")
+        n = points(ref)
+        for after in (5, 18, n - 2):
+            killed = self.path("warm.killed%d.h5" % after)
+            env = dict(os.environ, HOPSTAB_TEST_KILL_AFTER_POINTS=str(after))
+            r = run(["run", job, "--threads", 1, "--quiet", "--output", killed,
+                     "--set", "job.snapshot_seconds=0.001", "--set", "job.chunk=1"],
+                    timeout=300, env=env)
+            self.assertEqual(r.returncode, -signal.SIGKILL, r.stdout + r.stderr)
+            self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", killed,
+                         "--set", "job.chunk=3"])
+            self.same(killed, ref, "killed after %d points + resumed" % after)
 
 
 if __name__ == "__main__":
