@@ -61,15 +61,14 @@ Boundary LocateBoundary(double pa, const BoundarySample& a, double pb, const Bou
   BoundarySample s0 = a, s1 = b;
   double w0 = a.g, w1 = b.g;
   int last = -1;
-  bool bisect = false;
   const double tol = opt.tol * std::fabs(pb - pa);
+  double prev = std::numeric_limits<double>::quiet_NaN();
   bool failed = false;
   while (std::fabs(x1 - x0) > tol && r.evals < opt.max_evals) {
-    const double width = std::fabs(x1 - x0);
     const double mid = 0.5 * (x0 + x1);
     double x = x1 - w1 * (x1 - x0) / (w1 - w0);
     const double lo = std::fmin(x0, x1), hi = std::fmax(x0, x1);
-    if (bisect || !(x > lo && x < hi)) x = mid;
+    if (!(x > lo && x < hi)) x = mid;
     BoundarySample s = solve(x);
     ++r.evals;
     if (!s.ok && x != mid && r.evals < opt.max_evals) {  // try the bracket's middle instead
@@ -99,7 +98,10 @@ Boundary LocateBoundary(double pa, const BoundarySample& a, double pb, const Bou
       if (last == 0) w1 *= 0.5;
       last = 0;
     }
-    bisect = std::fabs(x1 - x0) > 0.5 * width;
+    // Regula falsi narrows the bracket from one side, so its width can stay large while the
+    // iterates converge: successive iterates closer than tol also end the search.
+    if (std::fabs(x - prev) <= tol) break;
+    prev = x;
   }
   // The crossing: the linear zero of lambda_max - 1 on the final bracket (within it).
   r.value = s1.g == s0.g ? 0.5 * (x0 + x1) : x1 - s1.g * (x1 - x0) / (s1.g - s0.g);

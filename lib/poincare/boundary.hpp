@@ -66,9 +66,9 @@ bool Crosses(const BoundarySample& a, const BoundarySample& b, const BoundaryOpt
 // `solve` (the fixed point at a parameter value; it may remember the last solution to start
 // the next Newton run from, the order of calls being deterministic). The bracket always holds
 // the crossing: regula falsi with the Illinois modification (superlinear on a smooth
-// lambda_max) and a bisection step whenever a step does not halve the bracket, so it never
-// takes more than about twice the bisection's steps; a solver failure inside the bracket
-// bisects towards the last good end.
+// lambda_max: Dowell & Jarratt 1971), a bisection step where the interpolated point leaves
+// the bracket or its solve fails; it ends when the bracket, or the last step, is narrower than
+// opt.tol times |pb - pa|.
 Boundary LocateBoundary(double pa, const BoundarySample& a, double pb, const BoundarySample& b,
                         const std::function<BoundarySample(double)>& solve,
                         const BoundaryOptions& opt);

@@ -2,7 +2,10 @@
 
 draw(h5file, out_png): reads /results/lambda_max and /results/status of a `stability` job on
 the `tslip` model whose grid has the axes model.k_tilde (optional), model.mu, model.r_vpp.
-Unstable points (lambda_max >= 1) are drawn in grey, failed points in white.
+Unstable points (lambda_max >= 1) are drawn in grey, failed points in white. With
+`boundaries = 1` (issue 17) the located stability boundaries are drawn over the map, one
+marker per crossing by type (fold, period doubling, Neimark-Sacker; figlib/boundaries.py);
+without them, the lambda_max = 1 contour of the grid values.
 """
 import matplotlib
 
@@ -25,6 +28,7 @@ import os as _os  # noqa: E402
 import sys as _sys  # noqa: E402
 _sys.path.insert(0, _os.path.dirname(_os.path.abspath(__file__)))
 import hopstab_h5 as hh  # noqa: E402
+import boundaries as bd  # noqa: E402
 
 
 def fits(f):
@@ -54,6 +58,9 @@ def draw(h5file, out_png):
     mu = axes[idx["mu"]][1]
     rv = axes[idx["r_vpp"]][1]
     n = lam.shape[0]
+    # Boundaries need r_vpp as the fastest axis (the crossing lies along it).
+    bnd = bd.points(f, rv) if bd.has_boundaries(f) and order == [0, 1, 2][:len(order)] \
+        and keys[-1].split(".")[-1] == "r_vpp" else None
     fig, axs = plt.subplots(1, n, figsize=(4.2 * n + 1, 4.0), squeeze=False, sharey=True)
     cmap = plt.get_cmap("viridis").copy()
     cmap.set_over("0.75")
@@ -67,7 +74,17 @@ def draw(h5file, out_png):
         z = np.where(status[i] == 0, lam[i], np.nan)
         pc = ax.pcolormesh(rv, mu, np.ma.masked_invalid(z), cmap=cmap, vmin=vmin, vmax=1.0,
                            shading="nearest")
-        ax.contour(rv, mu, np.nan_to_num(z, nan=2.0), levels=[1.0], colors="k", linewidths=0.8)
+        # The lambda_max = 1 contour of the grid values; the located boundaries on top (only
+        # where a boundary crosses a line of the fastest axis: one parallel to it shows few).
+        ax.contour(rv, mu, np.nan_to_num(z, nan=2.0), levels=[1.0], colors="k",
+                   linewidths=0.8 if bnd is None else 0.4)
+        if bnd is not None:
+            for t, (x, idx) in bnd.items():
+                # idx: (k, mu) indices, or (mu,) without a k_tilde axis.
+                here = idx[0] == i if len(idx) == 2 else np.ones(len(x), bool)
+                bd.draw(ax, x[here], mu[idx[-1][here]], t, size=4 if len(x) > 500 else 12)
+            if i == 0 and bnd:
+                ax.legend(loc="lower right", fontsize=7, markerscale=2, framealpha=0.8)
         ax.set_xlabel("r_VPP [m]")
         if i == 0:
             ax.set_ylabel("mu [-]")
