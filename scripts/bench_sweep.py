@@ -7,7 +7,8 @@ Rounds are interleaved (maps 1T, run 1T, maps 2T, run 2T, ...) so that a change 
 load hits every variant alike; medians are reported. Also: the process start-up alone
 (`hopstab --version`) and peak memory against grid size.
 
-usage: scripts/bench_sweep.py [--rounds N] [--build DIR] [--set section.key=value ...]
+usage: scripts/bench_sweep.py [--rounds N] [--build DIR] [--job JOB.ini] [--no-memory]
+                              [--set section.key=value ...]
 Run on an otherwise idle machine; the figures go to docs/PERFORMANCE.md."""
 import argparse
 import os
@@ -32,7 +33,10 @@ def main():
     ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--job", default=JOB, help="another sweep (e.g. jobs/bench_slip_sweep_1000.ini)")
+    ap.add_argument("--no-memory", action="store_true", help="skip the peak-memory runs")
     a = ap.parse_args()
+    job = a.job
     hopstab = os.path.join(a.build, "apps", "hopstab")
     bench = os.path.join(a.build, "bench", "sweep_bench")
     sets = [x for s in a.set for x in ("--set", s)]
@@ -42,14 +46,14 @@ def main():
     start = []
     for _ in range(a.rounds):
         for t in (1, 2):
-            out = subprocess.run([bench, JOB, str(t), os.path.join(tmp, "once.h5")] + a.set,
+            out = subprocess.run([bench, job, str(t), os.path.join(tmp, "once.h5")] + a.set,
                                  check=True, capture_output=True, text=True).stdout
             maps[t].append(float(re.search(r"maps_only_s ([0-9.]+)", out).group(1)))
             res = os.path.join(tmp, "run%d.h5" % t)
             for suffix in ("", ".lock", ".progress", ".journal"):
                 if os.path.exists(res + suffix):
                     os.remove(res + suffix)
-            runs[t].append(wall([hopstab, "run", JOB, "--threads", str(t), "--quiet",
+            runs[t].append(wall([hopstab, "run", job, "--threads", str(t), "--quiet",
                                  "--output", res] + sets))
         start.append(wall([hopstab, "--version"]))
     med = {k: statistics.median(v) for k, v in maps.items()}
@@ -62,7 +66,7 @@ def main():
                min(runs[t]), max(runs[t]), 100 * (mr[t] - med[t]) / med[t]))
     print("  2 threads vs 1: maps %.2fx, hopstab run %.2fx" % (med[1] / med[2], mr[1] / mr[2]))
     print("  process start-up (hopstab --version): %.1f ms" % (1e3 * statistics.median(start)))
-    for n in (50, 100, 200, 400):
+    for n in () if a.no_memory else (50, 100, 200, 400):
         res = os.path.join(tmp, "mem%d.h5" % n)
         r = subprocess.run(["/usr/bin/time", "-f", "%M", hopstab, "run", JOB, "--threads", "2",
                             "--quiet", "--output", res, "--set",
