@@ -9,6 +9,7 @@ no warm starts), the type against the eigenvalues there; an [integrator] axis ag
 runs with the value in [integrator]."""
 
 import os
+import re
 import textwrap
 import unittest
 
@@ -143,6 +144,21 @@ class WarmStartTest(TempDirTest):
         self.assertEqual(list(both["rtol"]), [1e-6, 1e-9])
         # The tolerance changes the answer (the axis is applied, not ignored).
         self.assertNotEqual(both["lambda_max"][0, 0], both["lambda_max"][1, 0])
+
+    def test_integrator_axis_survives_validate_print(self):
+        job = write(self.path("axis.ini"), slip_stability(
+            "integrator.rtol = 1e-6, 1e-9\nmodel.theta_td = 112, 116 deg",
+            "warm_start = neighbour\nboundaries = 1", "atol = 1e-12"))
+        v = run(["validate", job])
+        self.assertEqual(v.returncode, 0, v.stderr)
+        p = run(["validate", "--print", job])
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertRegex(p.stdout, r"(?m)^# rtol: a grid axis")
+        again = write(self.path("again.ini"), p.stdout)
+        w = run(["validate", again])
+        self.assertEqual(w.returncode, 0, w.stderr)
+        h = lambda t: re.search(r"job hash ([0-9a-f]{16})", t).group(1)
+        self.assertEqual(h(w.stdout), h(v.stdout))
 
     def refused(self, text, key, pattern):
         job = write(self.path("bad.ini"), text)
