@@ -59,9 +59,12 @@ struct PointContext {
 };
 
 // What an analysis keeps between the points one worker evaluates (stability's neighbour
-// cache). Owned by the worker's GridLine; the analysis defines the subclass.
+// cache). Owned by the worker's GridLine; the analysis defines the subclass and a tag (the
+// address of a static of its own) that says the scratch is its kind, so it can static_cast
+// without RTTI.
 struct LineScratch {
   virtual ~LineScratch() = default;
+  virtual const void* Tag() const = 0;
 };
 
 // The grid line through a point along the grid's fastest-varying axis: the last axis of a

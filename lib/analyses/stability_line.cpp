@@ -14,12 +14,15 @@ std::vector<int> Pinned(const models::Model& m, double pin) {
 
 // The solved points of one line a worker holds (positions it solved or looked ahead to).
 struct StabilityLine : LineScratch {
+  static constexpr char kTag = 0;
+  const void* Tag() const override { return &kTag; }
   std::uint64_t line_start = std::numeric_limits<std::uint64_t>::max();
   std::map<std::uint64_t, SolvedPoint> solved;
 };
 
 StabilityLine& LineCache(GridLine& line) {
-  auto* c = dynamic_cast<StabilityLine*>(line.scratch.get());
+  LineScratch* sc = line.scratch.get();
+  auto* c = sc && sc->Tag() == &StabilityLine::kTag ? static_cast<StabilityLine*>(sc) : nullptr;
   if (!c) {
     line.scratch = std::make_unique<StabilityLine>();
     c = static_cast<StabilityLine*>(line.scratch.get());
