@@ -12,7 +12,9 @@ module's fits() refuses the grid):
   MAX_LISTED points: one labelled column per point instead).
 
 lambda-like fields (lambda_max, *_lmax) use a logarithmic diverging scale centred on 1 (blue
-stable, red unstable) and the lambda = 1 contour where neighbouring computed points straddle 1.
+stable, red unstable) and the lambda = 1 contour where neighbouring computed points straddle 1;
+a stability job with `boundaries = 1` also gets its located boundaries as markers by type on
+heat maps whose x or y axis is the grid's fastest axis (figlib/boundaries.py).
 Shard files draw the other shards' points as "not in this shard"; pending points are left
 white and counted. Axes in the job's written units, enumerated axes by choice name.
 
@@ -33,6 +35,7 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hopstab_h5 as hh  # noqa: E402
+import boundaries as bd  # noqa: E402
 
 # The fields an analysis is about (first ones first); "name[-1]": the last finite entry of a
 # per-point history. Analyses not listed: their scalar fields minus bookkeeping.
@@ -287,13 +290,37 @@ def draw(h5file, out_png, fields=None):
     st2 = st.squeeze(axis=squeeze) if squeeze else st
     vals = [v.squeeze(axis=squeeze) if squeeze else v for _, v, _, _ in flds]
     vaxes = [dict(axs[i]) for i in vary]
-    vaxes, vals, st2 = _sorted_axes(vaxes, vals, st2)
+    # Located boundaries (crossing positions along the fastest axis, in its written unit),
+    # squeezed and sorted with the fields.
+    extra = _boundary_arrays(f, axs, vary)
+    if extra is not None:
+        extra = [v.squeeze(axis=squeeze) if squeeze else v for v in extra]
+    vaxes, vals, st2 = _sorted_axes(vaxes, vals + (extra or []), st2)
+    bnd = tuple(vals[len(flds):]) if extra is not None else None
+    vals = vals[:len(flds)]
     flds = [(l, v, u, n) for (l, _, u, n), v in zip(flds, vals)]
     if not vaxes:
         return _text_only(f, out_png, what + note, st, flds)
     if len(vaxes) == 1:
         return _lines(f, out_png, vaxes[0], flds, st2, what + note)
-    return _maps(f, out_png, vaxes, flds, st2, what + note)
+    return _maps(f, out_png, vaxes, flds, st2, what + note, bnd)
+
+
+def _boundary_arrays(f, axs, vary):
+    """(crossing position in the fastest axis' written unit, type code), grid-shaped, or None
+    when the file has no boundaries or its fastest axis is not drawn as an increasing axis."""
+    if not bd.has_boundaries(f) or not axs or len(axs) - 1 not in vary:
+        return None
+    fast = axs[-1]
+    w = np.asarray(fast["values"], float)
+    if fast["labels"] or w.size < 2 or not np.all(np.diff(w) > 0):
+        return None
+    off = f["/results/boundary_offset"][()]
+    kind = f["/results/boundary_type"][()]
+    c = np.arange(w.size)
+    nxt = np.minimum(c + 1, w.size - 1)
+    x = w[c] + off * (w[nxt] - w[c])  # broadcast over the last (fastest) dimension
+    return [np.where(np.isfinite(off), x, np.nan), np.where(np.isfinite(off), kind, np.nan)]
 
 
 def _finish(fig, f, what, out_png, width):
@@ -353,7 +380,7 @@ def _lines(f, out_png, a, flds, st, what):
     _finish(fig, f, what, out_png, width)
 
 
-def _maps(f, out_png, vaxes, flds, st, what):
+def _maps(f, out_png, vaxes, flds, st, what, bnd=None):
     """Heat maps over the two longest varying axes; small multiples over the rest."""
     order = sorted(range(len(vaxes)), key=lambda i: -len(vaxes[i]["values"]))
     ix, iy = sorted(order[:2])  # keep grid order: earlier axis on x
@@ -425,6 +452,10 @@ def _maps(f, out_png, vaxes, flds, st, what):
                               edgecolors="face", linewidth=0)
             if _lambda_like(name):
                 _contour1(ax, xpos, ypos, z, s)
+                if bnd is not None and name == "lambda_max":
+                    _boundary_markers(ax, sl(bnd[0], r, c), sl(bnd[1], r, c), xpos, ypos,
+                                      fast_is_y=iy == len(vaxes) - 1,
+                                      fast_is_x=ix == len(vaxes) - 1, legend=pi == 0)
             head = []
             if r is not None:
                 head.append(f"{vaxes[row_axis]['name']} = {hh.axis_value_text(vaxes[row_axis], r)}")
@@ -441,6 +472,23 @@ def _maps(f, out_png, vaxes, flds, st, what):
     if notes:
         what = what + " (" + "; ".join(notes) + ")"
     _finish(fig, f, what, out_png, width)
+
+
+def _boundary_markers(ax, bx, bt, xpos, ypos, fast_is_y, fast_is_x, legend):
+    """Markers at the located boundaries of one panel (bx, bt: [y, x] like the map)."""
+    if not (fast_is_x or fast_is_y):
+        return
+    shown = False
+    for t in sorted(bd.STYLE):
+        rows, cols = np.nonzero(bt == t)
+        if not rows.size:
+            continue
+        xs = xpos[cols] if fast_is_y else bx[rows, cols]
+        ys = bx[rows, cols] if fast_is_y else ypos[rows]
+        bd.draw(ax, xs, ys, t, size=14 if rows.size < 200 else 5)
+        shown = True
+    if legend and shown:
+        ax.legend(loc="best", fontsize=7, framealpha=0.8)
 
 
 def _contour1(ax, x, y, z, s):
