@@ -10,6 +10,7 @@ runs with the value in [integrator]."""
 
 import os
 import re
+import sys
 import textwrap
 import unittest
 
@@ -17,6 +18,8 @@ import h5py
 import numpy as np
 
 from hopstab_cli import SLIP_CONFIG, SOURCE_DIR, TempDirTest, binary_available, run, write
+
+sys.path.insert(0, os.path.join(SOURCE_DIR, "scripts", "figlib"))
 
 TSLIP_CONFIG = os.path.join(SOURCE_DIR, "configs", "tslip_human.ini")
 
@@ -111,6 +114,13 @@ class WarmStartTest(TempDirTest):
         # Along this line the trunk-SLIP loses stability by a complex pair (Neimark-Sacker)
         # and, further out, by a real eigenvalue through -1 (period doubling).
         self.assertEqual(sorted(found), [-1, 2], coarse["boundary_type"])
+        # What the figures draw (scripts/figlib/boundaries.py) is the same crossing.
+        import boundaries as bd
+        with h5py.File(self.path("coarse.h5"), "r") as f:
+            drawn = bd.points(f, r)
+        self.assertEqual(sorted(drawn), [-1, 2])
+        for kind, (x, _idx) in drawn.items():
+            self.assertAlmostEqual(float(x[0]), found[kind][1], delta=1e-12)
         for kind, (i, x) in found.items():
             fine = self.run_job(tslip_line("linspace(%r, %r, 101)" % (r[i], r[i + 1])),
                                 "fine%d" % kind)
