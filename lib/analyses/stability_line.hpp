@@ -34,7 +34,8 @@ struct SolvedPoint {
 };
 
 // The fixed point (from `from`'s free components when not null, falling back to the job's
-// guess), its Jacobian and spectrum, at the point `ctx`. `pin` is the [analysis] pin value.
+// guess when that Newton run fails), its Jacobian and spectrum, at the point `ctx` (whose
+// [analysis] values give the guess, the pinned components and `pin`).
 SolvedPoint SolvePoint(const PointContext& ctx, const models::Vec* from,
                        const poincare::NewtonOptions& opt);
 

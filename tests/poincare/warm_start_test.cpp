@@ -1,0 +1,167 @@
+// The warm-start rule of the stability analysis (analyses/stability_line.hpp) on a grid line
+// of logistic maps x -> r x (1 - x) (fixed point 1 - 1/r, F' = 2 - r; Strogatz sec. 10.3),
+// r = 2.25 + 0.1 k at position k: a point's result is the same bits whichever order, or
+// whichever worker's cache, computes it; Newton starts where the rule says; a failed warm
+// start falls back to the guess; the boundary at r = 3 is found through the line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "analyses/stability_line.hpp"
+
+namespace hopstab::analyses {
+namespace {
+
+class Logistic : public models::Model {
+ public:
+  explicit Logistic(double r) : r_(r) {
+    info_.name = "logistic";
+    info_.state = {{"x", "1", "x"}};
+  }
+  const models::ModelInfo& Info() const override { return info_; }
+  models::Vec NominalInput() const override { return models::Vec(0); }
+  models::MapResult Map(const models::Vec& s, const models::Vec&,
+                        models::Trajectory* = nullptr) const override {
+    models::MapResult m;
+    // Outside (0, 0.95) the "hop" fails, as a real model's step can (a warm start from there
+    // cannot converge).
+    if (!(s[0] > 0 && s[0] < 0.95)) {
+      m.status = Status::Fail(Outcome::kNonFinite, "outside the domain");
+      return m;
+    }
+    m.status = Status::Ok();
+    m.next = models::Vec::Constant(1, r_ * s[0] * (1 - s[0]));
+    return m;
+  }
+
+ private:
+  double r_;
+  models::ModelInfo info_;
+};
+
+double R(std::uint64_t k) { return 2.25 + 0.1 * double(k); }  // 3 between k = 7 and 8
+
+// A line of ten points; AtPosition builds the point's model and [analysis] values afresh, as
+// the job's evaluator does.
+class Line : public GridLine {
+ public:
+  std::uint64_t k = 0;
+  int solves = 0;
+  std::uint64_t LineStart() const override { return 100; }
+  std::uint64_t Position() const override { return k; }
+  std::uint64_t Length() const override { return 10; }
+  double Value(std::uint64_t j) const override { return R(j); }
+  Status AtPosition(std::uint64_t j, const PointFn& f) override { return At(R(j), f); }
+  Status AtValue(double v, const PointFn& f) override { return At(v, f); }
+
+ private:
+  Status At(double r, const PointFn& f) {
+    ++solves;
+    Logistic m(r);
+    ParamSet p;
+    p.Set("x", 0.55);  // the job's guess
+    p.Set("pin", 0);
+    PointContext c{m, p, 0, 0};
+    c.line = this;
+    return f(c);
+  }
+};
+
+LineOptions Warm(std::uint64_t block) {
+  LineOptions o;
+  o.warm = true;
+  o.block = block;
+  return o;
+}
+
+// Solves position k of `line` (as the analysis does for the point being evaluated).
+SolvedPoint At(Line& line, std::uint64_t k, const LineOptions& lo) {
+  line.k = k;
+  Logistic m(R(k));
+  ParamSet p;
+  p.Set("x", 0.55);
+  p.Set("pin", 0);
+  PointContext c{m, p, 100 + k, 0};
+  c.line = &line;
+  return SolveOnLine(c, k, poincare::NewtonOptions{}, lo);
+}
+
+std::uint64_t Bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, 8);
+  return b;
+}
+
+TEST(WarmStart, SameBitsInAnyOrderAndCache) {
+  const LineOptions lo = Warm(4);
+  Line forward;
+  std::vector<SolvedPoint> ref;
+  for (std::uint64_t k = 0; k < 10; ++k) ref.push_back(At(forward, k, lo));
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    ASSERT_TRUE(ref[k].status.ok()) << k;
+    EXPECT_NEAR(ref[k].fp.s[0], 1 - 1 / R(k), 1e-9) << k;
+    // Where Newton started: the guess at each block start, else the neighbour.
+    EXPECT_EQ(ref[k].start, k % 4 == 0 ? NewtonStart::kGuess : NewtonStart::kNeighbour) << k;
+    // Alone (a fresh worker: a chunk, shard or resume starting here) ...
+    Line fresh;
+    const SolvedPoint one = At(fresh, k, lo);
+    EXPECT_EQ(Bits(one.fp.s[0]), Bits(ref[k].fp.s[0])) << k;
+    EXPECT_EQ(one.fp.iterations, ref[k].fp.iterations) << k;
+    EXPECT_EQ(Bits(one.spectrum.lambda_max), Bits(ref[k].spectrum.lambda_max)) << k;
+    // ... it solved its block's prefix itself: k % 4 + 1 points.
+    EXPECT_EQ(fresh.solves, int(k % 4 + 1)) << k;
+  }
+  // Backwards through one worker's cache.
+  Line backward;
+  for (std::uint64_t k = 10; k-- > 0;)
+    EXPECT_EQ(Bits(At(backward, k, lo).fp.s[0]), Bits(ref[k].fp.s[0])) << k;
+  // Warm starts need fewer iterations than the guess here (the fixed point moves with r).
+  int warm = 0, cold = 0;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    Line c;
+    warm += ref[k].fp.iterations;
+    cold += At(c, k, LineOptions{}).fp.iterations;
+  }
+  EXPECT_LT(warm, cold);
+}
+
+TEST(WarmStart, FailedWarmStartFallsBackToTheGuess) {
+  Logistic m(2.5);
+  ParamSet p;
+  p.Set("x", 0.55);
+  p.Set("pin", 0);
+  const PointContext c{m, p, 0, 0};
+  const models::Vec bad = models::Vec::Constant(1, 0.97);  // outside the map's domain
+  const SolvedPoint fb = SolvePoint(c, &bad, poincare::NewtonOptions{});
+  const SolvedPoint guess = SolvePoint(c, nullptr, poincare::NewtonOptions{});
+  ASSERT_TRUE(fb.status.ok());
+  EXPECT_EQ(fb.start, NewtonStart::kGuessAfterNeighbour);
+  EXPECT_EQ(Bits(fb.fp.s[0]), Bits(guess.fp.s[0]));
+  EXPECT_NEAR(fb.fp.s[0], 0.6, 1e-12);
+}
+
+TEST(WarmStart, BoundaryThroughTheLineIsThePeriodDoublingAtThree) {
+  LineOptions lo = Warm(4);
+  lo.boundaries = true;
+  Line line;
+  line.k = 7;  // r = 2.95; its right neighbour 3.05
+  Logistic m(R(7));
+  ParamSet p;
+  p.Set("x", 0.55);
+  p.Set("pin", 0);
+  PointContext c{m, p, 107, 0};
+  c.line = &line;
+  const poincare::Boundary b = BoundaryToRight(c, poincare::NewtonOptions{}, lo);
+  EXPECT_NEAR(b.value, 3.0, 1e-7);
+  EXPECT_EQ(b.type, poincare::BoundaryType::kPeriodDoubling);
+  EXPECT_NEAR(b.critical.real(), -1.0, 1e-6);
+  // No crossing between 6 and 7 (both stable), none past the line's end.
+  line.k = 6;
+  EXPECT_TRUE(std::isnan(BoundaryToRight(c, poincare::NewtonOptions{}, lo).value));
+  line.k = 9;
+  EXPECT_TRUE(std::isnan(BoundaryToRight(c, poincare::NewtonOptions{}, lo).value));
+}
+
+}  // namespace
+}  // namespace hopstab::analyses
