@@ -113,8 +113,9 @@ StabilityAnalysis::StabilityAnalysis(const models::Model& probe, const poincare:
     fields_.push_back({"newton_start",
                        "1",
                        "where Newton started: 0 = the job's guess (first point of a warm-start "
-                       "block), 1 = the fixed point of the previous point along the fastest axis, "
-                       "2 = the job's guess after the warm start failed",
+                       "block, or the previous point has no fixed point), 1 = the fixed point of "
+                       "the previous point along the fastest axis, 2 = the job's guess after the "
+                       "warm start failed",
                        {}});
   if (line_.boundaries) {
     fields_.push_back({"boundary_offset",

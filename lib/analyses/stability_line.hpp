@@ -3,9 +3,10 @@
 // stability boundary between a point and its right neighbour.
 //
 // The rule that makes warm starts deterministic: position p of a line (GridLine) starts Newton
-// from the job's guess when p % block == 0, else from the fixed point of position p - 1 as
-// that point computed it by this same rule (the pinned components from p's own [analysis]
-// values); when that Newton run fails, p starts again from the job's guess. A worker keeps
+// from the job's guess when p % block == 0 or position p - 1 has no fixed point, else from
+// the fixed point of position p - 1 as that point computed it by this same rule (the pinned
+// components from p's own [analysis] values); when that Newton run fails, p starts again
+// from the job's guess. A worker keeps
 // the points it solved (LineScratch) and solves a missing prefix of the block itself, so a
 // point's result does not depend on which worker, chunk, shard or run computes it.
 #pragma once
