@@ -7,6 +7,8 @@
 #include <random>
 
 #include "analyses/loop_history.hpp"
+#include "common/cancel.hpp"
+#include "common/errors.hpp"
 #include "control/foothold_planner.hpp"
 
 namespace hopstab::analyses {
@@ -134,7 +136,14 @@ FootholdAnalysis::FootholdAnalysis(const models::Model& probe, const ParamSet& b
   // Footholds out to (n + N_max + 1) maximal steps (N_max: the horizon key's upper bound, so
   // that a grid over the horizon is covered).
   const double reach = double(n_ + kMaxHorizon + 1) * base.Get("max_step_length");
-  n_foot_ = int(std::ceil(reach / base.Get("spacing_min"))) + 2;
+  // In floating point first: a tiny spacing_min would wrap an int (issue 18); the job's size
+  // check (jobs::CheckResultSize) refuses what does not fit in memory.
+  const double feet = std::ceil(reach / base.Get("spacing_min")) + 2;
+  if (!(feet <= 1e9))
+    throw ConfigError(file, "analysis.spacing_min",
+                      "gives more than 1e9 footholds per point (the terrain out to " +
+                          std::to_string(reach) + " m); make it larger");
+  n_foot_ = int(feet);
   const size_t na = size_t(n_) + 1, nd = size_t(n_);
   auto scalar = [this](const char* n, const char* u, const char* d) {
     fields_.push_back({n, u, d, {}});
@@ -206,6 +215,8 @@ Status FootholdAnalysis::Compute(const PointContext& ctx, const PointOutput& out
   const int n_run = int(ctx.params.Get("n_steps"));
   if (n_run > n_) return Status::Fail(Outcome::kInvalidPoint, "n_steps above the [analysis] value");
   for (int k = 0; k < n_run; ++k) {
+    // A stop request or the point's cap (common/cancel.hpp): the point is not a result.
+    if (const Outcome c = cancel::Poll(); c != Outcome::kOk) return Status::Fail(c, "stopped");
     models::Vec u = models::Vec::Constant(long(ni), kNaN);
     control::DecisionInfo info;
     st.step = k;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <ostream>
 
+#include "common/cancel.hpp"
 #include "common/errors.hpp"
 
 namespace hopstab::jobs {
@@ -24,8 +25,11 @@ struct PointState {
 class JobEvaluator : public PointEvaluator, public analyses::GridLine {
  public:
   JobEvaluator(const JobSpec& job, const analyses::Analysis& analysis,
-               const io::ResultLayout& layout, std::ostream& err)
-      : job_(job), analysis_(analysis), err_(err) {
+               const io::ResultLayout& layout, std::ostream& err, const double* wall_time_max)
+      : job_(job),
+        analysis_(analysis),
+        err_(err),
+        wall_time_max_(wall_time_max ? wall_time_max : &job.integrator.wall_time_max) {
     for (PointState* p : {&main_, &other_}) {
       p->model_params = job.model_params;
       p->analysis_params = job.analysis_params;
@@ -55,18 +59,40 @@ class JobEvaluator : public PointEvaluator, public analyses::GridLine {
     // The grid line along the fastest axis (analyses::GridLine): a cartesian grid's last
     // axis, or a zip / random grid's whole point list.
     const auto& axes = job.grid.axes;
-    line_length_ = job.grid.mode == GridMode::kCartesian
-                       ? (axes.empty() ? 1 : axes.back().values.size())
-                       : job.grid.Size();
+    line_length_ = job.grid.mode == GridMode::kCartesian ? (axes.empty() ? 1 : axes.back().Count())
+                                                         : job.grid.Size();
   }
 
   Outcome Evaluate(std::uint64_t index, double* payload) override {
     double* out = segments_.empty() ? payload : scratch_.data();
-    const Outcome o = Run(index, out, scratch_.size());
+    const cancel::PointDeadline deadline(*wall_time_max_);
+    Outcome o = Run(index, out, scratch_.size());
+    // A stop during the point may have cut any part of it short: not a result (the sweep
+    // drops it; it stays pending). Nor is a point its deadline cut: wall_time_limit, NaN.
+    // Nor may the next point inherit anything a cut solve left: the models, and the line's
+    // cache (warm starts carry the neighbour's fixed point, which must be the one the rule
+    // computes, never a cut one).
+    if (deadline.StopSeen() || cancel::StopRequested()) {
+      ForgetCarried();
+      return Outcome::kCancelled;
+    }
+    if (deadline.Hit()) {
+      // The cut may have been in the model's own build (sea_leg adapts when built): the
+      // next point must not inherit a model the cap broke.
+      ForgetCarried();
+      o = Outcome::kWallTimeLimit;
+      std::fill(out, out + scratch_.size(), std::numeric_limits<double>::quiet_NaN());
+    }
     if (!segments_.empty())
       for (const auto& [from, n] : segments_)
         payload = std::copy_n(scratch_.data() + from, n, payload);
     return o;
+  }
+
+  void ForgetCarried() {
+    main_.model.reset();
+    other_.model.reset();
+    scratch.reset();
   }
 
   // analyses::GridLine
@@ -158,6 +184,7 @@ class JobEvaluator : public PointEvaluator, public analyses::GridLine {
   PointState other_;  // its neighbours and in-between values (GridLine)
   std::uint64_t index_ = 0;
   std::uint64_t line_length_ = 1;
+  const double* wall_time_max_;                      // the cap per point [s]
   std::vector<std::pair<size_t, size_t>> segments_;  // per layout field: (analysis offset, size)
   std::vector<double> scratch_;
 };
@@ -166,9 +193,9 @@ class JobEvaluator : public PointEvaluator, public analyses::GridLine {
 
 std::unique_ptr<PointEvaluator> MakeJobEvaluator(const JobSpec& job,
                                                  const analyses::Analysis& analysis,
-                                                 const io::ResultLayout& layout,
-                                                 std::ostream& err) {
-  return std::make_unique<JobEvaluator>(job, analysis, layout, err);
+                                                 const io::ResultLayout& layout, std::ostream& err,
+                                                 const double* wall_time_max) {
+  return std::make_unique<JobEvaluator>(job, analysis, layout, err, wall_time_max);
 }
 
 }  // namespace hopstab::jobs

@@ -61,7 +61,11 @@ def draw(h5file, out_png):
     # Boundaries need r_vpp as the fastest axis (the crossing lies along it).
     bnd = bd.points(f, rv) if bd.has_boundaries(f) and order == [0, 1, 2][:len(order)] \
         and keys[-1].split(".")[-1] == "r_vpp" else None
-    fig, axs = plt.subplots(1, n, figsize=(4.2 * n + 1, 4.0), squeeze=False, sharey=True)
+    fig, axs = plt.subplots(1, n, figsize=(4.2 * n + 1, 4.6), squeeze=False, sharey=True)
+    # The file's own values: the held apex height, the rest marked as Newton's guess; room for
+    # the title's lines above the panels' own titles.
+    head = hh.title(f, "VPPC-FP: largest effective eigenvalue", 4.2 * n + 1, 9)
+    fig.subplots_adjust(top=1.0 - (0.07 + 0.045 * head.count("\n")))
     cmap = plt.get_cmap("viridis").copy()
     cmap.set_over("0.75")
     cmap.set_bad("white")
@@ -90,7 +94,7 @@ def draw(h5file, out_png):
             ax.set_ylabel("mu [-]")
         ax.set_title("k~ = %g" % ks[i] if np.isfinite(ks[i]) else "")
     fig.colorbar(pc, ax=axs[0, :].tolist(), extend="max", label="lambda_max (grey: >= 1)")
-    fig.suptitle("VPPC-FP: largest effective eigenvalue at y* = 1.125 m")
+    fig.suptitle(head, fontsize=9)
     fig.savefig(out_png, dpi=120)
     plt.close(fig)
 

@@ -122,6 +122,15 @@ class DeterminismTest(TempDirTest):
             self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", killed,
                          "--set", "job.chunk=3"])
             self.same(killed, ref, "killed after %d points + resumed" % after)
+        # Points the wall-clock cap cut (integrator.wall_time_max) must not leave a cut
+        # neighbour behind for the next warm start: computed again, the file is the same.
+        cut = self.path("warm.cut.h5")
+        self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", cut,
+                     "--set", "integrator.wall_time_max=0.0002"])
+        with h5py.File(cut, "r") as f:
+            cut_points = int((f["results/status"][()] != 0).sum())
+        self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", cut, "--retry-failed"])
+        self.same(cut, ref, "%d points cut by wall_time_max, then retried" % cut_points)
 
 
 if __name__ == "__main__":

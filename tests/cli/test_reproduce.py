@@ -39,7 +39,7 @@ class FastEntries(unittest.TestCase):
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         self.assertIn("reproduced", p.stdout)
         # the check covers the papers with fast jobs, not an empty selection
-        for prefix in ("tslip.", "aslip.", "control.", "mm."):
+        for prefix in ("tslip.", "aslip.", "control.", "mm.", "sea."):
             self.assertIn(prefix, p.stdout, f"no fast entry of {prefix}")
 
     def test_a_moved_number_fails(self):
@@ -71,6 +71,28 @@ class FastEntries(unittest.TestCase):
                       "--run-missing")
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         self.assertTrue(os.path.exists(os.path.join(stale, "tslip_fig2.0000000000000000.h5")))
+
+    def test_a_file_under_a_live_run_is_left_alone(self):
+        """A stale or partial result whose lock a run holds is not moved aside (a second run
+        would then start on the same output beside the live one): exit 4, file in place."""
+        import fcntl
+        import h5py
+        live = os.path.join(self.tmp, "live")
+        os.makedirs(live)
+        path = os.path.join(live, "tslip_fig2.h5")
+        shutil.copy(os.path.join(self.results, "tslip_fig2.h5"), path)
+        with h5py.File(path, "r+") as f:
+            f.attrs["job_hash"] = "0000000000000000"
+        fd = os.open(path + ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            p = reproduce("--fast", "--results", live, "--only", "tslip.fp_example",
+                          "--run-missing")
+        finally:
+            os.close(fd)
+        self.assertEqual(p.returncode, 4, p.stdout + p.stderr)
+        self.assertIn("holds its lock", p.stderr)
+        self.assertEqual(sorted(os.listdir(live)), ["tslip_fig2.h5", "tslip_fig2.h5.lock"])
 
     def test_missing_result_without_run_missing(self):
         empty = os.path.join(self.tmp, "empty")
@@ -137,11 +159,14 @@ verdict = { status = "STATUS", value = "a", tolerance = { abs = 0.1 } }
         m = repro_manifest.load(MANIFEST)
         ids = [e["id"] for e in m["entry"]]
         self.assertEqual(len(ids), len(set(ids)))
-        # the fourth paper's results are listed, waiting for its jobs
+        # the fourth paper's results are listed and come from the sea_leg jobs
         sea = [e for e in m["entry"] if e["paper"] == "hutter"]
         self.assertTrue(sea)
         for e in sea:
-            self.assertTrue(e["verdict"]["job"].startswith("jobs/sea_leg_"))
+            runs = {q["run"] for q in e.get("q", {}).values() if "run" in q}
+            self.assertTrue(runs, e["id"])
+            for r in runs:
+                self.assertTrue(m["runs"][r]["job"].startswith("jobs/sea_leg_"), (e["id"], r))
 
 
 if __name__ == "__main__":

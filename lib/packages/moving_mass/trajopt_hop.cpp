@@ -6,6 +6,9 @@
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 #include <limits>
+#include <mutex>
+
+#include "common/cancel.hpp"
 
 namespace hopstab::control {
 namespace {
@@ -601,6 +604,14 @@ class HopTnlp : public Ipopt::TNLP {
     }
     return true;
   }
+  // Between iterations: false ends the solve (User_Requested_Stop) on a stop request or the
+  // point's wall-clock cap (common/cancel.hpp); the point is then not stored as a result.
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    return cancel::Poll() == Outcome::kOk;
+  }
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
@@ -627,6 +638,13 @@ OptimalHop SolveOptimalHop(const models::MovingMassModel& model, double h_f,
     guess = InitialGuess(model, h_f, opt);
     if (!guess.status.ok()) return guess;
   }
+  // One IPOPT solve at a time in the process: Debian's IPOPT solves its linear systems with the
+  // sequential MUMPS (libmumps-seq), whose Fortran state is global, so two solves on two sweep
+  // threads corrupt each other (double free / SIGSEGV in 4 of 4 runs of jobs/moving_mass_table1.ini
+  // with --threads 2 and job.chunk = 1). The lock covers the application's whole life (MUMPS
+  // is torn down when `app` goes). Results do not depend on the order the solves take.
+  static std::mutex ipopt_mutex;
+  const std::lock_guard<std::mutex> one_solve_at_a_time(ipopt_mutex);
   Ipopt::SmartPtr<HopTnlp> nlp = new HopTnlp(tr, tr.Pack(guess));
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", opt.print_level);
@@ -647,6 +665,8 @@ OptimalHop SolveOptimalHop(const models::MovingMassModel& model, double h_f,
   hop.iterations = Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
   if (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level) {
     hop.status = Status::Ok();
+  } else if (const Outcome c = cancel::Poll(); c != Outcome::kOk) {
+    hop.status = Status::Fail(c, "IPOPT stopped: stop request or wall-clock cap");
   } else {
     hop.status =
         Status::Fail(Outcome::kOptimizerFailed, "IPOPT returned status " + std::to_string(int(st)));
