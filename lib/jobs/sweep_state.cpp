@@ -1,6 +1,9 @@
 #include "jobs/sweep_state.hpp"
 
+#include <sys/mman.h>
+
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
@@ -76,6 +79,20 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
   return L;
 }
 
+namespace {
+// Large result arrays (a 1000 x 1000 map: 113 MB) are first touched here, filled with NaN:
+// with 4 kB pages that is one page fault per 4 kB, about 20 % of a short big run's whole
+// time on this VM (perf). Transparent huge pages are "madvise" here, so ask for them on the
+// untouched allocation before the fill (a hint: ignored where unsupported).
+void AdviseHugePages(void* p, size_t bytes) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+  if (bytes < 2 * kHuge) return;
+  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (e > a) madvise(reinterpret_cast<void*>(a), e - a, MADV_HUGEPAGE);
+}
+}  // namespace
+
 io::ResultData EmptyData(const io::ResultLayout& L) {
   io::ResultData D;
   const std::uint64_t n = L.points();
@@ -84,8 +101,12 @@ io::ResultData EmptyData(const io::ResultLayout& L) {
     for (std::uint64_t i = 0; i < n; ++i)
       if (!InShard(i, L.shard_index, L.shard_count))
         D.status[i] = std::int8_t(Outcome::kNotInShard);
-  for (const io::FieldLayout& f : L.fields)
-    D.fields.emplace_back(n * f.size(), std::numeric_limits<double>::quiet_NaN());
+  for (const io::FieldLayout& f : L.fields) {
+    std::vector<double>& v = D.fields.emplace_back();
+    v.reserve(n * f.size());
+    AdviseHugePages(v.data(), v.capacity() * sizeof(double));
+    v.assign(n * f.size(), std::numeric_limits<double>::quiet_NaN());
+  }
   return D;
 }
 
