@@ -6,7 +6,7 @@
 #include <limits>
 #include <random>
 
-#include "analyses/loop_history.hpp"
+#include "analyses/field_writer.hpp"
 #include "common/cancel.hpp"
 #include "common/errors.hpp"
 #include "control/foothold_planner.hpp"

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "analyses/analysis.hpp"
+#include "analyses/field_writer.hpp"  // the histories are written through it
 
 namespace hopstab::analyses {
 
@@ -20,27 +21,5 @@ void AddComponentFields(std::vector<FieldSpec>& fields, const std::vector<models
                         const std::string& prefix, const std::string& doc_prefix, size_t len,
                         const std::string& dim, bool doc_is_name = false,
                         const std::string& unit = "");
-
-// A cursor over a point's fields in Fields() order: each call fills the next field (or the
-// next n_comp fields) and checks that its length is the one the caller writes, so a write
-// out of order is an error, not a wrong dataset. Done() checks every field was visited.
-class FieldWriter {
- public:
-  FieldWriter(const std::vector<FieldSpec>& fields, const PointOutput& out)
-      : fields_(fields), out_(out) {}
-  void Scalar(double v);
-  // A field of `len` slots: the first v.size() (at most len) are v.
-  void Series(const std::vector<double>& v, size_t len);
-  // n_comp fields of `len` slots each, field c holding v[k][c].
-  void Components(const std::vector<models::Vec>& v, size_t n_comp, size_t len);
-  // The next field, for writes the helpers above do not cover.
-  FieldSpan Next(size_t len);
-  void Done() const;
-
- private:
-  const std::vector<FieldSpec>& fields_;
-  const PointOutput& out_;
-  size_t next_ = 0;
-};
 
 }  // namespace hopstab::analyses

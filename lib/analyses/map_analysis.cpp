@@ -1,6 +1,6 @@
 #include "analyses/map_analysis.hpp"
 
-#include "analyses/loop_history.hpp"
+#include "analyses/field_writer.hpp"
 
 namespace hopstab::analyses {
 

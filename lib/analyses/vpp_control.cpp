@@ -5,7 +5,7 @@
 #include <complex>
 #include <limits>
 
-#include "analyses/loop_history.hpp"
+#include "analyses/field_writer.hpp"
 #include "common/errors.hpp"
 #include "control/vpp_entries.hpp"
 
