@@ -114,6 +114,12 @@ int DryRun(const JobSpec& job, const analyses::Analysis& analysis, const io::Res
     out << "the estimate is rough: " << finished << " sample point" << (finished == 1 ? "" : "s")
         << " finished (" << kDryRunSamplesForEstimate
         << " or more make it firmer); expensive points make the real run longer\n";
+  // A sample of a warm-started stability job (analysis.warm_start = neighbour) solves its
+  // block's prefix from the job's guess to get its neighbour, which the sweep carries along
+  // instead: the sampled time per point is several times a real one's.
+  if (job.analysis_params.Has("warm_start") && job.analysis_params.Get("warm_start") == 1.0)
+    out << "the estimate is an upper bound: with warm_start = neighbour each sample also solves "
+           "the points before it in its warm_block, which a run carries from point to point\n";
   out << "output would be: " << plan.output << " (dry run: nothing written)\n";
   return kExitOk;
 }

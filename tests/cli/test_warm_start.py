@@ -102,6 +102,15 @@ class WarmStartTest(TempDirTest):
         self.assertTrue(np.all(start[:, 0::16][warm["status"][:, 0::16] == 0] == 0))
         self.assertTrue(np.any(start == 1))
 
+    def test_dry_run_says_a_warm_started_estimate_is_an_upper_bound(self):
+        grid = "model.theta_td = linspace(112, 120, 9) deg\nmodel.gamma = 20, 30"
+        for name, extra, said in (("dry_cold", "", False),
+                                  ("dry_warm", "warm_start = neighbour", True)):
+            job = write(self.path(name + ".ini"), slip_stability(grid, extra))
+            r = run(["run", "--dry-run", job, "--output", self.path(name + ".h5")], timeout=60)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertEqual("upper bound" in r.stdout, said, r.stdout)
+
     def test_boundaries_match_a_fine_grid_by_another_route(self):
         coarse = self.run_job(tslip_line("linspace(0.14, 0.17, 7)", "boundaries = 1"), "coarse")
         r = np.linspace(0.14, 0.17, 7)
