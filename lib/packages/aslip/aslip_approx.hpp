@@ -92,7 +92,9 @@ class AngleSegment {
   // kLinear: the mesh (step h_, n_ steps) and u, u', q at its nodes.
   double h_ = 0.0;
   int n_ = 0;
-  std::array<double, kMaxSteps + 1> nu_{}, nud_{}, nq_{};
+  // Left uninitialised: only the first n_ + 1 are written and read, and zeroing 6 kB per
+  // segment cost the (default) first-order map about 8 %.
+  std::array<double, kMaxSteps + 1> nu_, nud_, nq_;
 
   double lambda_ = 0.0;
   double c_plus_ = 0.0, c_minus_ = 0.0;  // u0 = (c+ e^{l tau} + c- e^{-l tau}) / 2
