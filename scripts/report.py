@@ -24,7 +24,6 @@ python_env.require('h5py', 'numpy', 'matplotlib')
 
 import argparse
 import datetime
-import fcntl
 import html
 import os
 import re
@@ -163,21 +162,6 @@ def ours_of(manifest_path, folder):
 
 # ---- one result file ---------------------------------------------------------------------
 
-def _lock_held(path):
-    try:
-        fd = os.open(path + ".lock", os.O_RDONLY)
-    except OSError:
-        return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-        fcntl.flock(fd, fcntl.LOCK_UN)
-        return False
-    except OSError:
-        return True
-    finally:
-        os.close(fd)
-
-
 def _progress(path):
     out = {}
     try:
@@ -233,7 +217,7 @@ def describe(path):
             d["jobfile"] = m.group(1) if m else ""
             d["overrides"] = sorted(x.replace(" ", "") for x in
                                     hh.attr(prov, "job_overrides", "").splitlines() if x.strip())
-    d["running"] = _lock_held(path)
+    d["running"] = hh.lock_held(path)
     d["progress"] = _progress(path)
     return d
 

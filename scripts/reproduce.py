@@ -26,7 +26,9 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "figlib"))
 import repro_manifest as rm  # noqa: E402
+from hopstab_h5 import lock_held  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LABEL = {"reproduced": "reproduced", "explained": "explained",
@@ -42,22 +44,6 @@ def find_hopstab(arg):
         if os.access(p, os.X_OK):
             return p
     return shutil.which("hopstab") or "hopstab"
-
-
-def lock_held(path):
-    """True while a hopstab run holds the output's lock (flock on PATH.lock, io/lock.cpp)."""
-    import fcntl
-    try:
-        fd = os.open(path + ".lock", os.O_RDONLY | os.O_NOFOLLOW)
-    except OSError:
-        return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-        return False
-    except OSError:
-        return True
-    finally:
-        os.close(fd)
 
 
 def run_job(hopstab, run_name, run, results_dir, threads, log):

@@ -16,6 +16,25 @@ PENDING = -1
 NOT_IN_SHARD = -2
 
 
+def lock_held(path):
+    """True while a hopstab run holds the output's lock (flock on PATH.lock, lib/io/lock.cpp);
+    a lock file that is a symlink is not followed."""
+    import fcntl
+    import os
+    try:
+        fd = os.open(path + ".lock", os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+
+
 def open_file(h5file):
     """An open h5py.File as is, or a path opened read-only (draw() accepts either)."""
     import h5py
