@@ -62,7 +62,9 @@ if(HOPSTAB_STATIC_HDF5)
     message(STATUS "hopstab: HDF5 linked statically from ${hdf5_dir}")
   endif()
 endif()
-hopstab_layer(io hopstab_common ${hopstab_hdf5_libs})
+# zlib's CRC-32 for the journal records and the file seal (io/journal.cpp).
+find_package(ZLIB REQUIRED)
+hopstab_layer(io hopstab_common ${hopstab_hdf5_libs} ZLIB::ZLIB)
 target_include_directories(hopstab_io ${kind_io} ${HDF5_INCLUDE_DIRS})
 
 hopstab_layer(jobs hopstab_packages hopstab_io Boost::program_options TBB::tbb Threads::Threads)

@@ -8,6 +8,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libboost-dev libboost-program-options-dev libtbb-dev
   libhdf5-dev hdf5-tools libgtest-dev libbenchmark-dev
+  zlib1g-dev  # CRC-32 of the journal and the file seal (lib/io/journal.cpp)
   libnlopt-cxx-dev coinor-libipopt-dev
   python3 python3-h5py python3-matplotlib python3-numpy
   python3-scipy  # scripts/aslip_truncation_check.py: the independent all-orders check behind a manifest explanation

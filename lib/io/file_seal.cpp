@@ -3,12 +3,14 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "common/errors.hpp"
@@ -48,16 +50,29 @@ std::string Header(std::uint64_t bytes, std::uint32_t crc) {
 }
 
 // CRC of the file's bytes [kSealBytes, size) after the seal block `block` (with its digits
-// zeroed by the caller).
-std::uint32_t FileCrc(int fd, const std::string& path, const char* block, std::uint64_t size) {
+// zeroed by the caller). The ranges in `known` (sorted, disjoint, past the seal block) are not
+// read: their CRCs are combined in (CRC-32 of a concatenation from its parts' CRCs).
+std::uint32_t FileCrc(int fd, const std::string& path, const char* block, std::uint64_t size,
+                      const std::vector<KnownCrc>& known = {}) {
   std::uint32_t crc = Journal::Crc32(block, kSealBytes);
   std::vector<char> buf(1 << 20);
-  for (std::uint64_t off = kSealBytes; off < size;) {
-    const size_t n = size_t(std::min<std::uint64_t>(buf.size(), size - off));
-    if (!ReadAll(fd, off, buf.data(), n)) throw RuntimeFailure(Errno("cannot read", path));
-    crc = Journal::Crc32(buf.data(), n, crc);
-    off += n;
+  auto read_crc = [&](std::uint64_t off, std::uint64_t end) {
+    while (off < end) {
+      const size_t n = size_t(std::min<std::uint64_t>(buf.size(), end - off));
+      if (!ReadAll(fd, off, buf.data(), n)) throw RuntimeFailure(Errno("cannot read", path));
+      crc = Journal::Crc32(buf.data(), n, crc);
+      off += n;
+    }
+  };
+  std::uint64_t off = kSealBytes;
+  for (const KnownCrc& k : known) {
+    if (k.offset < off || k.offset + k.length > size)
+      throw std::logic_error("seal of " + path + ": known CRC ranges overlap or run past the end");
+    read_crc(off, k.offset);
+    crc = std::uint32_t(crc32_combine(crc, k.crc, z_off_t(k.length)));
+    off = k.offset + k.length;
   }
+  read_crc(off, size);
   return crc;
 }
 
@@ -86,7 +101,7 @@ size_t DigitsAt(const char* block, std::uint64_t* bytes) {
 
 }  // namespace
 
-void SealFile(const std::string& path) {
+void SealFile(const std::string& path, const std::vector<KnownCrc>& known) {
   const int fd = ::open(path.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0) throw RuntimeFailure(Errno("cannot open", path) + " to seal it");
   struct Closer {
@@ -99,7 +114,7 @@ void SealFile(const std::string& path) {
   char block[kSealBytes] = {0};
   const std::string zero = Header(size, 0);  // digits "00000000", as VerifySeal reads them
   std::memcpy(block, zero.data(), zero.size());
-  const std::string sealed = Header(size, FileCrc(fd, path, block, size));
+  const std::string sealed = Header(size, FileCrc(fd, path, block, size, known));
   std::memset(block, 0, sizeof block);
   std::memcpy(block, sealed.data(), sealed.size());
   if (pwrite(fd, block, kSealBytes, 0) != ssize_t(kSealBytes))

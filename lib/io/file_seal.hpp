@@ -11,15 +11,23 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace hopstab::io {
 
 // Size of the user block that holds the seal (a power of two >= 512, as HDF5 requires).
 constexpr std::uint64_t kSealBytes = 512;
 
+// A byte range of a file whose CRC-32 is already known (its writer computed it from memory).
+struct KnownCrc {
+  std::uint64_t offset = 0, length = 0;
+  std::uint32_t crc = 0;
+};
+
 // Writes the seal of the closed HDF5 file at `path` (created with a kSealBytes user block).
-// Throws RuntimeFailure on I/O errors.
-void SealFile(const std::string& path);
+// The ranges in `known` (sorted, disjoint, after the user block) are taken on trust instead
+// of read back. Throws RuntimeFailure on I/O errors.
+void SealFile(const std::string& path, const std::vector<KnownCrc>& known = {});
 
 enum class SealState {
   kSealed,    // seal present and the file matches it

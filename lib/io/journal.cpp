@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <array>
@@ -90,9 +91,21 @@ long long Replay(int fd, const JournalHeader& h,
 }
 }  // namespace
 
-// CRC-32 (IEEE 802.3, the zlib polynomial), slicing-by-8: ~4x faster than the bytewise
-// table, which mattered (2.4 % of a cheap SLIP sweep was the journal CRC).
+// CRC-32 (IEEE 802.3, the zlib polynomial). Short inputs (a journal record: 124 bytes for a
+// SLIP map) by slicing-by-8, ~4x faster than the bytewise table and twice zlib's speed at that
+// size; long ones (the file seal, a result block) by zlib, 2.5x faster than slicing-by-8 there
+// (120 MB: 0.056 / 0.105 s in records of 120 bytes, 0.064 / 0.026 s in blocks of 460 kB).
 std::uint32_t Journal::Crc32(const void* data, size_t n, std::uint32_t crc) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  if (n >= 1024) {
+    while (n > 0) {  // zlib takes uInt lengths
+      const uInt step = uInt(std::min<size_t>(n, 1u << 30));
+      crc = std::uint32_t(crc32(crc, p, step));
+      p += step;
+      n -= step;
+    }
+    return crc;
+  }
   static const auto table = [] {
     std::vector<std::array<std::uint32_t, 256>> t(8);
     for (std::uint32_t i = 0; i < 256; ++i) {
@@ -104,7 +117,6 @@ std::uint32_t Journal::Crc32(const void* data, size_t n, std::uint32_t crc) {
       for (int s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
     return t;
   }();
-  const auto* p = static_cast<const unsigned char*>(data);
   crc = ~crc;
   while (n >= 8) {
     std::uint32_t lo, hi;
@@ -196,7 +208,13 @@ void Journal::Append(const std::vector<char>& encoded) {
 }
 
 void Journal::Sync() {
-  if (fd_ >= 0 && fsync(fd_) != 0) throw RuntimeFailure(Errno("cannot fsync journal", path_));
+  if (fd_ < 0) return;
+  if (fsync(fd_) != 0) throw RuntimeFailure(Errno("cannot fsync journal", path_));
+  // What is on disk leaves the page cache: records are only read back after a crash or for a
+  // snapshot's copy, and a big run's journal (120 MB for a 1000 x 1000 map) otherwise claims
+  // that much fresh memory, first touched at about 0.6 GB/s on this VM, and its deletion at
+  // the end took 0.06 s (docs/PERFORMANCE.md). Advice only: nothing depends on it.
+  posix_fadvise(fd_, 0, 0, POSIX_FADV_DONTNEED);
 }
 
 void Journal::Truncate() {

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -99,11 +100,19 @@ hid_t CreateGroup(hid_t parent, const char* name) {
 
 // Creates a dataset with a fill value (what a reader sees where nothing was written) and
 // writes `data` unless it is null: an all-pending snapshot then allocates no storage at all.
+// `allocate_only`: the storage is allocated now, contiguous and unwritten (not even the fill),
+// for a ResultImage to write in place (its offset: H5Dget_offset).
 hid_t WriteDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
-                   const std::vector<hsize_t>& dims, const void* data, const void* fill) {
+                   const std::vector<hsize_t>& dims, const void* data, const void* fill,
+                   bool allocate_only = false) {
   Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose);
   Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   if (fill) Check(H5Pset_fill_value(dcpl, mem_type, fill), "fill value " + name);
+  if (allocate_only) {
+    Check(H5Pset_layout(dcpl, H5D_CONTIGUOUS), "layout " + name);
+    Check(H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY), "allocation time " + name);
+    Check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "fill time " + name);
+  }
   hid_t d = CheckId(H5Dcreate2(loc, name.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                     name);
   if (data && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
@@ -121,7 +130,17 @@ void Fsync(const std::string& path) {
   }
 }
 
-void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P);
+// What WriteContent writes: the whole file, or a ResultImage's skeleton (io/result_image.hpp):
+// every field dataset allocated and left unwritten, its raw-data offset noted in
+// `field_offsets`, and no /provenance (CompleteSkeleton adds it).
+struct Content {
+  bool skeleton = false;
+  std::vector<std::uint64_t>* field_offsets = nullptr;
+};
+
+void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P,
+                  const Content& what);
+void WriteProvenance(hid_t f, const ResultLayout& L, const Provenance& P);
 
 // The coordinates of one field group (/results or /timings), written into the group itself:
 // the grid's dimension scales (cartesian: one per axis, with its values; zip / random: the
@@ -214,20 +233,22 @@ bool AnyComputed(const ResultData& D) {
 
 // Writes the HDF5 file at `path` through the sec2 (POSIX) driver, straight from the result
 // arrays: no in-memory image, so a write needs no memory beyond the arrays themselves.
-void WriteHdf5(const std::string& path, const ResultLayout& L, const ResultData& D,
-               const Provenance& P) {
-  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  Check(H5Pset_fapl_sec2(fapl), "sec2 driver");
-  // Strong close: a failed write must not leave datasets or groups holding the file open.
-  Check(H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG), "close degree");
-  Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-  H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
-  // The user block holds the file's seal (io/file_seal.hpp), written once HDF5 has closed it.
-  Check(H5Pset_userblock(fcpl, kSealBytes), "user block");
-  const hid_t f = CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "create " + path);
+hid_t FileAccess() {
+  const hid_t fapl = CheckId(H5Pcreate(H5P_FILE_ACCESS), "file access list");
+  if (H5Pset_fapl_sec2(fapl) < 0 ||
+      // Strong close: a failed write must not leave datasets or groups holding the file open.
+      H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0) {
+    H5Pclose(fapl);
+    throw RuntimeFailure("HDF5 error: file access list");
+  }
+  return fapl;
+}
+
+// Flushes and closes `f` (after `write` ran on it), keeping the first failure.
+void CloseWritten(hid_t f, const std::function<void()>& write) {
   std::string failure;
   try {
-    WriteContent(f, L, D, P);
+    write();
     Check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
   } catch (const RuntimeFailure& e) {
     failure = e.what();
@@ -239,7 +260,19 @@ void WriteHdf5(const std::string& path, const ResultLayout& L, const ResultData&
   if (!failure.empty()) throw RuntimeFailure(failure);
 }
 
-void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P) {
+void WriteHdf5(const std::string& path, const ResultLayout& L, const ResultData& D,
+               const Provenance& P, const Content& what) {
+  Id fapl(FileAccess(), H5Pclose);
+  Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  // The user block holds the file's seal (io/file_seal.hpp), written once HDF5 has closed it.
+  Check(H5Pset_userblock(fcpl, kSealBytes), "user block");
+  const hid_t f = CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "create " + path);
+  CloseWritten(f, [&] { WriteContent(f, L, D, P, what); });
+}
+
+void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Provenance& P,
+                  const Content& what) {
   StringAttr(f, "format", kFormat);
   IntAttr(f, "format_version", kResultFormatVersion);
   StringAttr(f, "job_name", L.job_name);
@@ -297,7 +330,9 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
   // opens in xarray as one dataset (docs/CONTRACTS.md "Result files"). The /grid scales are
   // attached first (h5py readers take dims[d][0]), the group's own last (netCDF readers take
   // the last scale of a dimension).
-  const bool any_computed = AnyComputed(D);
+  const bool any_computed = !what.skeleton && AnyComputed(D);
+  if (any_computed && D.fields.size() != L.fields.size())
+    throw std::logic_error("result data of " + L.analysis + " holds no field arrays");
   auto write_fields = [&](hid_t group, bool run_dependent) {
     std::vector<const FieldLayout*> fields;
     for (const FieldLayout& fl : L.fields)
@@ -335,8 +370,14 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
       const double nan = std::numeric_limits<double>::quiet_NaN();
       // Nothing computed yet (a sweep's first snapshot): leave the fields to their NaN fill.
       hid_t d = WriteDataset(group, fl.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims,
-                             any_computed ? D.fields[k].data() : nullptr, &nan);
+                             any_computed ? D.fields[k].data() : nullptr, &nan, what.skeleton);
       Id keep_d(d, H5Dclose);
+      if (what.field_offsets) {
+        const haddr_t at = H5Dget_offset(d);
+        if (at == HADDR_UNDEF && L.points() * fl.size() > 0)
+          throw RuntimeFailure("HDF5 error: no storage for " + fl.name);
+        (*what.field_offsets)[k] = at == HADDR_UNDEF ? 0 : std::uint64_t(at);
+      }
       StringAttr(d, "units", fl.units);
       StringAttr(d, "doc", fl.doc);
       attach(d, &fl);
@@ -362,15 +403,17 @@ void WriteContent(hid_t f, const ResultLayout& L, const ResultData& D, const Pro
       for (const auto& [k, v] : values) DoubleAttr(g, k.c_str(), v);
     }
   }
-  {
-    Id prov(CreateGroup(f, "provenance"), H5Gclose);
-    for (const auto& [k, v] : P.text) StringAttr(prov, k.c_str(), v);
-    for (const auto& [k, v] : P.numbers) DoubleAttr(prov, k.c_str(), v);
-    // The job as read: paths and runtime knobs (--set job.snapshot_seconds, ...) vary between
-    // runs of one job, so they are provenance, not part of the result's identity.
-    StringAttr(prov, "job_sources", L.sources);
-    StringAttr(prov, "job_overrides", L.overrides);
-  }
+  if (!what.skeleton) WriteProvenance(f, L, P);
+}
+
+void WriteProvenance(hid_t f, const ResultLayout& L, const Provenance& P) {
+  Id prov(CreateGroup(f, "provenance"), H5Gclose);
+  for (const auto& [k, v] : P.text) StringAttr(prov, k.c_str(), v);
+  for (const auto& [k, v] : P.numbers) DoubleAttr(prov, k.c_str(), v);
+  // The job as read: paths and runtime knobs (--set job.snapshot_seconds, ...) vary between
+  // runs of one job, so they are provenance, not part of the result's identity.
+  StringAttr(prov, "job_sources", L.sources);
+  StringAttr(prov, "job_overrides", L.overrides);
 }
 
 }  // namespace
@@ -434,10 +477,14 @@ bool IsHdf5File(const std::string& path) {
 }
 
 std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, const Provenance& P) {
+  return EstimateBytes(L, AnyComputed(D), P);
+}
+
+std::uint64_t EstimateBytes(const ResultLayout& L, bool with_fields, const Provenance& P) {
   // The raw data exactly, then generously for HDF5's metadata: object headers, B-trees and
   // heaps of the groups, dimension-scale references and every attribute's text.
   std::uint64_t raw = L.points();  // status
-  if (AnyComputed(D))
+  if (with_fields)
     raw = AddOrThrow(raw, MulOrThrow(8 * L.points(), L.payload(), "file size"), "file size");
   std::uint64_t text = L.canonical.size() + L.sources.size() + L.overrides.size() +
                        L.description.size() + L.job_name.size();
@@ -472,20 +519,14 @@ std::uint64_t EstimateFileBytes(const ResultLayout& L, const ResultData& D, cons
   return raw + 2 * text + 2048 * objects + 32768;
 }
 
-void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
-                     const Provenance& prov) {
-  if (const std::string bad = CheckLayout(layout); !bad.empty())
-    throw std::logic_error("result layout of " + layout.analysis + ": " + bad);
+void CheckSpaceFor(const std::string& path, std::uint64_t need, bool obey_test_switch) {
   const std::string tmp_pattern = path + ".tmp.*";
   const std::string dir = fs::absolute(path).parent_path().string();
-  // A full disk is found here, before HDF5 writes anything: HDF5 itself does not recover
-  // cleanly from a write that fails inside the library (docs/RELIABILITY.md). The check is
-  // advisory (another process may fill the disk meanwhile); a later failure is still caught.
-  const std::uint64_t need = EstimateFileBytes(layout, data, prov);
   // Tests unset the check to reach HDF5's own failure path (tests/cli/test_resume.py).
-  const bool check_space = std::getenv("HOPSTAB_TEST_NO_SPACE_CHECK") == nullptr;
+  const bool check = !obey_test_switch || std::getenv("HOPSTAB_TEST_NO_SPACE_CHECK") == nullptr;
+  if (!check) return;
   struct statvfs vfs;
-  if (check_space && statvfs(dir.c_str(), &vfs) == 0) {
+  if (statvfs(dir.c_str(), &vfs) == 0) {
     const std::uint64_t avail = std::uint64_t(vfs.f_bavail) * std::uint64_t(vfs.f_frsize);
     if (avail < need)
       throw RuntimeFailure("cannot write " + tmp_pattern +
@@ -494,19 +535,19 @@ void WriteResultFile(const std::string& path, const ResultLayout& layout, const 
                            " is unchanged");
   }
   struct rlimit fsize;
-  if (check_space && getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY &&
+  if (getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY &&
       std::uint64_t(fsize.rlim_cur) < need)
     throw RuntimeFailure("cannot write " + tmp_pattern +
                          ": file too large for this process's file-size "
                          "limit (ulimit -f: " +
                          std::to_string(fsize.rlim_cur) + " bytes, up to " + std::to_string(need) +
                          " needed); " + path + " is unchanged");
-  // A name of our own (O_EXCL): never another writer's temporary, never a planted symlink.
-  const std::string tmp = CreateUniqueTemp(path + ".tmp");
+}
+
+void InstallFile(const std::string& tmp, const std::string& path,
+                 const std::vector<KnownCrc>& known) {
   try {
-    H5E_BEGIN_TRY { WriteHdf5(tmp, layout, data, prov); }
-    H5E_END_TRY;
-    SealFile(tmp);
+    SealFile(tmp, known);
   } catch (const RuntimeFailure& e) {
     std::remove(tmp.c_str());
     throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp +
@@ -525,7 +566,57 @@ void WriteResultFile(const std::string& path, const ResultLayout& layout, const 
     std::remove(tmp.c_str());
     throw RuntimeFailure("cannot rename " + tmp + " to " + path + ": " + why);
   }
-  Fsync(dir);
+  Fsync(fs::absolute(path).parent_path().string());
+}
+
+void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,
+                     const Provenance& prov) {
+  if (const std::string bad = CheckLayout(layout); !bad.empty())
+    throw std::logic_error("result layout of " + layout.analysis + ": " + bad);
+  // A full disk is found here, before HDF5 writes anything: HDF5 itself does not recover
+  // cleanly from a write that fails inside the library (docs/RELIABILITY.md). The check is
+  // advisory (another process may fill the disk meanwhile); a later failure is still caught.
+  CheckSpaceFor(path, EstimateFileBytes(layout, data, prov), true);
+  // A name of our own (O_EXCL): never another writer's temporary, never a planted symlink.
+  const std::string tmp = CreateUniqueTemp(path + ".tmp");
+  try {
+    H5E_BEGIN_TRY { WriteHdf5(tmp, layout, data, prov, {}); }
+    H5E_END_TRY;
+  } catch (const RuntimeFailure& e) {
+    std::remove(tmp.c_str());
+    throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp +
+                         " (disk full or not writable?); " + path + " is unchanged");
+  }
+  InstallFile(tmp, path);
+}
+
+std::vector<std::uint64_t> CreateSkeleton(const std::string& tmp, const ResultLayout& layout,
+                                          const std::vector<std::int8_t>& status) {
+  if (const std::string bad = CheckLayout(layout); !bad.empty())
+    throw std::logic_error("result layout of " + layout.analysis + ": " + bad);
+  ResultData d;
+  d.status = status;
+  std::vector<std::uint64_t> offsets(layout.fields.size(), 0);
+  Content what;
+  what.skeleton = true;
+  what.field_offsets = &offsets;
+  H5E_BEGIN_TRY { WriteHdf5(tmp, layout, d, {}, what); }
+  H5E_END_TRY;
+  return offsets;
+}
+
+void CompleteSkeleton(const std::string& tmp, const ResultLayout& layout,
+                      const std::vector<std::int8_t>& status, const Provenance& prov) {
+  H5E_BEGIN_TRY {
+    Id fapl(FileAccess(), H5Pclose);
+    const hid_t f = CheckId(H5Fopen(tmp.c_str(), H5F_ACC_RDWR, fapl), "open " + tmp);
+    CloseWritten(f, [&] {
+      Id d(CheckId(H5Dopen2(f, "/results/status", H5P_DEFAULT), "open status"), H5Dclose);
+      Check(H5Dwrite(d, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, status.data()), "status");
+      WriteProvenance(f, layout, prov);
+    });
+  }
+  H5E_END_TRY;
 }
 
 bool Hdf5FileLeftOpen() { return g_hdf5_file_left_open; }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/checked.hpp"
+#include "io/file_seal.hpp"
 
 namespace hopstab::io {
 
@@ -100,6 +101,29 @@ void WriteResultFile(const std::string& path, const ResultLayout& layout, const 
 // An upper bound on the size of the file WriteResultFile writes for these contents.
 std::uint64_t EstimateFileBytes(const ResultLayout& layout, const ResultData& data,
                                 const Provenance& prov);
+// The same for a file with (`with_fields`) or without field data.
+std::uint64_t EstimateBytes(const ResultLayout& layout, bool with_fields, const Provenance& prov);
+
+// Throws RuntimeFailure ("not enough space", "file too large", naming PATH as unchanged) if
+// the free space beside PATH or the process's file-size limit is below `need` bytes. With
+// `obey_test_switch`, HOPSTAB_TEST_NO_SPACE_CHECK turns the check off.
+void CheckSpaceFor(const std::string& path, std::uint64_t need, bool obey_test_switch);
+
+// Seals the closed temporary `tmp`, fsyncs it, renames it over PATH and fsyncs the folder;
+// removes `tmp` and throws RuntimeFailure (PATH unchanged) if any step fails.
+// `known`: byte ranges whose CRC the writer computed (io/file_seal.hpp).
+void InstallFile(const std::string& tmp, const std::string& path,
+                 const std::vector<KnownCrc>& known = {});
+
+// The two halves of a file written in place (io/result_image.hpp). CreateSkeleton writes the
+// whole file into the existing, empty `tmp` except the field data and /provenance: every
+// field dataset is contiguous, allocated and unwritten; returns each field's raw-data offset
+// in the file. CompleteSkeleton, once the fields hold their values, writes
+// /results/status and /provenance into it. Both throw RuntimeFailure on HDF5 errors.
+std::vector<std::uint64_t> CreateSkeleton(const std::string& tmp, const ResultLayout& layout,
+                                          const std::vector<std::int8_t>& status);
+void CompleteSkeleton(const std::string& tmp, const ResultLayout& layout,
+                      const std::vector<std::int8_t>& status, const Provenance& prov);
 
 // True once HDF5 failed to close a file it was writing (an I/O error in its last flush): the
 // library still holds it and its exit-time clean-up would crash, so the process must end

@@ -197,6 +197,57 @@ class Reader {
     return a;
   }
 
+  // Text from the file, as printable UTF-8: a damaged byte (or one a hostile file planted: a
+  // terminal escape) would otherwise reach `inspect`'s output as it is. Invalid UTF-8 and C0
+  // controls other than newline and tab are shown as \xNN.
+  static std::string Printable(const std::string& s) {
+    std::string out;
+    out.reserve(s.size());
+    auto escape = [&](unsigned char c) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    };
+    for (size_t i = 0; i < s.size();) {
+      const unsigned char c = static_cast<unsigned char>(s[i]);
+      if (c < 0x80) {
+        if (c < 0x20 && c != '\n' && c != '\t')
+          escape(c);
+        else if (c == 0x7f)
+          escape(c);
+        else
+          out += char(c);
+        ++i;
+        continue;
+      }
+      // The length of a well-formed sequence starting with c (RFC 3629), or 0.
+      const size_t len = c >= 0xc2 && c <= 0xdf   ? 2
+                         : c >= 0xe0 && c <= 0xef ? 3
+                         : c >= 0xf0 && c <= 0xf4 ? 4
+                                                  : 0;
+      bool ok = len > 0 && i + len <= s.size();
+      for (size_t k = 1; ok && k < len; ++k)
+        ok = (static_cast<unsigned char>(s[i + k]) & 0xc0) == 0x80;
+      if (ok && len == 3) {  // no overlong forms, no surrogates
+        const unsigned char d = static_cast<unsigned char>(s[i + 1]);
+        ok = !(c == 0xe0 && d < 0xa0) && !(c == 0xed && d > 0x9f);
+      }
+      if (ok && len == 4) {
+        const unsigned char d = static_cast<unsigned char>(s[i + 1]);
+        ok = !(c == 0xf0 && d < 0x90) && !(c == 0xf4 && d > 0x8f);
+      }
+      if (ok) {
+        out.append(s, i, len);
+        i += len;
+      } else {
+        escape(c);
+        ++i;
+      }
+    }
+    return out;
+  }
+
   std::string String(hid_t obj, const std::string& where, const char* name) const {
     hssize_t n = 0;
     Id a(OpenAttr(obj, where, name, H5T_STRING, &n), H5Aclose);
@@ -217,13 +268,13 @@ class Reader {
       std::string s = p ? p : "";
       Id space(H5Aget_space(a), H5Sclose);
       if (space >= 0) H5Dvlen_reclaim(type, space, H5P_DEFAULT, &p);
-      return s;
+      return Printable(s);
     }
     const size_t size = H5Tget_size(ftype);
     if (size == 0 || size > kMaxFixedStringBytes) Fail("attribute " + at + " has a bad size");
     std::string s(size, '\0');
     Ok(H5Aread(a, ftype, s.data()), "cannot read", at);
-    return s.substr(0, s.find('\0'));
+    return Printable(s.substr(0, s.find('\0')));
   }
 
   std::vector<std::string> StringList(hid_t obj, const std::string& where, const char* name) const {
@@ -240,7 +291,7 @@ class Reader {
     Id space(Ok(H5Aget_space(a), "space of " + at), H5Sclose);
     std::vector<char*> p(static_cast<size_t>(n), nullptr);
     Ok(H5Aread(a, type, p.data()), "cannot read", at);
-    for (char* c : p) out.push_back(c ? c : "");
+    for (char* c : p) out.push_back(Printable(c ? c : ""));
     H5Dvlen_reclaim(type, space, H5P_DEFAULT, p.data());
     return out;
   }

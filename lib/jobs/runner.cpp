@@ -154,7 +154,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
 
   // What is left to do.
   auto needs_work = [&](std::uint64_t i) {
-    const Outcome s = Outcome(store.data().status[i]);
+    const Outcome s = Outcome(store.status()[i]);
     return s == Outcome::kPending || (opt.retry_failed && IsFailure(s));
   };
   bool all_owned = true;
@@ -189,7 +189,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   const auto t_sweep = Clock::now();  // set-up (load, first snapshot, journal) ends here
   std::uint64_t failed_before = 0;
   for (std::uint64_t k = 0; k < owned.size(); ++k)
-    if (IsFailure(Outcome(store.data().status[owned[k]])) && !needs_work(owned[k])) ++failed_before;
+    if (IsFailure(Outcome(store.status()[owned[k]])) && !needs_work(owned[k])) ++failed_before;
   std::atomic<std::uint64_t> failed_now{0};
   ProgressReporter progress(
       opt.quiet ? ProgressMode::kNone : opt.progress, err,
@@ -250,7 +250,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   std::string snapshot_error;
   std::uint64_t pending = 0;
   for (std::uint64_t k = 0; k < owned.size(); ++k)
-    if (Outcome(store.data().status[owned[k]]) == Outcome::kPending) ++pending;
+    if (Outcome(store.status()[owned[k]]) == Outcome::kPending) ++pending;
   const std::string state = pending == 0 ? "complete" : (sig ? "stopped" : "error");
   try {
     store.Finish(state, pending == 0);
@@ -262,7 +262,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
 
   fig.job_name = job.name;
   fig.output = output;
-  fig.counts = CountStatus(store.data());
+  fig.counts = CountStatus(store.status());
   fig.owned = owned.size();
   fig.replayed = store.replayed();
   fig.snapshots = store.interval_snapshots();

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "common/errors.hpp"
@@ -118,18 +119,12 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
     throw OutputConflict(opt.job_file + ": job.output: cannot lock " + output + " (" + e.what() +
                          ")");
   }
-  // Temporaries of a killed run of this output (snapshots, the progress file): with the lock
-  // held no live writer owns one. Only names of that exact pattern, owned by this user.
-  io::RemoveStaleTemps(paths.h5 + ".tmp");
-  io::RemoveStaleTemps(paths.progress + ".tmp");
-
-  // A run killed while it rewrote the journal leaves its copy (Journal::DropBefore); the
-  // journal itself is whole, so the copy goes.
   std::error_code ec;
-  fs::remove(paths.journal + ".tmp", ec);
-
-  // What a previous run of this job left: its snapshot, then the journal on top.
-  data_ = EmptyData(layout);
+  // What a previous run of this job left: its snapshot, then the journal on top. The field
+  // arrays are made below, once it is known whether they can live in the final file.
+  data_ = {};
+  data_.status = EmptyStatus(layout);
+  bool loaded = false;
   if (fs::exists(paths.h5)) {
     if (!io::IsHdf5File(paths.h5))
       throw OutputConflict(output + " exists and is not an HDF5 file; refusing to overwrite it");
@@ -153,7 +148,10 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
                            std::to_string(old.shard_count) + " of this job, not " +
                            std::to_string(layout.shard_index) + "/" +
                            std::to_string(layout.shard_count));
-    if (!opt.restart) data_ = AlignFields(layout, old, std::move(old_data), output);
+    if (!opt.restart) {
+      data_ = AlignFields(layout, old, std::move(old_data), output);
+      loaded = true;
+    }
   }
   if (opt.restart) {
     fs::remove(paths.journal, ec);
@@ -174,18 +172,66 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
     }
   }
   if (!no_space.empty()) throw RuntimeFailure(no_space);
-  // Snapshot first (a journal never exists without a snapshot beside it), then the journal.
+  // Temporaries of a killed run of this output (snapshots, the file being written, the
+  // progress file): with the lock held no live writer owns one. Only names of that exact
+  // pattern, owned by this user; only once the run is known to go ahead (a refused run
+  // changes nothing).
+  io::RemoveStaleTemps(paths.h5 + ".tmp");
+  io::RemoveStaleTemps(paths.progress + ".tmp");
+  // A run killed while it rewrote the journal leaves its copy (Journal::DropBefore); the
+  // journal itself is whole, so the copy goes.
+  fs::remove(paths.journal + ".tmp", ec);
+  // Snapshot first (a journal never exists without a snapshot beside it: nothing is computed
+  // yet, so it needs no field arrays), then the fields, then the journal.
   if (!fs::exists(paths.h5) || opt.restart)
     io::WriteResultFile(paths.h5, layout, data_, provenance_("running"));
+  MakeFields(loaded);
   const io::JournalHeader jh{layout.job_hash, std::uint32_t(layout.payload()), layout.points()};
   journal_.Open(paths.journal, jh, [&](const io::JournalRecord& r) {
-    ApplyRecord(layout_, r.index, r.status, r.payload, &data_);
+    ApplyRecord(layout_, r.index, r.status, r.payload, data_.status.data(), fields_.data());
     ++replayed_;
   });
 }
 
+void ResultStore::MakeFields(bool loaded) {
+  fields_.clear();
+  arrays_.clear();
+  std::string why;
+  if (image_.Create(output_, layout_, data_.status, &why)) {
+    // The file is written block by block from arrays that need no NaN fill: a point that was
+    // never computed gets its NaN where it is written out (ResultImage::WriteBlock, Snapshot).
+    // Fresh arrays are first touched by the workers that fill them.
+    for (size_t k = 0; k < layout_.fields.size(); ++k) {
+      if (loaded) {
+        fields_.push_back(data_.fields[k].data());
+        continue;
+      }
+      const std::uint64_t n = layout_.points() * layout_.fields[k].size();
+      arrays_.push_back(UnfilledArray(n));
+      fields_.push_back(arrays_.back().get());
+    }
+    return;
+  }
+  // No room for the file beside the snapshot: NaN-filled arrays, the file written at the end.
+  if (!loaded) data_.fields = EmptyData(layout_).fields;
+  for (std::vector<double>& f : data_.fields) fields_.push_back(f.data());
+}
+
+bool ResultStore::NeedsWork(std::int8_t status) const {
+  const Outcome o = Outcome(status);
+  return o == Outcome::kPending || (opt_.retry_failed && IsFailure(o));
+}
+
 void ResultStore::Start() {
   if (untouched_) return;  // nothing will be stored: no journal, no snapshots
+  if (image_.active()) {
+    // Per block of the file, the points still to be committed: at 0 the block is final.
+    unfinished_.reset(new std::atomic<std::uint32_t>[image_.blocks()]);
+    for (std::uint64_t b = 0; b < image_.blocks(); ++b) unfinished_[b].store(0);
+    for (std::uint64_t i = 0; i < data_.status.size(); ++i)
+      if (NeedsWork(data_.status[i])) unfinished_[i / io::ResultImage::kBlockPoints].fetch_add(1);
+    blocks_ready_ = true;  // blocks with nothing to compute are written first
+  }
   thread_stop_ = false;
   thread_ = std::thread([this] { Background(); });
 }
@@ -201,10 +247,26 @@ bool ResultStore::Commit(FinishedPoints& p) {
   p.scratch.clear();
   for (size_t k = 0; k < p.size(); ++k)
     journal_.Encode(p.index[k], p.status[k], p.payload.data() + k * n, &p.scratch);
+  bool block_done = false;
   {
     std::shared_lock<std::shared_mutex> g(data_mu_);
-    for (size_t k = 0; k < p.size(); ++k)
-      ApplyRecord(layout_, p.index[k], p.status[k], p.payload.data() + k * n, &data_);
+    for (size_t k = 0; k < p.size(); ++k) {
+      const std::uint64_t i = p.index[k];
+      const bool counted = unfinished_ && NeedsWork(data_.status[i]);
+      ApplyRecord(layout_, i, p.status[k], p.payload.data() + k * n, data_.status.data(),
+                  fields_.data());
+      // After the values (release): the store's thread reads a block once its count is 0.
+      if (counted && unfinished_[i / io::ResultImage::kBlockPoints].fetch_sub(
+                         1, std::memory_order_acq_rel) == 1)
+        block_done = true;
+    }
+  }
+  if (block_done) {
+    {
+      std::lock_guard<std::mutex> g(thread_mu_);
+      blocks_ready_ = true;
+    }
+    thread_cv_.notify_all();
   }
   bool stored = false;
   {
@@ -231,11 +293,16 @@ void ResultStore::Background() {
       std::chrono::duration_cast<Clock::duration>(Seconds(opt_.snapshot_seconds));
   auto next_sync = Clock::now() + sync_every, next_snap = Clock::now() + snap_every;
   while (true) {
+    bool write_blocks = false;
     {
       std::unique_lock<std::mutex> g(thread_mu_);
-      thread_cv_.wait_until(g, std::min(next_sync, next_snap), [&] { return thread_stop_; });
+      thread_cv_.wait_until(g, std::min(next_sync, next_snap),
+                            [&] { return thread_stop_ || blocks_ready_; });
       if (thread_stop_) return;
+      write_blocks = blocks_ready_;
+      blocks_ready_ = false;
     }
+    if (write_blocks) WriteFinishedBlocks();
     try {
       const auto now = Clock::now();
       if (now >= next_sync) {
@@ -244,6 +311,7 @@ void ResultStore::Background() {
         if (a != synced_.load()) {
           journal_.Sync();
           synced_.store(a);
+          if (image_.active()) SyncImage();
         }
         next_sync = now + sync_every;
       }
@@ -258,20 +326,60 @@ void ResultStore::Background() {
   }
 }
 
+// The file's blocks whose points are all committed, written beside the sweep (store thread).
+// A failure there costs only the head start: the image is dropped and Finish writes the file
+// whole, as without one.
+void ResultStore::WriteFinishedBlocks() {
+  if (!image_.active()) return;
+  try {
+    for (std::uint64_t b = 0; b < image_.blocks(); ++b)
+      if (!image_.written(b) && unfinished_[b].load(std::memory_order_acquire) == 0)
+        image_.WriteBlock(b, fields_.data(), data_.status.data());
+  } catch (const RuntimeFailure&) {
+    DropImage();
+  }
+}
+
+void ResultStore::SyncImage() {
+  try {
+    image_.Sync();
+  } catch (const RuntimeFailure&) {
+    DropImage();
+  }
+}
+
+void ResultStore::DropImage() { image_.Abandon(); }
+
 void ResultStore::Snapshot() {
   std::uint64_t in_copy;
+  CopyFields(&in_copy);
+  io::WriteResultFile(output_, layout_, copy_, provenance_("running"));
+  journal_.DropBefore(in_copy, journal_mu_);  // the snapshot now holds those records
+  snapshots_.fetch_add(1);
+}
+
+void ResultStore::CopyFields(std::uint64_t* in_copy) {
   {
     // Both locks, in order, only for the copy (the arrays' bytes: ~5 ms for 18 MB here).
     std::lock_guard<std::mutex> j(journal_mu_);
     std::unique_lock<std::shared_mutex> d(data_mu_);
     copy_.status = data_.status;
-    copy_.fields.resize(data_.fields.size());
-    for (size_t k = 0; k < data_.fields.size(); ++k) copy_.fields[k] = data_.fields[k];
-    in_copy = journal_.records();
+    copy_.fields.resize(fields_.size());
+    for (size_t k = 0; k < fields_.size(); ++k)
+      copy_.fields[k].assign(fields_[k], fields_[k] + layout_.points() * layout_.fields[k].size());
+    if (in_copy) *in_copy = journal_.records();
   }
-  io::WriteResultFile(output_, layout_, copy_, provenance_("running"));
-  journal_.DropBefore(in_copy, journal_mu_);  // the snapshot now holds those records
-  snapshots_.fetch_add(1);
+  // A point never written reads 0 in the mapped file: NaN in the snapshot, as in any file.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::uint64_t i = 0; i < copy_.status.size(); ++i) {
+    const Outcome o = Outcome(copy_.status[i]);
+    if (o != Outcome::kPending && o != Outcome::kNotInShard) continue;
+    for (size_t k = 0; k < copy_.fields.size(); ++k) {
+      const std::uint64_t n = layout_.fields[k].size();
+      std::fill(copy_.fields[k].begin() + std::ptrdiff_t(i * n),
+                copy_.fields[k].begin() + std::ptrdiff_t((i + 1) * n), nan);
+    }
+  }
 }
 
 void ResultStore::Fail(const std::string& why) {
@@ -301,7 +409,14 @@ void ResultStore::Finish(const std::string& state, bool complete) {
   copy_ = {};
   // The snapshot is durable (fsync'd, renamed, directory fsync'd) before the journal is
   // dropped, so the journal needs no fsync of its own here.
-  io::WriteResultFile(output_, layout_, data_, provenance_(state));
+  if (image_.active()) {
+    image_.Commit(fields_.data(), data_.status, provenance_(state));
+  } else if (data_.fields.size() == layout_.fields.size()) {
+    io::WriteResultFile(output_, layout_, data_, provenance_(state));
+  } else {  // the image was dropped: its arrays hold no NaN where nothing was computed
+    CopyFields(nullptr);
+    io::WriteResultFile(output_, layout_, copy_, provenance_(state));
+  }
   if (complete) {
     journal_.Close();
     std::error_code ec;

@@ -19,14 +19,17 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <shared_mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "io/journal.hpp"
 #include "io/lock.hpp"
 #include "io/result_file.hpp"
+#include "io/result_image.hpp"
 #include "jobs/sweep.hpp"
 
 namespace hopstab::jobs {
@@ -57,8 +60,14 @@ class ResultStore {
   void Open(const std::string& output, const io::ResultLayout& layout, const StoreOptions& opt,
             ProvenanceFn provenance);
 
-  // The arrays; read them only while no Commit can run (before Start, after Finish).
-  const io::ResultData& data() const { return data_; }
+  // The points' outcomes (read them only while no Commit can run: before Start, after Finish)
+  // and field k's values (points * field size, point-major; before Start only: Finish hands
+  // a mapped file's storage over to the file).
+  const std::vector<std::int8_t>& status() const { return data_.status; }
+  const double* field(size_t k) const { return fields_[k]; }
+  // True while the final file is being written beside the sweep (io/result_image.hpp); false
+  // where there was no room for it: the file is then written whole at the end.
+  bool streams_file() const { return image_.active(); }
   const io::Provenance& previous() const { return previous_; }  // of the file loaded
   std::uint64_t replayed() const { return replayed_; }          // journal records applied
 
@@ -80,6 +89,12 @@ class ResultStore {
   void Finish(const std::string& state, bool complete);
 
  private:
+  void MakeFields(bool loaded);  // fields_, and image_ if it can be made
+  bool NeedsWork(std::int8_t status) const;
+  void WriteFinishedBlocks();
+  void SyncImage();
+  void DropImage();
+  void CopyFields(std::uint64_t* in_copy);  // copy_ := the fields, NaN where not computed
   void Background();
   void Snapshot();
   void Fail(const std::string& why);
@@ -91,7 +106,14 @@ class ResultStore {
   ProvenanceFn provenance_;
   io::OutputLock lock_;
   io::Journal journal_;
-  io::ResultData data_;  // under data_mu_ while the sweep runs
+  // Under data_mu_ while the sweep runs: the status, and the fields through fields_, which
+  // point into data_.fields (loaded, or NaN-filled without an image) or into arrays_.
+  io::ResultData data_;
+  std::vector<std::unique_ptr<double[]>> arrays_;
+  std::vector<double*> fields_;
+  io::ResultImage image_;  // the final file, written beside the sweep (store thread)
+  std::unique_ptr<std::atomic<std::uint32_t>[]> unfinished_;  // per block of image_
+  bool blocks_ready_ = false;                                 // under thread_mu_
   io::ResultData copy_;  // the interval snapshot's copy (store thread only)
   io::Provenance previous_;
   std::uint64_t replayed_ = 0;

@@ -93,14 +93,25 @@ void AdviseHugePages(void* p, size_t bytes) {
 }
 }  // namespace
 
+std::vector<std::int8_t> EmptyStatus(const io::ResultLayout& L) {
+  const std::uint64_t n = L.points();
+  std::vector<std::int8_t> status(n, std::int8_t(Outcome::kPending));
+  if (L.shard_count)
+    for (std::uint64_t i = 0; i < n; ++i)
+      if (!InShard(i, L.shard_index, L.shard_count)) status[i] = std::int8_t(Outcome::kNotInShard);
+  return status;
+}
+
+std::unique_ptr<double[]> UnfilledArray(std::uint64_t n) {
+  std::unique_ptr<double[]> a(new double[n]);  // default-initialised: not written
+  AdviseHugePages(a.get(), n * sizeof(double));
+  return a;
+}
+
 io::ResultData EmptyData(const io::ResultLayout& L) {
   io::ResultData D;
   const std::uint64_t n = L.points();
-  D.status.assign(n, std::int8_t(Outcome::kPending));
-  if (L.shard_count)
-    for (std::uint64_t i = 0; i < n; ++i)
-      if (!InShard(i, L.shard_index, L.shard_count))
-        D.status[i] = std::int8_t(Outcome::kNotInShard);
+  D.status = EmptyStatus(L);
   for (const io::FieldLayout& f : L.fields) {
     std::vector<double>& v = D.fields.emplace_back();
     v.reserve(n * f.size());
@@ -108,6 +119,17 @@ io::ResultData EmptyData(const io::ResultLayout& L) {
     v.assign(n * f.size(), std::numeric_limits<double>::quiet_NaN());
   }
   return D;
+}
+
+void ApplyRecord(const io::ResultLayout& L, std::uint64_t index, std::int32_t status,
+                 const double* payload, std::int8_t* status_array, double* const* fields) {
+  status_array[index] = std::int8_t(status);
+  const double* p = payload;
+  for (size_t k = 0; k < L.fields.size(); ++k) {
+    const std::uint64_t sz = L.fields[k].size();
+    std::copy(p, p + sz, fields[k] + index * sz);
+    p += sz;
+  }
 }
 
 void ApplyRecord(const io::ResultLayout& L, std::uint64_t index, std::int32_t status,
@@ -121,9 +143,9 @@ void ApplyRecord(const io::ResultLayout& L, std::uint64_t index, std::int32_t st
   }
 }
 
-std::map<int, std::uint64_t> CountStatus(const io::ResultData& D) {
+std::map<int, std::uint64_t> CountStatus(const std::vector<std::int8_t>& status) {
   std::map<int, std::uint64_t> c;
-  for (std::int8_t s : D.status) ++c[s];
+  for (std::int8_t s : status) ++c[s];
   return c;
 }
 

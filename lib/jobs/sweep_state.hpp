@@ -4,7 +4,9 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "io/result_file.hpp"
 #include "jobs/job_spec.hpp"
@@ -24,6 +26,10 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
 
 // Empty data for a layout: status pending (or not-in-shard), fields NaN.
 io::ResultData EmptyData(const io::ResultLayout& layout);
+// Its status alone.
+std::vector<std::int8_t> EmptyStatus(const io::ResultLayout& layout);
+// An array of n doubles left unfilled (untouched memory, with a huge-page hint).
+std::unique_ptr<double[]> UnfilledArray(std::uint64_t n);
 
 // True if point `index` belongs to shard I of N (1-based; 0/0 = all points). Points are dealt
 // round-robin, so shards are balanced even when cost varies smoothly along the grid.
@@ -31,12 +37,14 @@ inline bool InShard(std::uint64_t index, std::uint64_t shard_index, std::uint64_
   return shard_count == 0 || index % shard_count == shard_index - 1;
 }
 
-// Applies one journal record to `data`.
+// Applies one journal record to `data` (or to the status array and field arrays).
 void ApplyRecord(const io::ResultLayout& layout, std::uint64_t index, std::int32_t status,
                  const double* payload, io::ResultData* data);
+void ApplyRecord(const io::ResultLayout& layout, std::uint64_t index, std::int32_t status,
+                 const double* payload, std::int8_t* status_array, double* const* fields);
 
 // Counts per outcome code.
-std::map<int, std::uint64_t> CountStatus(const io::ResultData& data);
+std::map<int, std::uint64_t> CountStatus(const std::vector<std::int8_t>& status);
 
 // Loads layout + data from PATH (snapshot) and PATH.journal (newer records), read-only.
 // Returns false if neither exists. Throws RuntimeFailure on unreadable files.

@@ -91,6 +91,15 @@ void Add(FinishedPoints& f, std::uint64_t i, Outcome o = Outcome::kOk) {
   return ::testing::AssertionSuccess();
 }
 
+// The same for a store's point i, before Start.
+::testing::AssertionResult Holds(const ResultStore& s, std::uint64_t i) {
+  io::ResultData D;
+  D.status = s.status();
+  D.fields.emplace_back(s.field(0), s.field(0) + s.status().size());
+  D.fields.emplace_back(s.field(1), s.field(1) + 3 * s.status().size());
+  return Holds(D, i);
+}
+
 class StoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -140,7 +149,7 @@ TEST_F(StoreTest, CommitsAreJournalledReplayedAndFinished) {
     ResultStore s;
     s.Open(out_, L, o, Prov);
     EXPECT_EQ(s.replayed(), 25u);
-    EXPECT_TRUE(Holds(s.data(), 10));
+    EXPECT_TRUE(Holds(s, 10));
     s.Start();
     FinishedPoints f;
     for (std::uint64_t i = 1; i < 50; i += 2) Add(f, i);

@@ -1,0 +1,133 @@
+#include "io/result_image.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+
+#include "common/errors.hpp"
+#include "common/status.hpp"
+#include "io/journal.hpp"
+#include "io/side_files.hpp"
+
+namespace hopstab::io {
+
+ResultImage::~ResultImage() { Discard(); }
+
+void ResultImage::Discard() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (!tmp_.empty()) std::remove(tmp_.c_str());
+  tmp_.clear();
+}
+
+bool ResultImage::Create(const std::string& path, const ResultLayout& layout,
+                         const std::vector<std::int8_t>& status, std::string* why) {
+  Discard();
+  path_ = path;
+  layout_ = layout;
+  try {
+    // Room for all of it beside the snapshot, the test switch ignored: the fallback (the file
+    // written whole at the end) is what a tight disk gets, and how that fails is tested.
+    CheckSpaceFor(path, EstimateBytes(layout, true, {}), false);
+    tmp_ = CreateUniqueTemp(path + ".tmp");
+    offsets_ = CreateSkeleton(tmp_, layout, status);
+    fd_ = ::open(tmp_.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC);
+    if (fd_ < 0) throw RuntimeFailure(std::string("cannot open the skeleton: ") + strerror(errno));
+    struct stat st;
+    if (fstat(fd_, &st) != 0) throw RuntimeFailure(std::string("cannot stat: ") + strerror(errno));
+    // Blocks reserved now: the writes beside the sweep cannot meet a full disk.
+    if (const int err = posix_fallocate(fd_, 0, st.st_size))
+      throw RuntimeFailure(std::string("cannot reserve its blocks: ") + strerror(err));
+    blocks_ = (layout.points() + kBlockPoints - 1) / kBlockPoints;
+    crc_.assign(layout.fields.size(), std::vector<std::uint32_t>(blocks_, 0));
+    written_.assign(blocks_, 0);
+    return true;
+  } catch (const std::exception& e) {
+    if (why) *why = e.what();
+    Discard();
+    return false;
+  }
+}
+
+void ResultImage::WriteBlock(std::uint64_t b, const double* const* fields,
+                             const std::int8_t* status) {
+  const std::uint64_t first = b * kBlockPoints;
+  const std::uint64_t last = std::min(layout_.points(), first + kBlockPoints);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t k = 0; k < layout_.fields.size(); ++k) {
+    const std::uint64_t n = layout_.fields[k].size();
+    stage_.assign(fields[k] + first * n, fields[k] + last * n);
+    for (std::uint64_t i = first; i < last; ++i) {
+      const Outcome o = Outcome(status[i]);
+      if (o == Outcome::kPending || o == Outcome::kNotInShard)
+        std::fill(stage_.begin() + std::ptrdiff_t((i - first) * n),
+                  stage_.begin() + std::ptrdiff_t((i - first + 1) * n), nan);
+    }
+    const size_t bytes = stage_.size() * sizeof(double);
+    crc_[k][b] = Journal::Crc32(stage_.data(), bytes);
+    const char* p = reinterpret_cast<const char*>(stage_.data());
+    for (size_t done = 0; done < bytes;) {
+      const ssize_t w =
+          pwrite(fd_, p + done, bytes - done, off_t(offsets_[k] + first * n * 8 + done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0)
+        throw RuntimeFailure("cannot write " + tmp_ + ": " +
+                             (w < 0 ? std::strerror(errno) : "nothing written"));
+      done += size_t(w);
+    }
+  }
+  written_[b] = 1;
+}
+
+void ResultImage::Sync() {
+  if (fd_ < 0) return;
+  if (fdatasync(fd_) != 0)
+    throw RuntimeFailure("cannot sync " + tmp_ + ": " + std::strerror(errno));
+  // What is on disk leaves the page cache (nothing reads it back: the seal takes the blocks'
+  // CRCs), so the next blocks reuse those pages instead of claiming fresh memory. Advice only.
+  posix_fadvise(fd_, 0, 0, POSIX_FADV_DONTNEED);
+}
+
+void ResultImage::Commit(const double* const* fields, const std::vector<std::int8_t>& status,
+                         const Provenance& prov) {
+  std::vector<KnownCrc> known;
+  try {
+    for (std::uint64_t b = 0; b < blocks_; ++b)
+      if (!written_[b]) WriteBlock(b, fields, status.data());
+    ::close(fd_);
+    fd_ = -1;
+    CompleteSkeleton(tmp_, layout_, status, prov);
+    // Each field's CRC from its blocks' (zlib's crc32_combine), in file order for the seal.
+    for (size_t k = 0; k < layout_.fields.size(); ++k) {
+      const std::uint64_t n = layout_.fields[k].size();
+      KnownCrc c{offsets_[k], layout_.points() * n * 8, 0};
+      if (c.length == 0) continue;
+      c.crc = crc_[k][0];
+      for (std::uint64_t b = 1; b < blocks_; ++b) {
+        const std::uint64_t pts =
+            std::min(layout_.points(), (b + 1) * kBlockPoints) - b * kBlockPoints;
+        c.crc = std::uint32_t(crc32_combine(c.crc, crc_[k][b], z_off_t(pts * n * 8)));
+      }
+      known.push_back(c);
+    }
+    std::sort(known.begin(), known.end(),
+              [](const KnownCrc& a, const KnownCrc& b) { return a.offset < b.offset; });
+  } catch (const RuntimeFailure& e) {
+    const std::string tmp = tmp_;
+    Discard();
+    throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp + "; " + path_ +
+                         " is unchanged");
+  }
+  const std::string tmp = tmp_;
+  tmp_.clear();  // InstallFile removes it on failure
+  InstallFile(tmp, path_, known);
+}
+
+}  // namespace hopstab::io
