@@ -74,7 +74,7 @@ struct Counts {
 Counts PrintCounts(const io::ResultData& data, std::ostream& out) {
   std::uint64_t ok = 0, pending = 0, failed = 0, other = 0;
   std::map<int, std::uint64_t> failures;
-  for (const auto& [code, n] : jobs::CountStatus(data)) {
+  for (const auto& [code, n] : jobs::CountStatus(data.status)) {
     const Outcome o = Outcome(code);
     if (o == Outcome::kOk)
       ok += n;
