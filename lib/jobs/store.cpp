@@ -311,6 +311,10 @@ void ResultStore::Background() {
         if (a != synced_.load()) {
           journal_.Sync();
           synced_.store(a);
+          // The file's finished blocks too, so that the fsync at the end has only the last
+          // second's left. Syncing each batch of blocks at once instead made the 2-thread
+          // 1000 x 1000 SLIP run slower here (bench_sweep, median of 5: 3.17 s against
+          // 2.61 s; the syncs stall the workers' journal appends).
           if (image_.active()) SyncImage();
         }
         next_sync = now + sync_every;
@@ -329,15 +333,20 @@ void ResultStore::Background() {
 // The file's blocks whose points are all committed, written beside the sweep (store thread).
 // A failure there costs only the head start: the image is dropped and Finish writes the file
 // whole, as without one.
-void ResultStore::WriteFinishedBlocks() {
-  if (!image_.active()) return;
+bool ResultStore::WriteFinishedBlocks() {
+  if (!image_.active()) return false;
+  bool any = false;
   try {
     for (std::uint64_t b = 0; b < image_.blocks(); ++b)
-      if (!image_.written(b) && unfinished_[b].load(std::memory_order_acquire) == 0)
+      if (!image_.written(b) && unfinished_[b].load(std::memory_order_acquire) == 0) {
         image_.WriteBlock(b, fields_.data(), data_.status.data());
+        any = true;
+      }
   } catch (const RuntimeFailure&) {
     DropImage();
+    return false;
   }
+  return any;
 }
 
 void ResultStore::SyncImage() {

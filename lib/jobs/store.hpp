@@ -91,7 +91,7 @@ class ResultStore {
  private:
   void MakeFields(bool loaded);  // fields_, and image_ if it can be made
   bool NeedsWork(std::int8_t status) const;
-  void WriteFinishedBlocks();
+  bool WriteFinishedBlocks();  // true if it wrote any
   void SyncImage();
   void DropImage();
   void CopyFields(std::uint64_t* in_copy);  // copy_ := the fields, NaN where not computed

@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
+#include <time.h>
 
 #include <atomic>
 #include <chrono>
@@ -16,12 +17,21 @@ namespace hopstab::jobs {
 namespace {
 using Clock = std::chrono::steady_clock;
 
+// The hand-over check runs after every point: a coarse clock (the kernel's tick, a few ms,
+// against flush_seconds of 0.25 s) costs a few ns where the precise one cost 1.3 % of a cheap
+// SLIP sweep's worker time on this VM (perf: clock_gettime and the vDSO).
+double CoarseSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_MONOTONIC_COARSE, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 // One worker thread's state.
 struct Worker {
   std::unique_ptr<PointEvaluator> eval;
   std::vector<double> payload;
   FinishedPoints done;
-  Clock::time_point buffer_start;
+  double buffer_start = 0;  // CoarseSeconds()
 };
 }  // namespace
 
@@ -55,7 +65,7 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
     cb.on_finished(w.done);
     w.done.clear();
   };
-  const auto flush_after = std::chrono::duration<double>(opt.flush_seconds);
+  const double flush_after = opt.flush_seconds;
 
   std::atomic<bool> finished{false};
   std::mutex done_mu;
@@ -67,7 +77,7 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
           tbb::blocked_range<size_t>(0, todo.size(), size_t(opt.chunk)),
           [&](const tbb::blocked_range<size_t>& r) {
             Worker& w = workers.local();
-            w.buffer_start = Clock::now();
+            w.buffer_start = CoarseSeconds();
             for (size_t k = r.begin(); k != r.end(); ++k) {
               if (cb.stop()) break;
               const std::uint64_t index = todo[k];
@@ -77,9 +87,9 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
               w.done.status.push_back(std::int32_t(o));
               w.done.payload.insert(w.done.payload.end(), w.payload.begin(), w.payload.end());
               // Expensive points are handed over one by one, so a kill loses little work.
-              if (Clock::now() - w.buffer_start > flush_after) {
+              if (CoarseSeconds() - w.buffer_start > flush_after) {
                 hand_over(w);
-                w.buffer_start = Clock::now();
+                w.buffer_start = CoarseSeconds();
               }
             }
             hand_over(w);
