@@ -25,6 +25,8 @@ import threading
 import unittest
 import zlib
 
+import hopstab_cli
+
 from hopstab_cli import (HDF5_SIGNATURE, SEAL_BYTES, SLIP_MAP_JOB, TempDirTest, binary_available, check_seal,
                          compare, read_bytes, run, seal, unseal, write)
 
@@ -187,6 +189,24 @@ class DamagedFiles(TempDirTest):
         s1 = self.shard(1, 2)
         p = self.crafted("bad_shard_field", lambda f: self.replace(f, "results/next_y", np.zeros((3, 2))), source=s1)
         self.assert_every_command_refuses(p, shard_file=True)
+
+    def test_text_that_is_not_utf8_or_has_control_characters_is_escaped(self):
+        # A crafted (sealed) file whose axis spec holds an invalid UTF-8 byte and a terminal
+        # escape: inspect shows both as \xNN and prints only valid UTF-8.
+        import h5py
+
+        def edit(f):
+            ax = f["grid"][list(f["grid"].keys())[-1]]
+            if "spec" in ax.attrs:
+                del ax.attrs["spec"]
+            ax.attrs.create("spec", b"li\x93space\x1b[31m(1, 2, 3)",
+                            dtype=h5py.string_dtype("ascii"))
+        p = self.crafted("bad_text", edit)
+        r = subprocess.run([hopstab_cli.BINARY, "inspect", p], capture_output=True, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        out = r.stdout.decode("utf-8")  # raises if anything invalid got through
+        self.assertIn("li\\x93space\\x1b[31m(1, 2, 3)", out)
+        self.assertNotIn("\x1b", out)
 
     def test_unsealed_file_is_still_read(self):
         # A file as hopstab wrote them before seals (no user block): read, not refused.
