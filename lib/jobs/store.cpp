@@ -200,15 +200,15 @@ void ResultStore::MakeFields(bool loaded) {
   if (image_.Create(output_, layout_, data_.status, &why)) {
     // The file is written block by block from arrays that need no NaN fill: a point that was
     // never computed gets its NaN where it is written out (ResultImage::WriteBlock, Snapshot).
-    // Fresh arrays are first touched by the workers that fill them.
+    // Fresh arrays (zeros) are first touched by the workers that fill them.
     for (size_t k = 0; k < layout_.fields.size(); ++k) {
       if (loaded) {
         fields_.push_back(data_.fields[k].data());
         continue;
       }
       const std::uint64_t n = layout_.points() * layout_.fields[k].size();
-      arrays_.push_back(UnfilledArray(n));
-      fields_.push_back(arrays_.back().get());
+      arrays_.push_back(std::make_unique<ZeroedArray>(n));
+      fields_.push_back(arrays_.back()->get());
     }
     return;
   }

@@ -31,6 +31,7 @@
 #include "io/result_file.hpp"
 #include "io/result_image.hpp"
 #include "jobs/sweep.hpp"
+#include "jobs/sweep_state.hpp"
 
 namespace hopstab::jobs {
 
@@ -109,7 +110,7 @@ class ResultStore {
   // Under data_mu_ while the sweep runs: the status, and the fields through fields_, which
   // point into data_.fields (loaded, or NaN-filled without an image) or into arrays_.
   io::ResultData data_;
-  std::vector<std::unique_ptr<double[]>> arrays_;
+  std::vector<std::unique_ptr<ZeroedArray>> arrays_;
   std::vector<double*> fields_;
   io::ResultImage image_;  // the final file, written beside the sweep (store thread)
   std::unique_ptr<std::atomic<std::uint32_t>[]> unfinished_;  // per block of image_

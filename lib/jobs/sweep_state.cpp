@@ -2,10 +2,12 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <new>
 #include <stdexcept>
 #include <vector>
 
@@ -102,10 +104,17 @@ std::vector<std::int8_t> EmptyStatus(const io::ResultLayout& L) {
   return status;
 }
 
-std::unique_ptr<double[]> UnfilledArray(std::uint64_t n) {
-  std::unique_ptr<double[]> a(new double[n]);  // default-initialised: not written
-  AdviseHugePages(a.get(), n * sizeof(double));
-  return a;
+ZeroedArray::ZeroedArray(std::uint64_t n) : bytes_(std::max<std::uint64_t>(1, n) * sizeof(double)) {
+  // Anonymous memory reads as zeros by the kernel's guarantee, page by page as it is first
+  // touched: no fill pass, and no indeterminate values for a copy to read.
+  void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  AdviseHugePages(p, bytes_);
+  data_ = static_cast<double*>(p);
+}
+
+ZeroedArray::~ZeroedArray() {
+  if (data_) munmap(data_, bytes_);
 }
 
 io::ResultData EmptyData(const io::ResultLayout& L) {

@@ -28,8 +28,19 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
 io::ResultData EmptyData(const io::ResultLayout& layout);
 // Its status alone.
 std::vector<std::int8_t> EmptyStatus(const io::ResultLayout& layout);
-// An array of n doubles left unfilled (untouched memory, with a huge-page hint).
-std::unique_ptr<double[]> UnfilledArray(std::uint64_t n);
+// n doubles, all 0.0, in memory not touched until written (with a huge-page hint).
+class ZeroedArray {
+ public:
+  explicit ZeroedArray(std::uint64_t n);  // throws std::bad_alloc
+  ~ZeroedArray();
+  ZeroedArray(const ZeroedArray&) = delete;
+  ZeroedArray& operator=(const ZeroedArray&) = delete;
+  double* get() const { return data_; }
+
+ private:
+  std::uint64_t bytes_;
+  double* data_ = nullptr;
+};
 
 // True if point `index` belongs to shard I of N (1-based; 0/0 = all points). Points are dealt
 // round-robin, so shards are balanced even when cost varies smoothly along the grid.
