@@ -210,10 +210,11 @@ void Journal::Append(const std::vector<char>& encoded) {
 void Journal::Sync() {
   if (fd_ < 0) return;
   if (fsync(fd_) != 0) throw RuntimeFailure(Errno("cannot fsync journal", path_));
-  // What is on disk leaves the page cache: records are only read back after a crash or for a
-  // snapshot's copy, and a big run's journal (120 MB for a 1000 x 1000 map) otherwise claims
-  // that much fresh memory, first touched at about 0.6 GB/s on this VM, and its deletion at
-  // the end took 0.06 s (docs/PERFORMANCE.md). Advice only: nothing depends on it.
+  // What is on disk leaves the page cache: records are read back only by a resume or a
+  // snapshot's copy, so a big run's journal (120 MB for a 1000 x 1000 map) need not sit in
+  // memory. Unlinking a synced 120 MB file took 0.041 s without its pages against 0.054 s
+  // with them here; a whole run showed no difference within noise (docs/PERFORMANCE.md).
+  // Advice only: nothing depends on it.
   posix_fadvise(fd_, 0, 0, POSIX_FADV_DONTNEED);
 }
 

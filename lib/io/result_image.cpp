@@ -91,7 +91,8 @@ void ResultImage::Sync() {
   if (fdatasync(fd_) != 0)
     throw RuntimeFailure("cannot sync " + tmp_ + ": " + std::strerror(errno));
   // What is on disk leaves the page cache (nothing reads it back: the seal takes the blocks'
-  // CRCs), so the next blocks reuse those pages instead of claiming fresh memory. Advice only.
+  // CRCs), so a big file holds about a second of blocks in memory, not all of them. Advice
+  // only.
   posix_fadvise(fd_, 0, 0, POSIX_FADV_DONTNEED);
 }
 

@@ -2,10 +2,10 @@
 // "Crash safety").
 //
 // A 1000 x 1000 map holds 113 MB of fields. Written whole after the last point, the run ended
-// with 0.4-0.6 s of copying, checksumming and syncing while the machine was otherwise idle
+// with 0.4-0.6 s of copying, checksumming and syncing after the workers had finished
 // (docs/PERFORMANCE.md). Here the temporary that becomes the file is created at the start with
-// HDF5's whole structure, its field datasets allocated (blocks reserved: a full disk shows up
-// at the start, not half-way) and left unwritten. As each block of points is finished the
+// HDF5's whole structure, its field datasets allocated (blocks reserved: the writes beside the
+// sweep cannot meet a full disk) and left unwritten. As each block of points is finished the
 // store's thread writes its values into place, notes their CRC-32 for the seal and, every
 // journal sync, has the disk take them (fdatasync). Committing is then writing the blocks not
 // yet written, the status and /provenance, sealing (reading only what is not field data),

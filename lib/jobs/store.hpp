@@ -1,7 +1,8 @@
 // The result store of one run (docs/ARCHITECTURE.md, "Crash safety"): the output lock, what
 // a previous run left (snapshot + journal replay), the in-memory result arrays, the journal
-// of finished points, and the HDF5 snapshots at the start, every snapshot_seconds and at the
-// end.
+// of finished points, the HDF5 snapshots at the start and every snapshot_seconds, and the
+// final file, written block by block beside the sweep (io/result_image.hpp) or, without room
+// for it, whole at the end.
 //
 // Workers call Commit() concurrently: the points are scattered into the arrays under a shared
 // lock (points are disjoint), then their records are appended to the journal under its

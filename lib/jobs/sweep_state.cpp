@@ -82,10 +82,11 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
 }
 
 namespace {
-// Large result arrays (a 1000 x 1000 map: 113 MB) are first touched here, filled with NaN:
-// with 4 kB pages that is one page fault per 4 kB, about 20 % of a short big run's whole
-// time on this VM (perf). Transparent huge pages are "madvise" here, so ask for them on the
-// untouched allocation before the fill (a hint: ignored where unsupported).
+// Large result arrays (a 1000 x 1000 map: 113 MB) are first touched by their NaN fill
+// (EmptyData) or by the workers (ZeroedArray): with 4 kB pages that was one page fault per
+// 4 kB, about 20 % of a short big run's whole time on this VM (perf). Transparent huge pages
+// are "madvise" here, so ask for them on the untouched allocation (a hint: ignored where
+// unsupported).
 void AdviseHugePages(void* p, size_t bytes) {
   constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
   if (bytes < 2 * kHuge) return;
