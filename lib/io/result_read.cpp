@@ -416,8 +416,44 @@ hid_t OpenHdf5(const Reader& r, const CheckedFile* expect) {
 
 // Reads the file into L / D / P, checking everything. Returns false (nothing read) if the file
 // is no longer the one `checked` describes.
+// Reads a field's values and drops them, through a buffer of at most about 4 MB: the child
+// read (PreReadInChild) only has to get through every H5Dread, and materialising a big file's
+// fields there as well as in the parent doubled a resume's set-up (1000 x 1000 map: 113 MB
+// NaN-filled and first touched twice). A dataset whose rows along its first dimension exceed
+// the buffer is read whole, as before.
+void ReadAndDrop(const Reader& r, hid_t d, const std::vector<hsize_t>& dims,
+                 const std::string& name) {
+  constexpr hsize_t kBuffer = hsize_t(4) << 20;
+  hsize_t row = sizeof(double);
+  for (size_t i = 1; i < dims.size(); ++i) row *= dims[i];
+  std::vector<double> buf;
+  if (dims.empty() || row > kBuffer) {
+    hsize_t n = 1;
+    for (hsize_t x : dims) n *= x;
+    r.Allocate(&buf, n, name);
+    r.Ok(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), "cannot read",
+         name);
+    return;
+  }
+  const hsize_t rows = std::max<hsize_t>(1, kBuffer / row);
+  buf.resize(size_t(rows * row / sizeof(double)));
+  Id file_space(r.Ok(H5Dget_space(d), "space of " + name), H5Sclose);
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  for (hsize_t first = 0; first < dims[0]; first += rows) {
+    start[0] = first;
+    count[0] = std::min(rows, dims[0] - first);
+    r.Ok(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                             nullptr),
+         "cannot select", name);
+    Id mem_space(r.Ok(H5Screate_simple(int(count.size()), count.data(), nullptr), "memory space"),
+                 H5Sclose);
+    r.Ok(H5Dread(d, H5T_NATIVE_DOUBLE, mem_space, file_space, H5P_DEFAULT, buf.data()),
+         "cannot read", name);
+  }
+}
+
 bool ReadChecked(const std::string& path, ResultLayout* L, ResultData* D, Provenance* P,
-                 bool with_data, const CheckedFile* checked) {
+                 bool with_data, const CheckedFile* checked, bool keep_data = true) {
   const Reader r(path);
   Id f(OpenHdf5(r, checked), H5Fclose);
   if (f < 0) return false;
@@ -576,6 +612,12 @@ bool ReadChecked(const std::string& path, ResultLayout* L, ResultData* D, Proven
          "cannot read", "/results/status");
     D->fields.resize(L->fields.size());
     for (size_t k = 0; k < L->fields.size(); ++k) {
+      if (!keep_data) {
+        std::vector<hsize_t> dims(L->shape.begin(), L->shape.end());
+        for (std::uint64_t x : L->fields[k].shape) dims.push_back(hsize_t(x));
+        ReadAndDrop(r, *field_ids[k], dims, field_paths[k]);
+        continue;
+      }
       r.Allocate(&D->fields[k], points * L->fields[k].size(), field_paths[k]);
       r.Ok(H5Dread(*field_ids[k], H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
                    D->fields[k].data()),
@@ -650,7 +692,7 @@ void PreReadInChild(const std::string& path, bool with_data, std::uint64_t bytes
       ResultLayout L;
       ResultData D;
       Provenance P;
-      ReadChecked(path, &L, &D, &P, with_data, nullptr);
+      ReadChecked(path, &L, &D, &P, with_data, nullptr, /*keep_data=*/false);
     } catch (const std::exception& e) {
       msg = e.what();
       code = 1;

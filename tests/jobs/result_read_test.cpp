@@ -145,6 +145,38 @@ TEST(ResultRead, EverySingleBitFlipAnywhereIsRefused) {
   fs::remove(damaged);
 }
 
+// Fields larger than the child read's 4 MB buffer (a 1200 x 1200 grid: 11.5 MB per scalar, a
+// 3-vector field read in slabs of 436 rows, the last one short) read back exactly: the child
+// reads them slab by slab and drops them, and any slip in its selections is a refusal.
+TEST(ResultRead, FieldsLargerThanTheChildReadsBufferReadBack) {
+  ResultLayout L = SmallLayout();
+  L.shape = {1200, 1200};
+  for (AxisLayout& ax : L.axes) {
+    ax.values.clear();
+    for (int i = 0; i < 1200; ++i) ax.values.push_back(double(i));
+  }
+  L.fields[1].shape = {3};
+  const std::uint64_t n = L.points();
+  ResultData D;
+  D.status.assign(n, 0);
+  D.fields = {std::vector<double>(n), std::vector<double>(3 * n)};
+  for (std::uint64_t i = 0; i < n; ++i) {
+    D.fields[0][i] = double(i) * 0.5;
+    for (int c = 0; c < 3; ++c) D.fields[1][3 * i + c] = double(i) + 0.25 * c;
+  }
+  const std::string path = TempPath("large.h5");
+  WriteResultFile(path, L, D, {});
+  ResultLayout L2;
+  ResultData D2;
+  Provenance P2;
+  ReadResultFile(path, &L2, &D2, &P2, true);
+  EXPECT_EQ(D2.status, D.status);
+  ASSERT_EQ(D2.fields.size(), 2u);
+  EXPECT_EQ(D2.fields[0], D.fields[0]);
+  EXPECT_EQ(D2.fields[1], D.fields[1]);
+  fs::remove(path);
+}
+
 TEST(ResultRead, TruncationsAndExtensionsAreRefused) {
   const std::string path = WriteSmall("trunc_src.h5");
   const std::vector<char> good = Bytes(path);
