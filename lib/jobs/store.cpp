@@ -273,7 +273,14 @@ bool ResultStore::Commit(FinishedPoints& p) {
     std::lock_guard<std::mutex> j(journal_mu_);
     if (!failed()) {
       try {
-        journal_.Append(p.scratch);
+        try {
+          journal_.Append(p.scratch);
+        } catch (const RuntimeFailure&) {
+          // A full disk: the file being written beside the sweep yields its space first
+          // (Snapshot says why); Append left the journal a whole number of records.
+          if (!DropImage()) throw;
+          journal_.Append(p.scratch);
+        }
         appended_.fetch_add(p.size());
         stored = true;
       } catch (const std::exception& e) {
@@ -315,7 +322,7 @@ void ResultStore::Background() {
           // second's left. Syncing each batch of blocks at once instead made the 2-thread
           // 1000 x 1000 SLIP run slower here (bench_sweep, median of 5: 3.17 s against
           // 2.61 s; the syncs stall the workers' journal appends).
-          if (image_.active()) SyncImage();
+          SyncImage();
         }
         next_sync = now + sync_every;
       }
@@ -334,6 +341,7 @@ void ResultStore::Background() {
 // A failure there costs only the head start: the image is dropped and Finish writes the file
 // whole, as without one.
 bool ResultStore::WriteFinishedBlocks() {
+  std::unique_lock<std::mutex> g(image_mu_);
   if (!image_.active()) return false;
   bool any = false;
   try {
@@ -343,23 +351,42 @@ bool ResultStore::WriteFinishedBlocks() {
         any = true;
       }
   } catch (const RuntimeFailure&) {
-    DropImage();
+    image_.Abandon();
     return false;
   }
   return any;
 }
 
 void ResultStore::SyncImage() {
+  std::lock_guard<std::mutex> g(image_mu_);
+  if (!image_.active()) return;
   try {
     image_.Sync();
   } catch (const RuntimeFailure&) {
-    DropImage();
+    image_.Abandon();
   }
 }
 
-void ResultStore::DropImage() { image_.Abandon(); }
+bool ResultStore::DropImage() {
+  std::lock_guard<std::mutex> g(image_mu_);
+  if (!image_.active()) return false;
+  image_.Abandon();
+  return true;
+}
 
 void ResultStore::Snapshot() {
+  try {
+    SnapshotOnce();
+  } catch (const RuntimeFailure&) {
+    // The file being written beside the sweep takes a whole file's disk for the whole run:
+    // where the snapshot or the journal's rewrite then no longer fits, it yields and the run
+    // goes on as it would without it (the file written whole at the end).
+    if (!DropImage()) throw;
+    SnapshotOnce();
+  }
+}
+
+void ResultStore::SnapshotOnce() {
   std::uint64_t in_copy;
   CopyFields(&in_copy);
   io::WriteResultFile(output_, layout_, copy_, provenance_("running"));

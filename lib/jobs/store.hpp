@@ -95,7 +95,8 @@ class ResultStore {
   bool NeedsWork(std::int8_t status) const;
   bool WriteFinishedBlocks();  // true if it wrote any
   void SyncImage();
-  void DropImage();
+  bool DropImage();  // true if there was an image to drop; thread-safe (image_mu_)
+  void SnapshotOnce();
   void CopyFields(std::uint64_t* in_copy);  // copy_ := the fields, NaN where not computed
   void Background();
   void Snapshot();
@@ -114,6 +115,7 @@ class ResultStore {
   std::vector<std::unique_ptr<ZeroedArray>> arrays_;
   std::vector<double*> fields_;
   io::ResultImage image_;  // the final file, written beside the sweep (store thread)
+  std::mutex image_mu_;    // image_ while the sweep runs; lock order journal_mu_ -> image_mu_
   std::unique_ptr<std::atomic<std::uint32_t>[]> unfinished_;  // per block of image_
   bool blocks_ready_ = false;                                 // under thread_mu_
   io::ResultData copy_;  // the interval snapshot's copy (store thread only)

@@ -408,6 +408,28 @@ class ResumeTest(TempDirTest):
         done = self._disk_full(self.path("c.h5"), preexec=preexec, grow=lambda: None)
         self.assertGreater(len(done), 0, "no finished point was preserved")
 
+    def test_tight_disk_that_fits_the_whole_write_still_completes(self):
+        # The final file written beside the sweep takes a whole file's disk for the whole run.
+        # On a 1200 kB tmpfs (room for the snapshot, its successor and the journal, not for a
+        # third file too) session 4's binary completed 5 of 5 runs with snapshots every 0.01 s,
+        # and this one failed 5 of 5 ("no space left") until the streamed file learnt to yield.
+        mnt = self._tmpfs("1200k")
+        if mnt is None:
+            self.skipTest("cannot mount a tmpfs here")
+        out = os.path.join(mnt, "tight.h5")
+        extra = ["--set", "job.snapshot_seconds=0.01"]
+        for attempt in range(4):  # the snapshots land at other moments in each run
+            for n in os.listdir(mnt):
+                os.remove(os.path.join(mnt, n))
+            r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
+                                out] + extra, capture_output=True, text=True, timeout=120)
+            self.assertEqual(r.returncode, 0, "run %d: %s" % (attempt, r.stderr))
+            self.assertEqual(glob.glob(out + ".tmp*"), [], "a temporary was left behind")
+        ref = self.path("ref_tight.h5")
+        r = run(["run", SMOKE_MAP, "--threads", "1", "--quiet", "--output", ref] + extra)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assert_same_as(ref, out)
+
     # ---- shards ----
 
     def _shards(self, n, prefix):
