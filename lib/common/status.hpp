@@ -43,6 +43,10 @@ const char* OutcomeDescription(Outcome o);
 // Every code, in schema order, for writing the reason table.
 const std::vector<Outcome>& AllOutcomes();
 
+// True for the outcomes of points never computed in the file at hand (pending, another
+// shard's): their fields hold no values, and a file has NaN there.
+inline bool NeverComputed(Outcome o) { return o == Outcome::kPending || o == Outcome::kNotInShard; }
+
 inline bool IsFailure(Outcome o) {
   return o != Outcome::kOk && o != Outcome::kPending && o != Outcome::kNotInShard &&
          o != Outcome::kSectionReached;

@@ -226,8 +226,7 @@ bool g_hdf5_file_left_open = false;
 
 bool AnyComputed(const ResultData& D) {
   for (std::int8_t st : D.status)
-    if (st != std::int8_t(Outcome::kPending) && st != std::int8_t(Outcome::kNotInShard))
-      return true;
+    if (!NeverComputed(Outcome(st))) return true;
   return false;
 }
 

@@ -63,25 +63,29 @@ void ResultImage::WriteBlock(std::uint64_t b, const double* const* fields,
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (size_t k = 0; k < layout_.fields.size(); ++k) {
     const std::uint64_t n = layout_.fields[k].size();
-    stage_.assign(fields[k] + first * n, fields[k] + last * n);
-    for (std::uint64_t i = first; i < last; ++i) {
-      const Outcome o = Outcome(status[i]);
-      if (o == Outcome::kPending || o == Outcome::kNotInShard)
-        std::fill(stage_.begin() + std::ptrdiff_t((i - first) * n),
-                  stage_.begin() + std::ptrdiff_t((i - first + 1) * n), nan);
+    // Through a bounded buffer: a block of a field with large points (a foothold history of
+    // 2 MB per point) is gigabytes. Doubles [from, to) of the field, point-major.
+    std::uint32_t crc = 0;
+    for (std::uint64_t from = first * n; from < last * n; from += kStageDoubles) {
+      const std::uint64_t to = std::min(last * n, from + kStageDoubles);
+      stage_.assign(fields[k] + from, fields[k] + to);
+      for (std::uint64_t i = from / n; i * n < to; ++i)
+        if (NeverComputed(Outcome(status[i])))
+          std::fill(stage_.begin() + std::ptrdiff_t(std::max(i * n, from) - from),
+                    stage_.begin() + std::ptrdiff_t(std::min((i + 1) * n, to) - from), nan);
+      const size_t bytes = stage_.size() * sizeof(double);
+      crc = Journal::Crc32(stage_.data(), bytes, crc);
+      const char* p = reinterpret_cast<const char*>(stage_.data());
+      for (size_t done = 0; done < bytes;) {
+        const ssize_t w = pwrite(fd_, p + done, bytes - done, off_t(offsets_[k] + from * 8 + done));
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0)
+          throw RuntimeFailure("cannot write " + tmp_ + ": " +
+                               (w < 0 ? std::strerror(errno) : "nothing written"));
+        done += size_t(w);
+      }
     }
-    const size_t bytes = stage_.size() * sizeof(double);
-    crc_[k][b] = Journal::Crc32(stage_.data(), bytes);
-    const char* p = reinterpret_cast<const char*>(stage_.data());
-    for (size_t done = 0; done < bytes;) {
-      const ssize_t w =
-          pwrite(fd_, p + done, bytes - done, off_t(offsets_[k] + first * n * 8 + done));
-      if (w < 0 && errno == EINTR) continue;
-      if (w <= 0)
-        throw RuntimeFailure("cannot write " + tmp_ + ": " +
-                             (w < 0 ? std::strerror(errno) : "nothing written"));
-      done += size_t(w);
-    }
+    crc_[k][b] = crc;
   }
   written_[b] = 1;
 }

@@ -26,6 +26,8 @@ class ResultImage {
  public:
   // Points per block (fields of a map: 4096 points x 14 doubles = 460 kB per block).
   static constexpr std::uint64_t kBlockPoints = 4096;
+  // Doubles copied, NaN-patched and written at a time (1 MB).
+  static constexpr std::uint64_t kStageDoubles = std::uint64_t(1) << 17;
 
   ResultImage() = default;
   ~ResultImage();  // removes a temporary that was not committed
@@ -69,7 +71,7 @@ class ResultImage {
   std::vector<std::uint64_t> offsets_;           // per field: raw data in the file
   std::vector<std::vector<std::uint32_t>> crc_;  // per field, per block
   std::vector<char> written_;                    // per block
-  std::vector<double> stage_;                    // one field's block, NaN-patched
+  std::vector<double> stage_;                    // part of one field's block, NaN-patched
 };
 
 }  // namespace hopstab::io

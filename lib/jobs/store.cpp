@@ -250,16 +250,27 @@ bool ResultStore::Commit(FinishedPoints& p) {
   bool block_done = false;
   {
     std::shared_lock<std::shared_mutex> g(data_mu_);
+    // Counted per run of points in one block (a batch is mostly one or two blocks), then
+    // taken off the block's count once, after the values (release): the store's thread reads
+    // a block once its count is 0.
+    std::uint64_t block = 0, counted = 0;
+    auto settle = [&] {
+      if (counted && unfinished_[block].fetch_sub(std::uint32_t(counted),
+                                                  std::memory_order_acq_rel) == counted)
+        block_done = true;
+      counted = 0;
+    };
     for (size_t k = 0; k < p.size(); ++k) {
       const std::uint64_t i = p.index[k];
-      const bool counted = unfinished_ && NeedsWork(data_.status[i]);
+      if (unfinished_ && i / io::ResultImage::kBlockPoints != block) {
+        settle();
+        block = i / io::ResultImage::kBlockPoints;
+      }
+      if (unfinished_ && NeedsWork(data_.status[i])) ++counted;
       ApplyRecord(layout_, i, p.status[k], p.payload.data() + k * n, data_.status.data(),
                   fields_.data());
-      // After the values (release): the store's thread reads a block once its count is 0.
-      if (counted && unfinished_[i / io::ResultImage::kBlockPoints].fetch_sub(
-                         1, std::memory_order_acq_rel) == 1)
-        block_done = true;
     }
+    settle();
   }
   if (block_done) {
     {
@@ -405,11 +416,10 @@ void ResultStore::CopyFields(std::uint64_t* in_copy) {
       copy_.fields[k].assign(fields_[k], fields_[k] + layout_.points() * layout_.fields[k].size());
     if (in_copy) *in_copy = journal_.records();
   }
-  // A point never written reads 0 in the mapped file: NaN in the snapshot, as in any file.
+  // A point never computed reads 0 in the zeroed arrays: NaN in the snapshot, as in any file.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::uint64_t i = 0; i < copy_.status.size(); ++i) {
-    const Outcome o = Outcome(copy_.status[i]);
-    if (o != Outcome::kPending && o != Outcome::kNotInShard) continue;
+    if (!NeverComputed(Outcome(copy_.status[i]))) continue;
     for (size_t k = 0; k < copy_.fields.size(); ++k) {
       const std::uint64_t n = layout_.fields[k].size();
       std::fill(copy_.fields[k].begin() + std::ptrdiff_t(i * n),
@@ -447,9 +457,9 @@ void ResultStore::Finish(const std::string& state, bool complete) {
   // dropped, so the journal needs no fsync of its own here.
   if (image_.active()) {
     image_.Commit(fields_.data(), data_.status, provenance_(state));
-  } else if (data_.fields.size() == layout_.fields.size()) {
+  } else if (arrays_.empty()) {  // the fields are data_'s (NaN where nothing was computed)
     io::WriteResultFile(output_, layout_, data_, provenance_(state));
-  } else {  // the image was dropped: its arrays hold no NaN where nothing was computed
+  } else {  // the image was dropped: its zeroed arrays hold no NaN where nothing was computed
     CopyFields(nullptr);
     io::WriteResultFile(output_, layout_, copy_, provenance_(state));
   }

@@ -62,14 +62,11 @@ class ResultStore {
   void Open(const std::string& output, const io::ResultLayout& layout, const StoreOptions& opt,
             ProvenanceFn provenance);
 
-  // The points' outcomes (read them only while no Commit can run: before Start, after Finish)
-  // and field k's values (points * field size, point-major; before Start only: Finish hands
-  // a mapped file's storage over to the file).
+  // The points' outcomes and field k's values (points * field size, point-major); read them
+  // only while no Commit can run (before Start, after Finish). Where the final file is written
+  // beside the sweep, a point never computed reads 0 here (NaN in every file).
   const std::vector<std::int8_t>& status() const { return data_.status; }
   const double* field(size_t k) const { return fields_[k]; }
-  // True while the final file is being written beside the sweep (io/result_image.hpp); false
-  // where there was no room for it: the file is then written whole at the end.
-  bool streams_file() const { return image_.active(); }
   const io::Provenance& previous() const { return previous_; }  // of the file loaded
   std::uint64_t replayed() const { return replayed_; }          // journal records applied
 

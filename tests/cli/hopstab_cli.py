@@ -123,6 +123,18 @@ class TempDirTest(unittest.TestCase):
     def path(self, *parts):
         return os.path.join(self.dir, *parts)
 
+    def mount_tmpfs(self, size):
+        """A tmpfs of `size` (mount's syntax: "600k", "1m") at self.dir/small, unmounted after
+        the test; None where mounting is not allowed."""
+        mnt = self.path("small")
+        os.makedirs(mnt, exist_ok=True)
+        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=%s" % size, "tmpfs", mnt],
+                           capture_output=True, text=True)
+        if m.returncode != 0:
+            return None
+        self.addCleanup(lambda: subprocess.run(["umount", mnt], check=False))
+        return mnt
+
 
 def binary_available():
     return os.path.isfile(BINARY) and os.access(BINARY, os.X_OK)

@@ -33,16 +33,6 @@ class DiskAndSideFiles(TempDirTest):
         super().setUp()
         self.job = write(self.path("job.ini"), SLIP_MAP_JOB)
 
-    def tmpfs(self, size="1m"):
-        mnt = self.path("small")
-        os.makedirs(mnt, exist_ok=True)
-        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=%s" % size, "tmpfs", mnt],
-                           capture_output=True, text=True)
-        if m.returncode != 0:
-            return None
-        self.addCleanup(lambda: subprocess.run(["umount", mnt], check=False))
-        return mnt
-
     @staticmethod
     def fill(folder):
         """Fills the file system of `folder` to the last block."""
@@ -84,7 +74,7 @@ class DiskAndSideFiles(TempDirTest):
         self.assertNotEqual(os.stat(out).st_mtime_ns, mtime)
 
     def test_full_disk(self):
-        mnt = self.tmpfs()
+        mnt = self.mount_tmpfs("1m")
         if mnt is None:
             self.skipTest("cannot mount a tmpfs here (test_no_space_without_mount covers EFBIG)")
         out = os.path.join(mnt, "o.h5")

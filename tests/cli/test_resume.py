@@ -33,6 +33,7 @@ import numpy as np
 
 from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, popen, run, seal,
                          snapshot, status_counts)
+from figlib.hopstab_h5 import lock_held  # scripts/ is on the path (hopstab_cli); as report.py checks
 
 
 def _load_kill_test():
@@ -59,23 +60,6 @@ def sets(extra=()):
     for s in list(SLOW_SETS) + list(extra):
         out += ["--set", s]
     return out
-
-
-def lock_held(output):
-    """True if some process holds the flock on OUTPUT.lock (checked like `hopstab status`)."""
-    import fcntl
-    try:
-        fd = os.open(output + ".lock", os.O_RDONLY)
-    except FileNotFoundError:
-        return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-        fcntl.flock(fd, fcntl.LOCK_UN)
-        return False
-    except OSError:
-        return True
-    finally:
-        os.close(fd)
 
 
 def wait_for(cond, timeout, step=0.01):
@@ -358,21 +342,11 @@ class ResumeTest(TempDirTest):
                          "(-11: segfault), not 3: %s" % (first.returncode, first.stderr))
         return done
 
-    def _tmpfs(self, size):
-        mnt = self.path("small")
-        os.makedirs(mnt, exist_ok=True)
-        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=%s" % size, "tmpfs", mnt],
-                           capture_output=True, text=True)
-        if m.returncode != 0:
-            return None
-        self.addCleanup(lambda: subprocess.run(["umount", mnt], check=False))
-        return mnt
-
     def test_disk_full(self):
         # The smoke map's snapshot is ~360 kB and its journal ~410 kB: a 600 kB tmpfs takes the
         # first snapshot and fills while the journal grows (first run), or when a second
         # snapshot is written beside the first (second run, snapshots every 0.01 s).
-        mnt = self._tmpfs("600k")
+        mnt = self.mount_tmpfs("600k")
         if mnt is not None:
             def grow():
                 subprocess.run(["mount", "-o", "remount,size=8m", mnt], check=True)
@@ -413,7 +387,7 @@ class ResumeTest(TempDirTest):
         # On a 1200 kB tmpfs (room for the snapshot, its successor and the journal, not for a
         # third file too) session 4's binary completed 5 of 5 runs with snapshots every 0.01 s,
         # and this one failed 5 of 5 ("no space left") until the streamed file learnt to yield.
-        mnt = self._tmpfs("1200k")
+        mnt = self.mount_tmpfs("1200k")
         if mnt is None:
             self.skipTest("cannot mount a tmpfs here")
         out = os.path.join(mnt, "tight.h5")

@@ -152,6 +152,41 @@ TEST_F(ImageTest, InPlaceFileHasTheDatasetsOfTheWholeWrite) {
   EXPECT_EQ(pa.text["state"], "complete");
 }
 
+TEST_F(ImageTest, BlocksLargerThanTheStagingBufferAreWrittenInPieces) {
+  // 100 doubles per point: a block is 409,600 doubles, past the 131,072 staged at a time,
+  // and the pieces end inside a point (131,072 / 100 = 1310.72); pending points straddle them.
+  const std::uint64_t n = 5000, per = 100;
+  ResultLayout L = MakeLayout(n);
+  L.fields.resize(1);
+  L.fields[0].shape = {per};
+  std::vector<std::int8_t> status(n, std::int8_t(Outcome::kOk));
+  std::vector<double> values(n * per);
+  for (std::uint64_t i = 0; i < n; ++i)
+    for (std::uint64_t c = 0; c < per; ++c) values[i * per + c] = double(i) + 1e-3 * double(c);
+  for (std::uint64_t i : {1310u, 1311u, 2621u, 4095u, 4096u, 4999u}) {
+    status[i] = std::int8_t(Outcome::kPending);
+    for (std::uint64_t c = 0; c < per; ++c) values[i * per + c] = 0.0;  // never written
+  }
+  ResultImage image;
+  std::string why;
+  ASSERT_TRUE(image.Create(Path("big_points.h5"), L, jobs::EmptyStatus(L), &why)) << why;
+  const double* fields[] = {values.data()};
+  image.Commit(fields, status, Prov());
+  ResultLayout La;
+  ResultData a;
+  Provenance pa;
+  ReadResultFile(Path("big_points.h5"), &La, &a, &pa, true);
+  ASSERT_EQ(a.fields.size(), 1u);
+  for (std::uint64_t i = 0; i < n; ++i)
+    for (std::uint64_t c = 0; c < per; ++c) {
+      const double got = a.fields[0][i * per + c];
+      if (status[i] == std::int8_t(Outcome::kPending))
+        ASSERT_TRUE(std::isnan(got)) << i << " " << c;
+      else
+        ASSERT_EQ(got, double(i) + 1e-3 * double(c)) << i << " " << c;
+    }
+}
+
 TEST_F(ImageTest, SealFromKnownCrcsEqualsTheSealFromReadingEverything) {
   // zlib's CRC of a range read back stands in for what a writer computed from memory.
   const std::string p = Path("seal.h5");
