@@ -7,6 +7,7 @@
 #include <tbb/task_arena.h>
 #include <time.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -66,6 +67,8 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
     w.done.clear();
   };
   const double flush_after = opt.flush_seconds;
+  const std::uint64_t max_points = std::max<std::uint64_t>(1, opt.handover_points);
+  const std::uint64_t max_doubles = std::max<std::uint64_t>(1, opt.handover_bytes / sizeof(double));
 
   std::atomic<bool> finished{false};
   std::mutex done_mu;
@@ -77,25 +80,26 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
           tbb::blocked_range<size_t>(0, todo.size(), size_t(opt.chunk)),
           [&](const tbb::blocked_range<size_t>& r) {
             Worker& w = workers.local();
-            w.buffer_start = CoarseSeconds();
             for (size_t k = r.begin(); k != r.end(); ++k) {
               if (cb.stop()) break;
               const std::uint64_t index = todo[k];
               const Outcome o = w.eval->Evaluate(index, w.payload.data());
               if (o == Outcome::kCancelled) break;  // not a result: the point stays pending
+              if (w.done.empty()) w.buffer_start = CoarseSeconds();
               w.done.index.push_back(index);
               w.done.status.push_back(std::int32_t(o));
               w.done.payload.insert(w.done.payload.end(), w.payload.begin(), w.payload.end());
               // Expensive points are handed over one by one, so a kill loses little work.
-              if (CoarseSeconds() - w.buffer_start > flush_after) {
+              if (w.done.size() >= max_points || w.done.payload.size() >= max_doubles ||
+                  CoarseSeconds() - w.buffer_start > flush_after)
                 hand_over(w);
-                w.buffer_start = CoarseSeconds();
-              }
             }
-            hand_over(w);
           },
           tbb::simple_partitioner());
     });
+    // What each worker still holds (fewer than a hand-over's worth), once all have finished
+    // or stopped: from this thread, the store's Commit being thread-safe.
+    for (Worker& w : workers) hand_over(w);
     {
       std::lock_guard<std::mutex> g(done_mu);
       finished.store(true);

@@ -54,12 +54,20 @@ class PointEvaluator {
   virtual Outcome Evaluate(std::uint64_t index, double* payload) = 0;
 };
 
+// A worker hands its finished points over (to the store, which journals them: what a kill
+// loses is what was not yet handed over) once it holds `handover_points` points or
+// `handover_bytes` of payload, or once its oldest has waited `flush_seconds`, and when the
+// sweep ends. A kill thus loses at most flush_seconds of each worker's compute, and never more
+// than handover_points points per worker. Hand-overs do not follow the scheduling chunks: one
+// every 64 points (a chunk) made a 1000 x 1000 SLIP map's 2-thread run 0.13-0.15 s (5 %)
+// slower here (docs/PERFORMANCE.md, issue 17).
 struct SweepOptions {
   int threads = 1;
-  std::uint64_t chunk = 64;     // points per scheduling chunk
-  double flush_seconds = 0.25;  // a worker hands its points over at the end of each chunk
-                                // or after this long (expensive points go one by one)
-  double tick_seconds = 0.2;    // period of `on_tick` on the calling thread
+  std::uint64_t chunk = 64;                // points per scheduling chunk
+  std::uint64_t handover_points = 512;     // see above
+  std::uint64_t handover_bytes = 4 << 20;  // payload, for points of large fields
+  double flush_seconds = 0.25;             // expensive points go one by one
+  double tick_seconds = 0.2;               // period of `on_tick` on the calling thread
 };
 
 struct SweepCallbacks {

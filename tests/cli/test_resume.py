@@ -303,9 +303,9 @@ class ResumeTest(TempDirTest):
         self.assertEqual(stats["resume_failures"], 0)
         self.assertEqual(stats["mismatches"], 0, "the final file differs from the reference")
         self.assertGreater(sum(stats["persisted_gain"]), 0, "no kill landed after progress")
-        # At most the points in flight are lost: with chunks of 64 points, at most a chunk per
-        # thread (plus the point each thread had started).
-        self.assertLessEqual(max(stats["in_flight"] or [0]), 2 * 64 + 2)
+        # At most the points in flight are lost: what a worker has not yet handed over, at most
+        # 512 points per thread (jobs/sweep.hpp), plus the point each thread had started.
+        self.assertLessEqual(max(stats["in_flight"] or [0]), 2 * 512 + 2)
 
     # ---- disk full ----
 
