@@ -18,39 +18,88 @@
 namespace hopstab::io {
 namespace {
 constexpr char kMagic[8] = {'H', 'O', 'P', 'J', 'R', 'N', 'L', '1'};
-constexpr size_t kHeaderSize = 64;
+constexpr char kMagicReferences[8] = {'H', 'O', 'P', 'J', 'R', 'N', 'L', '2'};
+constexpr size_t kHeaderSize = 64;  // a journal of references adds its offsets and file name
+constexpr size_t kReferenceSize = 16;
+
+size_t RecordSize(const JournalHeader& h) {
+  return h.references() ? kReferenceSize : 8 + 4 + 8 * size_t(h.payload) + 4;
+}
 
 std::string Errno(const std::string& what, const std::string& path) {
   return what + " " + path + ": " + std::strerror(errno);
 }
 
+// v1: [magic | hash | payload | points | 0... | crc of bytes 0-59]. References add, after 64
+// bytes, the field offsets (u64 each) and the values file's name; bytes 36-43 hold their
+// counts, and the CRC covers bytes 0-59 and that tail.
 std::vector<char> EncodeHeader(const JournalHeader& h) {
   std::vector<char> b(kHeaderSize, 0);
-  std::memcpy(b.data(), kMagic, 8);
+  std::memcpy(b.data(), h.references() ? kMagicReferences : kMagic, 8);
   std::memcpy(b.data() + 8, h.job_hash.data(), std::min<size_t>(16, h.job_hash.size()));
   std::memcpy(b.data() + 24, &h.payload, 4);
   std::memcpy(b.data() + 28, &h.points, 8);
-  const std::uint32_t crc = Journal::Crc32(b.data(), 60);
+  if (h.references()) {
+    const std::uint32_t nf = std::uint32_t(h.field_offsets.size());
+    const std::uint32_t nl = std::uint32_t(h.values_file.size());
+    std::memcpy(b.data() + 36, &nf, 4);
+    std::memcpy(b.data() + 40, &nl, 4);
+    for (std::uint64_t o : h.field_offsets) {
+      const char* c = reinterpret_cast<const char*>(&o);
+      b.insert(b.end(), c, c + 8);
+    }
+    b.insert(b.end(), h.values_file.begin(), h.values_file.end());
+  }
+  std::uint32_t crc = Journal::Crc32(b.data(), 60);
+  if (b.size() > kHeaderSize)
+    crc = Journal::Crc32(b.data() + kHeaderSize, b.size() - kHeaderSize, crc);
   std::memcpy(b.data() + 60, &crc, 4);
   return b;
 }
 
-bool DecodeHeader(const char* b, JournalHeader* h) {
-  if (std::memcmp(b, kMagic, 8) != 0) return false;
-  std::uint32_t crc;
+// Reads and checks the header of an open journal; returns its size in bytes, or 0 if it is not
+// a whole, valid header.
+long long ReadHeader(int fd, JournalHeader* h) {
+  char b[kHeaderSize];
+  if (pread(fd, b, kHeaderSize, 0) != ssize_t(kHeaderSize)) return 0;
+  const bool refs = std::memcmp(b, kMagicReferences, 8) == 0;
+  if (!refs && std::memcmp(b, kMagic, 8) != 0) return 0;
+  std::uint32_t crc, nf = 0, nl = 0;
   std::memcpy(&crc, b + 60, 4);
-  if (crc != Journal::Crc32(b, 60)) return false;
-  h->job_hash.assign(b + 8, 16);
-  std::memcpy(&h->payload, b + 24, 4);
-  std::memcpy(&h->points, b + 28, 8);
-  return true;
+  std::vector<char> tail;
+  if (refs) {
+    std::memcpy(&nf, b + 36, 4);
+    std::memcpy(&nl, b + 40, 4);
+    if (nf == 0 || nf > kMaxReferenceFields || nl == 0 || nl > kMaxValuesFileName) return 0;
+    tail.resize(8 * size_t(nf) + nl);
+    if (pread(fd, tail.data(), tail.size(), kHeaderSize) != ssize_t(tail.size())) return 0;
+  }
+  std::uint32_t want = Journal::Crc32(b, 60);
+  if (!tail.empty()) want = Journal::Crc32(tail.data(), tail.size(), want);
+  if (crc != want) return 0;
+  JournalHeader out;
+  out.job_hash.assign(b + 8, 16);
+  std::memcpy(&out.payload, b + 24, 4);
+  std::memcpy(&out.points, b + 28, 8);
+  if (refs) {
+    out.field_offsets.resize(nf);
+    std::memcpy(out.field_offsets.data(), tail.data(), 8 * size_t(nf));
+    out.values_file.assign(tail.data() + 8 * size_t(nf), nl);
+    // A name beside the journal, nothing else (a CRC'd header can still be anyone's).
+    if (out.values_file.find('/') != std::string::npos ||
+        out.values_file.find('\0') != std::string::npos || out.values_file == "." ||
+        out.values_file == "..")
+      return 0;
+  }
+  *h = std::move(out);
+  return static_cast<long long>(kHeaderSize + tail.size());
 }
 
 // Replays records from an open fd; returns the offset after the last valid one.
-long long Replay(int fd, const JournalHeader& h,
+long long Replay(int fd, const JournalHeader& h, long long header_size,
                  const std::function<void(const JournalRecord&)>& fn) {
-  const size_t rs = 8 + 4 + 8 * size_t(h.payload) + 4;
-  long long off = kHeaderSize;
+  const size_t rs = RecordSize(h);
+  long long off = header_size;
   // The buffer holds about 1 MiB of whole records (at least one) but never more than the
   // file: 4096 records of a large payload (aslip_fig14's foothold histories: 2 MB each) were
   // an 8 GB zero-filled buffer, 80 s of page faults in every `status`, resume and dry run of
@@ -61,7 +110,7 @@ long long Replay(int fd, const JournalHeader& h,
   const std::uint64_t whole = std::uint64_t(st.st_size - off) / rs;
   const std::uint64_t per_mib = std::max<std::uint64_t>(1, (std::uint64_t(1) << 20) / rs);
   std::vector<char> buf(rs * size_t(std::min<std::uint64_t>(per_mib, whole)));
-  std::vector<double> payload(h.payload);
+  std::vector<double> payload(h.references() ? 0 : h.payload);
   if (lseek(fd, off, SEEK_SET) < 0) return off;
   size_t have = 0;
   while (true) {
@@ -74,12 +123,17 @@ long long Replay(int fd, const JournalHeader& h,
       const char* r = buf.data() + pos;
       std::uint32_t crc;
       std::memcpy(&crc, r + rs - 4, 4);
-      if (crc != Journal::Crc32(r, rs - 4)) return off;  // torn or corrupt: stop here
       JournalRecord rec;
       std::memcpy(&rec.index, r, 8);
       std::memcpy(&rec.status, r + 8, 4);
-      std::memcpy(payload.data(), r + 12, 8 * h.payload);
-      rec.payload = payload.data();
+      rec.crc = crc;
+      if (h.references()) {
+        rec.payload = nullptr;  // its CRC is checked against the values where they are
+      } else {
+        if (crc != Journal::Crc32(r, rs - 4)) return off;  // torn or corrupt: stop here
+        std::memcpy(payload.data(), r + 12, 8 * h.payload);
+        rec.payload = payload.data();
+      }
       if (rec.index >= h.points) return off;
       fn(rec);
       off += rs;
@@ -139,24 +193,23 @@ void Journal::Open(const std::string& path, const JournalHeader& header,
                    const std::function<void(const JournalRecord&)>& on_record) {
   path_ = path;
   header_ = header;
-  record_size_ = 8 + 4 + 8 * size_t(header.payload) + 4;
+  record_size_ = RecordSize(header);
   // Never through a planted symlink, never a device or FIFO (io/side_files.hpp).
   fd_ = OpenSideFile(path);
   struct stat st;
   fstat(fd_, &st);
+  const std::vector<char> encoded = EncodeHeader(header);
   if (st.st_size < static_cast<off_t>(kHeaderSize)) {
     // New (or torn before its header was complete): write the header.
-    std::vector<char> h = EncodeHeader(header);
-    if (ftruncate(fd_, 0) != 0 || pwrite(fd_, h.data(), h.size(), 0) != ssize_t(h.size()) ||
+    if (ftruncate(fd_, 0) != 0 ||
+        pwrite(fd_, encoded.data(), encoded.size(), 0) != ssize_t(encoded.size()) ||
         fsync(fd_) != 0)
       throw RuntimeFailure(Errno("cannot write journal header", path));
-    end_ = kHeaderSize;
+    header_size_ = end_ = static_cast<long long>(encoded.size());
   } else {
-    char b[kHeaderSize];
-    if (pread(fd_, b, kHeaderSize, 0) != ssize_t(kHeaderSize))
-      throw RuntimeFailure(Errno("cannot read journal", path));
     JournalHeader h;
-    if (!DecodeHeader(b, &h))
+    header_size_ = ReadHeader(fd_, &h);
+    if (header_size_ == 0)
       throw OutputConflict("journal " + path + " is not a hopstab journal (bad header)");
     if (h.job_hash != header.job_hash)
       throw OutputConflict("journal " + path + " belongs to another job (hash " + h.job_hash +
@@ -171,16 +224,39 @@ void Journal::Open(const std::string& path, const JournalHeader& header,
                            std::to_string(header.points) +
                            " points (written by another hopstab version?); move it away to "
                            "recompute its points, or run with --restart");
-    end_ = Replay(fd_, h, on_record);
+    if (h.values_file != header.values_file || h.field_offsets != header.field_offsets)
+      throw OutputConflict("journal " + path + " of this job (hash " + h.job_hash + ") keeps " +
+                           (h.references() ? "its values in " + h.values_file : "its values") +
+                           ", this run " +
+                           (header.references() ? "in " + header.values_file : "in its records") +
+                           "; move it away to recompute its points, or run with --restart");
+    end_ = Replay(fd_, h, header_size_, on_record);
     if (end_ != st.st_size && ftruncate(fd_, end_) != 0)  // drop a torn last record
       throw RuntimeFailure(Errno("cannot truncate torn journal record in", path));
   }
   if (lseek(fd_, end_, SEEK_SET) < 0) throw RuntimeFailure(Errno("cannot seek journal", path));
 }
 
+std::uint32_t Journal::ReferenceCrc(std::uint64_t index, std::int32_t status, const double* payload,
+                                    std::uint32_t n) {
+  char head[12];
+  std::memcpy(head, &index, 8);
+  std::memcpy(head + 8, &status, 4);
+  return Crc32(payload, 8 * size_t(n), Crc32(head, 12));
+}
+
 void Journal::Encode(std::uint64_t index, std::int32_t status, const double* payload,
                      std::vector<char>* buf) const {
   const size_t at = buf->size();
+  if (header_.references()) {
+    buf->resize(at + kReferenceSize);
+    char* r = buf->data() + at;
+    const std::uint32_t crc = ReferenceCrc(index, status, payload, header_.payload);
+    std::memcpy(r, &index, 8);
+    std::memcpy(r + 8, &status, 4);
+    std::memcpy(r + 12, &crc, 4);
+    return;
+  }
   buf->resize(at + record_size_);
   char* r = buf->data() + at;
   std::memcpy(r, &index, 8);
@@ -220,14 +296,14 @@ void Journal::Sync() {
 
 void Journal::Truncate() {
   if (fd_ < 0) return;
-  if (ftruncate(fd_, kHeaderSize) != 0 || lseek(fd_, kHeaderSize, SEEK_SET) < 0)
+  if (ftruncate(fd_, header_size_) != 0 || lseek(fd_, header_size_, SEEK_SET) < 0)
     throw RuntimeFailure(Errno("cannot truncate journal", path_));
-  end_ = kHeaderSize;
+  end_ = header_size_;
   Sync();
 }
 
 std::uint64_t Journal::records() const {
-  return fd_ < 0 ? 0 : std::uint64_t(end_ - static_cast<long long>(kHeaderSize)) / record_size_;
+  return fd_ < 0 ? 0 : std::uint64_t(end_ - header_size_) / record_size_;
 }
 
 namespace {
@@ -257,7 +333,7 @@ void Journal::DropBefore(std::uint64_t first, std::mutex& append_mu) {
   {
     std::lock_guard<std::mutex> g(append_mu);
     first = std::min(first, records());
-    start = static_cast<long long>(kHeaderSize + first * record_size_);
+    start = header_size_ + static_cast<long long>(first * record_size_);
     mid = end_;
   }
   const std::string tmp = path_ + ".tmp";
@@ -280,7 +356,7 @@ void Journal::DropBefore(std::uint64_t first, std::mutex& append_mu) {
   if (std::rename(tmp.c_str(), path_.c_str()) != 0) fail("cannot rename journal");
   ::close(fd_);
   fd_ = out;
-  end_ = static_cast<long long>(kHeaderSize) + (end - start);
+  end_ = header_size_ + (end - start);
   if (lseek(fd_, end_, SEEK_SET) < 0) throw RuntimeFailure(Errno("cannot seek journal", path_));
 }
 
@@ -301,12 +377,12 @@ bool ReadJournal(const std::string& path, JournalHeader* header,
     ::close(fd);
     return false;
   }
-  char b[kHeaderSize];
   JournalHeader h;
-  const bool ok = pread(fd, b, kHeaderSize, 0) == ssize_t(kHeaderSize) && DecodeHeader(b, &h);
+  const long long header_size = ReadHeader(fd, &h);
+  const bool ok = header_size > 0;
   if (ok) {
     if (header) *header = h;
-    Replay(fd, h, on_record);
+    Replay(fd, h, header_size, on_record);
   }
   ::close(fd);
   return ok;

@@ -544,11 +544,14 @@ void CheckSpaceFor(const std::string& path, std::uint64_t need, bool obey_test_s
 }
 
 void InstallFile(const std::string& tmp, const std::string& path,
-                 const std::vector<KnownCrc>& known) {
+                 const std::vector<KnownCrc>& known, bool keep_on_failure) {
+  auto drop = [&] {
+    if (!keep_on_failure) std::remove(tmp.c_str());
+  };
   try {
     SealFile(tmp, known);
   } catch (const RuntimeFailure& e) {
-    std::remove(tmp.c_str());
+    drop();
     throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp +
                          " (disk full or not writable?); " + path + " is unchanged");
   }
@@ -556,13 +559,13 @@ void InstallFile(const std::string& tmp, const std::string& path,
   if (fd < 0 || fsync(fd) != 0) {
     const std::string why = std::strerror(errno);
     if (fd >= 0) ::close(fd);
-    std::remove(tmp.c_str());
+    drop();
     throw RuntimeFailure("cannot sync " + tmp + " (" + why + "); " + path + " is unchanged");
   }
   ::close(fd);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
+    drop();
     throw RuntimeFailure("cannot rename " + tmp + " to " + path + ": " + why);
   }
   Fsync(fs::absolute(path).parent_path().string());

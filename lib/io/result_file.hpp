@@ -110,10 +110,10 @@ std::uint64_t EstimateBytes(const ResultLayout& layout, bool with_fields, const 
 void CheckSpaceFor(const std::string& path, std::uint64_t need, bool obey_test_switch);
 
 // Seals the closed temporary `tmp`, fsyncs it, renames it over PATH and fsyncs the folder;
-// removes `tmp` and throws RuntimeFailure (PATH unchanged) if any step fails.
-// `known`: byte ranges whose CRC the writer computed (io/file_seal.hpp).
+// removes `tmp` (unless `keep_on_failure`) and throws RuntimeFailure (PATH unchanged) if any
+// step fails. `known`: byte ranges whose CRC the writer computed (io/file_seal.hpp).
 void InstallFile(const std::string& tmp, const std::string& path,
-                 const std::vector<KnownCrc>& known = {});
+                 const std::vector<KnownCrc>& known = {}, bool keep_on_failure = false);
 
 // The two halves of a file written in place (io/result_image.hpp). CreateSkeleton writes the
 // whole file into the existing, empty `tmp` except the field data and /provenance: every

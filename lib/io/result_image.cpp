@@ -20,6 +20,12 @@ namespace hopstab::io {
 
 ResultImage::~ResultImage() { Discard(); }
 
+void ResultImage::Keep() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  tmp_.clear();
+}
+
 void ResultImage::Discard() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
@@ -48,6 +54,7 @@ bool ResultImage::Create(const std::string& path, const ResultLayout& layout,
     blocks_ = (layout.points() + kBlockPoints - 1) / kBlockPoints;
     crc_.assign(layout.fields.size(), std::vector<std::uint32_t>(blocks_, 0));
     written_.assign(blocks_, 0);
+    dropped_.assign(blocks_, 0);
     return true;
   } catch (const std::exception& e) {
     if (why) *why = e.what();
@@ -56,25 +63,65 @@ bool ResultImage::Create(const std::string& path, const ResultLayout& layout,
   }
 }
 
-void ResultImage::WriteBlock(std::uint64_t b, const double* const* fields,
-                             const std::int8_t* status) {
+void ResultImage::NoteBlock(std::uint64_t b, const double* const* fields, const std::int8_t* status,
+                            std::uint64_t base) {
+  PlaceBlock(b, fields, status, base, false);
+}
+
+void ResultImage::WritePoints(size_t k, std::uint64_t first, std::uint64_t count,
+                              const double* values) {
+  const std::uint64_t n = layout_.fields[k].size();
+  const char* p = reinterpret_cast<const char*>(values);
+  const size_t bytes = size_t(count * n * sizeof(double));
+  for (size_t done = 0; done < bytes;) {
+    const ssize_t w =
+        pwrite(fd_, p + done, bytes - done, off_t(offsets_[k] + first * n * 8 + done));
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0)
+      throw RuntimeFailure("cannot write " + tmp_ + ": " +
+                           (w < 0 ? std::strerror(errno) : "nothing written"));
+    done += size_t(w);
+  }
+}
+
+std::string ResultImage::name() const {
+  const size_t slash = tmp_.find_last_of('/');
+  return slash == std::string::npos ? tmp_ : tmp_.substr(slash + 1);
+}
+
+void ResultImage::PlaceBlock(std::uint64_t b, const double* const* fields,
+                             const std::int8_t* status, std::uint64_t base, bool write) {
   const std::uint64_t first = b * kBlockPoints;
   const std::uint64_t last = std::min(layout_.points(), first + kBlockPoints);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (size_t k = 0; k < layout_.fields.size(); ++k) {
     const std::uint64_t n = layout_.fields[k].size();
+    const double* values = fields ? fields[k] : nullptr;
     // Through a bounded buffer: a block of a field with large points (a foothold history of
     // 2 MB per point) is gigabytes. Doubles [from, to) of the field, point-major.
     std::uint32_t crc = 0;
     for (std::uint64_t from = first * n; from < last * n; from += kStageDoubles) {
       const std::uint64_t to = std::min(last * n, from + kStageDoubles);
-      stage_.assign(fields[k] + from, fields[k] + to);
+      if (!write && values) {  // nothing to patch: the CRC of the values as they are
+        bool patch = false;
+        for (std::uint64_t i = from / n; i * n < to && !patch; ++i)
+          patch = NeverComputed(Outcome(status[i]));
+        if (!patch) {
+          crc = Journal::Crc32(values + (from - base * n), (to - from) * sizeof(double), crc);
+          continue;
+        }
+      }
+      if (values)
+        stage_.assign(values + (from - base * n), values + (to - base * n));
+      else
+        stage_.assign(to - from, nan);
       for (std::uint64_t i = from / n; i * n < to; ++i)
         if (NeverComputed(Outcome(status[i])))
           std::fill(stage_.begin() + std::ptrdiff_t(std::max(i * n, from) - from),
                     stage_.begin() + std::ptrdiff_t(std::min((i + 1) * n, to) - from), nan);
       const size_t bytes = stage_.size() * sizeof(double);
       crc = Journal::Crc32(stage_.data(), bytes, crc);
+      if (!write) continue;
       const char* p = reinterpret_cast<const char*>(stage_.data());
       for (size_t done = 0; done < bytes;) {
         const ssize_t w = pwrite(fd_, p + done, bytes - done, off_t(offsets_[k] + from * 8 + done));
@@ -90,14 +137,49 @@ void ResultImage::WriteBlock(std::uint64_t b, const double* const* fields,
   written_[b] = 1;
 }
 
+void ResultImage::ReadBlock(std::uint64_t b, size_t k, double* to) const {
+  const std::uint64_t first = b * kBlockPoints;
+  const std::uint64_t last = std::min(layout_.points(), first + kBlockPoints);
+  const std::uint64_t n = layout_.fields[k].size();
+  char* p = reinterpret_cast<char*>(to);
+  const size_t bytes = size_t((last - first) * n * sizeof(double));
+  for (size_t done = 0; done < bytes;) {
+    const ssize_t r = pread(fd_, p + done, bytes - done, off_t(offsets_[k] + first * n * 8 + done));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0)
+      throw RuntimeFailure("cannot read back " + tmp_ + ": " +
+                           (r < 0 ? std::strerror(errno) : "end of file"));
+    done += size_t(r);
+  }
+}
+
 void ResultImage::Sync() {
   if (fd_ < 0) return;
   if (fdatasync(fd_) != 0)
     throw RuntimeFailure("cannot sync " + tmp_ + ": " + std::strerror(errno));
-  // What is on disk leaves the page cache (nothing reads it back: the seal takes the blocks'
-  // CRCs), so a big file holds about a second of blocks in memory, not all of them. Advice
-  // only.
-  posix_fadvise(fd_, 0, 0, POSIX_FADV_DONTNEED);
+  // What is on disk of the finished blocks leaves the page cache (nothing reads it back but a
+  // snapshot: the seal takes the blocks' CRCs), so a big file holds about a second of blocks
+  // in memory, not all of them. Only finished blocks: the kernel keeps the pages a range only
+  // touches, and a page still being filled, once dropped, had to be read back from disk by
+  // the next write into it (workers writing a journal of references' values stalled on that:
+  // 2-thread 1000 x 1000 map 17 % over the maps alone without the drop, 20 % with it
+  // dropping the whole file). Advice only.
+  for (std::uint64_t b = 0; b < blocks_;) {
+    if (!written_[b] || dropped_[b]) {
+      ++b;
+      continue;
+    }
+    std::uint64_t e = b;
+    while (e < blocks_ && written_[e] && !dropped_[e]) dropped_[e++] = 1;
+    const std::uint64_t first = b * kBlockPoints;
+    const std::uint64_t last = std::min(layout_.points(), e * kBlockPoints);
+    for (size_t k = 0; k < layout_.fields.size(); ++k) {
+      const std::uint64_t n = layout_.fields[k].size();
+      posix_fadvise(fd_, off_t(offsets_[k] + first * n * 8), off_t((last - first) * n * 8),
+                    POSIX_FADV_DONTNEED);
+    }
+    b = e;
+  }
 }
 
 void ResultImage::Commit(const double* const* fields, const std::vector<std::int8_t>& status,
@@ -126,13 +208,16 @@ void ResultImage::Commit(const double* const* fields, const std::vector<std::int
               [](const KnownCrc& a, const KnownCrc& b) { return a.offset < b.offset; });
   } catch (const RuntimeFailure& e) {
     const std::string tmp = tmp_;
-    Discard();
+    if (keep_on_failure_)
+      Keep();
+    else
+      Discard();
     throw RuntimeFailure(std::string(e.what()) + " while writing " + tmp + "; " + path_ +
                          " is unchanged");
   }
   const std::string tmp = tmp_;
-  tmp_.clear();  // InstallFile removes it on failure
-  InstallFile(tmp, path_, known);
+  tmp_.clear();  // InstallFile removes it on failure (unless kept)
+  InstallFile(tmp, path_, known, keep_on_failure_);
 }
 
 }  // namespace hopstab::io

@@ -38,8 +38,15 @@ namespace {
 // handler, so a plain buffer).
 char g_second_signal_note[4096] = "\nhopstab: second signal: exiting now\n";
 
+// Signals taken so far. Two signals pending while the process was stopped are delivered
+// together on SIGCONT, possibly to two threads at once: both handlers then saw no stop
+// requested yet, and the second signal could be taken for a first. fetch_add on a lock-free
+// atomic is async-signal-safe.
+std::atomic<int> g_stop_signals{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the stop handler must be signal-safe");
+
 extern "C" void OnStopSignal(int sig) {
-  if (cancel::StopRequested()) {
+  if (g_stop_signals.fetch_add(1) > 0 || cancel::StopRequested()) {
     // The second signal: leave now. Only async-signal-safe calls; the journal holds every
     // point handed to the store (a torn last record is cut on the next open).
     const ssize_t w = write(STDERR_FILENO, g_second_signal_note, strlen(g_second_signal_note));

@@ -15,6 +15,7 @@
 #include "common/status.hpp"
 #include "io/side_files.hpp"
 #include "jobs/job_spec.hpp"
+#include "jobs/journal_values.hpp"
 #include "jobs/sweep_state.hpp"
 
 namespace hopstab::jobs {
@@ -94,7 +95,12 @@ io::ResultData AlignFields(const io::ResultLayout& to, const io::ResultLayout& f
 
 }  // namespace
 
-ResultStore::~ResultStore() { StopThread(); }
+ResultStore::~ResultStore() {
+  StopThread();
+  // Gone without Finish (an exception; a kill leaves it anyway): the file holding the values
+  // of a journal of references stays for the next run to read.
+  if (references_ && image_.active() && journal_.records() > 0) image_.Keep();
+}
 
 void ResultStore::Open(const std::string& output_as_given, const io::ResultLayout& layout,
                        const StoreOptions& opt, ProvenanceFn provenance) {
@@ -172,6 +178,7 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
     }
   }
   if (!no_space.empty()) throw RuntimeFailure(no_space);
+  if (!opt.restart && ResolveLeftReferences(paths.h5, loaded)) loaded = true;
   // Temporaries of a killed run of this output (snapshots, the file being written, the
   // progress file): with the lock held no live writer owns one. Only names of that exact
   // pattern, owned by this user; only once the run is known to go ahead (a refused run
@@ -186,7 +193,11 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
   if (!fs::exists(paths.h5) || opt.restart)
     io::WriteResultFile(paths.h5, layout, data_, provenance_("running"));
   MakeFields(loaded);
-  const io::JournalHeader jh{layout.job_hash, std::uint32_t(layout.payload()), layout.points()};
+  io::JournalHeader jh{layout.job_hash, std::uint32_t(layout.payload()), layout.points()};
+  if (references_) {
+    jh.values_file = image_.name();
+    jh.field_offsets = image_.offsets();
+  }
   journal_.Open(paths.journal, jh, [&](const io::JournalRecord& r) {
     ApplyRecord(layout_, r.index, r.status, r.payload, data_.status.data(), fields_.data());
     ++replayed_;
@@ -196,8 +207,32 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
 void ResultStore::MakeFields(bool loaded) {
   fields_.clear();
   arrays_.clear();
+  pooled_ = references_ = false;
+  field_size_.clear();
+  field_start_.clear();
+  std::uint64_t payload = 0;
+  for (const io::FieldLayout& f : layout_.fields) {
+    field_size_.push_back(f.size());
+    field_start_.push_back(payload);
+    payload += f.size();
+  }
   std::string why;
   if (image_.Create(output_, layout_, data_.status, &why)) {
+    // A fresh run (nothing loaded, no journal to replay) of points small enough for 4 MB
+    // block buffers fills the file's blocks from the pool.
+    std::error_code ec;
+    if (!loaded && !fs::exists(fs::symlink_status(journal_path_, ec)) &&
+        payload * io::ResultImage::kBlockPoints <= (std::uint64_t(4) << 20) / sizeof(double)) {
+      pooled_ = true;
+      // Strided shards would write point by point; a payload beyond the journal's limit is
+      // not a journal of references.
+      references_ = layout_.shard_count <= 1 && payload <= io::kMaxReferencePayload;
+      image_.set_keep_on_failure(references_);
+      block_buf_.reset(new std::atomic<double*>[image_.blocks()]);
+      for (std::uint64_t b = 0; b < image_.blocks(); ++b) block_buf_[b].store(nullptr);
+      fields_.assign(layout_.fields.size(), nullptr);
+      return;
+    }
     // The file is written block by block from arrays that need no NaN fill: a point that was
     // never computed gets its NaN where it is written out (ResultImage::WriteBlock, Snapshot).
     // Fresh arrays (zeros) are first touched by the workers that fill them.
@@ -217,6 +252,125 @@ void ResultStore::MakeFields(bool loaded) {
   for (std::vector<double>& f : data_.fields) fields_.push_back(f.data());
 }
 
+double* ResultStore::BlockBuffer(std::uint64_t b) {
+  double* have = block_buf_[b].load(std::memory_order_acquire);
+  if (have) return have;
+  double* fresh;
+  {
+    std::lock_guard<std::mutex> g(pool_mu_);
+    if (pool_free_.empty()) {
+      pool_all_.push_back(std::make_unique<double[]>(
+          io::ResultImage::kBlockPoints * std::max<std::uint64_t>(1, layout_.payload())));
+      pool_free_.push_back(pool_all_.back().get());
+    }
+    fresh = pool_free_.back();
+    pool_free_.pop_back();
+  }
+  // Two workers may start the same block: one buffer is installed, the other goes back.
+  if (block_buf_[b].compare_exchange_strong(have, fresh, std::memory_order_acq_rel)) return fresh;
+  std::lock_guard<std::mutex> g(pool_mu_);
+  pool_free_.push_back(fresh);
+  return have;
+}
+
+void ResultStore::Scatter(std::uint64_t i, std::int32_t status, const double* payload) {
+  data_.status[i] = std::int8_t(status);
+  if (!pooled_) {
+    for (size_t k = 0; k < field_size_.size(); ++k) {
+      std::copy_n(payload, field_size_[k], fields_[k] + i * field_size_[k]);
+      payload += field_size_[k];
+    }
+    return;
+  }
+  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
+  double* buf = BlockBuffer(i / K);
+  const std::uint64_t j = i % K;
+  for (size_t k = 0; k < field_size_.size(); ++k) {
+    std::copy_n(payload, field_size_[k], buf + K * field_start_[k] + j * field_size_[k]);
+    payload += field_size_[k];
+  }
+}
+
+void ResultStore::NoteBlockFromPool(std::uint64_t b) {
+  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
+  double* buf = block_buf_[b].load(std::memory_order_acquire);
+  std::vector<const double*> values(field_size_.size(), nullptr);
+  if (buf)
+    for (size_t k = 0; k < values.size(); ++k) values[k] = buf + K * field_start_[k];
+  image_.NoteBlock(b, values.data(), data_.status.data(), b * K);
+  if (!buf) return;
+  block_buf_[b].store(nullptr, std::memory_order_release);
+  std::lock_guard<std::mutex> g(pool_mu_);
+  pool_free_.push_back(buf);
+}
+
+void ResultStore::WriteBlockFromPool(std::uint64_t b) {
+  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
+  double* buf = block_buf_[b].load(std::memory_order_acquire);
+  std::vector<const double*> values(field_size_.size(), nullptr);
+  if (buf)
+    for (size_t k = 0; k < values.size(); ++k) values[k] = buf + K * field_start_[k];
+  image_.WriteBlock(b, values.data(), data_.status.data(), b * K);
+  if (!buf) return;
+  block_buf_[b].store(nullptr, std::memory_order_release);
+  std::lock_guard<std::mutex> g(pool_mu_);
+  pool_free_.push_back(buf);
+}
+
+void ResultStore::LeavePool() {
+  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
+  const std::uint64_t points = layout_.points();
+  std::vector<std::unique_ptr<ZeroedArray>> arrays;
+  for (std::uint64_t n : field_size_) arrays.push_back(std::make_unique<ZeroedArray>(points * n));
+  for (std::uint64_t b = 0; b < image_.blocks(); ++b) {
+    const std::uint64_t first = b * K, count = std::min(points, first + K) - first;
+    const double* buf = block_buf_[b].load(std::memory_order_acquire);
+    for (size_t k = 0; k < field_size_.size(); ++k) {
+      double* to = arrays[k]->get() + first * field_size_[k];
+      if (image_.written(b))
+        image_.ReadBlock(b, k, to);
+      else if (buf)
+        std::copy_n(buf + K * field_start_[k], count * field_size_[k], to);
+    }
+  }
+  arrays_ = std::move(arrays);
+  for (size_t k = 0; k < arrays_.size(); ++k) fields_[k] = arrays_[k]->get();
+  pooled_ = false;
+  for (std::uint64_t b = 0; b < image_.blocks(); ++b) block_buf_[b].store(nullptr);
+  std::lock_guard<std::mutex> g(pool_mu_);
+  pool_free_.clear();
+  pool_all_.clear();
+}
+
+bool ResultStore::ResolveLeftReferences(const std::string& h5, bool loaded) {
+  io::JournalHeader h;
+  std::vector<JournalReference> refs;
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(journal_path_, ec)) ||
+      !io::ReadJournal(journal_path_, &h, [&](const io::JournalRecord& r) {
+        if (r.payload == nullptr) refs.push_back({r.index, r.status, r.crc});
+      }))
+    return false;
+  // Another job's journal, or one of other records: Journal::Open refuses it below.
+  if (!h.references() || h.job_hash != layout_.job_hash || h.payload != layout_.payload() ||
+      h.points != layout_.points())
+    return false;
+  if (refs.empty()) {  // emptied by a final snapshot (a stopped run): nothing to add
+    fs::remove(journal_path_);
+    return loaded;
+  }
+  if (!loaded) data_ = EmptyData(layout_);
+  replayed_ = ResolveReferences(ValuesFile(journal_path_, h), h, layout_, std::move(refs),
+                                [&](std::uint64_t i, std::int32_t st, const double* payload) {
+                                  ApplyRecord(layout_, i, st, payload, &data_);
+                                });
+  // The snapshot holds them before the journal (and with the stale temporaries, the file that
+  // held their values) goes.
+  io::WriteResultFile(h5, layout_, data_, provenance_("running"));
+  fs::remove(journal_path_);
+  return true;
+}
+
 bool ResultStore::NeedsWork(std::int8_t status) const {
   const Outcome o = Outcome(status);
   return o == Outcome::kPending || (opt_.retry_failed && IsFailure(o));
@@ -230,6 +384,12 @@ void ResultStore::Start() {
     for (std::uint64_t b = 0; b < image_.blocks(); ++b) unfinished_[b].store(0);
     for (std::uint64_t i = 0; i < data_.status.size(); ++i)
       if (NeedsWork(data_.status[i])) unfinished_[i / io::ResultImage::kBlockPoints].fetch_add(1);
+    // With references every point of a block with work is computed this run (a fresh run of
+    // the whole grid) and written into place by its worker.
+    placed_by_workers_.assign(image_.blocks(), 0);
+    if (references_)
+      for (std::uint64_t b = 0; b < image_.blocks(); ++b)
+        placed_by_workers_[b] = unfinished_[b].load() > 0;
     blocks_ready_ = true;  // blocks with nothing to compute are written first
   }
   thread_stop_ = false;
@@ -248,13 +408,28 @@ bool ResultStore::Commit(FinishedPoints& p) {
   for (size_t k = 0; k < p.size(); ++k)
     journal_.Encode(p.index[k], p.status[k], p.payload.data() + k * n, &p.scratch);
   bool block_done = false;
-  {
+  try {
     std::shared_lock<std::shared_mutex> g(data_mu_);
+    constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
+    // With references the values go into the file first, a run of consecutive points of one
+    // block at a time (one write per field), from the block's buffer: before the record
+    // that points at them, and before the block's count lets the store's thread reuse it.
+    std::uint64_t run_first = 0, run_end = 0;
+    auto place = [&] {
+      if (references_ && run_end > run_first) {
+        const double* buf = block_buf_[run_first / K].load(std::memory_order_acquire);
+        for (size_t f = 0; f < field_size_.size(); ++f)
+          image_.WritePoints(f, run_first, run_end - run_first,
+                             buf + K * field_start_[f] + (run_first % K) * field_size_[f]);
+      }
+      run_first = run_end;
+    };
     // Counted per run of points in one block (a batch is mostly one or two blocks), then
     // taken off the block's count once, after the values (release): the store's thread reads
     // a block once its count is 0.
     std::uint64_t block = 0, counted = 0;
     auto settle = [&] {
+      place();
       if (counted && unfinished_[block].fetch_sub(std::uint32_t(counted),
                                                   std::memory_order_acq_rel) == counted)
         block_done = true;
@@ -262,15 +437,25 @@ bool ResultStore::Commit(FinishedPoints& p) {
     };
     for (size_t k = 0; k < p.size(); ++k) {
       const std::uint64_t i = p.index[k];
-      if (unfinished_ && i / io::ResultImage::kBlockPoints != block) {
+      if (unfinished_ && i / K != block) {
         settle();
-        block = i / io::ResultImage::kBlockPoints;
+        block = i / K;
+      }
+      if (i != run_end) {
+        place();
+        run_first = run_end = i;
       }
       if (unfinished_ && NeedsWork(data_.status[i])) ++counted;
-      ApplyRecord(layout_, i, p.status[k], p.payload.data() + k * n, data_.status.data(),
-                  fields_.data());
+      Scatter(i, p.status[k], p.payload.data() + k * n);
+      run_end = i + 1;
     }
     settle();
+  } catch (const RuntimeFailure& e) {
+    // The file holding the journal's values cannot be written: the run fails, these points
+    // unjournalled (computed again by a resume).
+    Fail(e.what());
+    p.clear();
+    return false;
   }
   if (block_done) {
     {
@@ -288,7 +473,8 @@ bool ResultStore::Commit(FinishedPoints& p) {
           journal_.Append(p.scratch);
         } catch (const RuntimeFailure&) {
           // A full disk: the file being written beside the sweep yields its space first
-          // (Snapshot says why); Append left the journal a whole number of records.
+          // (Snapshot says why; not where it holds the journal's values); Append left the
+          // journal a whole number of records.
           if (!DropImage()) throw;
           journal_.Append(p.scratch);
         }
@@ -327,13 +513,14 @@ void ResultStore::Background() {
         // fsync runs beside the appends (no lock); skipped when nothing new was appended.
         const std::uint64_t a = appended_.load();
         if (a != synced_.load()) {
+          // The file's finished blocks first (with references: the values before the records
+          // that point at them), so that the fsync at the end has only the last second's
+          // left. Syncing each batch of blocks at once instead made the 2-thread 1000 x 1000
+          // SLIP run slower here (bench_sweep, median of 5: 3.17 s against 2.61 s; the syncs
+          // stall the workers' journal appends).
+          SyncImage();
           journal_.Sync();
           synced_.store(a);
-          // The file's finished blocks too, so that the fsync at the end has only the last
-          // second's left. Syncing each batch of blocks at once instead made the 2-thread
-          // 1000 x 1000 SLIP run slower here (bench_sweep, median of 5: 3.17 s against
-          // 2.61 s; the syncs stall the workers' journal appends).
-          SyncImage();
         }
         next_sync = now + sync_every;
       }
@@ -352,35 +539,64 @@ void ResultStore::Background() {
 // A failure there costs only the head start: the image is dropped and Finish writes the file
 // whole, as without one.
 bool ResultStore::WriteFinishedBlocks() {
-  std::unique_lock<std::mutex> g(image_mu_);
-  if (!image_.active()) return false;
   bool any = false;
-  try {
-    for (std::uint64_t b = 0; b < image_.blocks(); ++b)
-      if (!image_.written(b) && unfinished_[b].load(std::memory_order_acquire) == 0) {
-        image_.WriteBlock(b, fields_.data(), data_.status.data());
-        any = true;
-      }
-  } catch (const RuntimeFailure&) {
-    image_.Abandon();
-    return false;
+  {
+    std::unique_lock<std::mutex> g(image_mu_);
+    if (!image_.active()) return false;
+    try {
+      for (std::uint64_t b = 0; b < image_.blocks(); ++b)
+        if (!image_.written(b) && unfinished_[b].load(std::memory_order_acquire) == 0) {
+          if (references_ && placed_by_workers_[b])
+            NoteBlockFromPool(b);
+          else if (pooled_)
+            WriteBlockFromPool(b);
+          else
+            image_.WriteBlock(b, fields_.data(), data_.status.data());
+          any = true;
+        }
+      return any;
+    } catch (const RuntimeFailure&) {
+      // Dropped below, with the locks in order.
+    }
   }
-  return any;
+  DropImageOrFail("cannot write the file beside the sweep");
+  return false;
 }
 
 void ResultStore::SyncImage() {
-  std::lock_guard<std::mutex> g(image_mu_);
-  if (!image_.active()) return;
+  std::string why;
+  {
+    std::lock_guard<std::mutex> g(image_mu_);
+    if (!image_.active()) return;
+    try {
+      image_.Sync();
+      return;
+    } catch (const RuntimeFailure& e) {
+      why = e.what();
+    }
+  }
+  DropImageOrFail(why);
+}
+
+// A failure of the file written beside the sweep costs only the head start: it is dropped
+// and Finish writes the file whole, as without one. Where the pool held the values, they
+// are first read back into whole arrays; if that fails too the run fails (the snapshot and
+// the journal still hold every point).
+void ResultStore::DropImageOrFail(const std::string& why) {
   try {
-    image_.Sync();
-  } catch (const RuntimeFailure&) {
-    image_.Abandon();
+    // With references the file holds the journal's values: nothing to fall back on.
+    if (!DropImage() && references_) Fail(why);
+  } catch (const std::exception& e) {
+    Fail(e.what());
   }
 }
 
 bool ResultStore::DropImage() {
+  if (references_) return false;                    // it holds the journal's values
+  std::unique_lock<std::shared_mutex> d(data_mu_);  // the pool is left with no Commit running
   std::lock_guard<std::mutex> g(image_mu_);
   if (!image_.active()) return false;
+  if (pooled_) LeavePool();
   image_.Abandon();
   return true;
 }
@@ -389,6 +605,9 @@ void ResultStore::Snapshot() {
   try {
     SnapshotOnce();
   } catch (const RuntimeFailure&) {
+    // With references the journal and the file beside the sweep hold every point: an
+    // interval snapshot that does not fit is skipped (the old one stays whole).
+    if (references_) return;
     // The file being written beside the sweep takes a whole file's disk for the whole run:
     // where the snapshot or the journal's rewrite then no longer fits, it yields and the run
     // goes on as it would without it (the file written whole at the end).
@@ -406,15 +625,48 @@ void ResultStore::SnapshotOnce() {
 }
 
 void ResultStore::CopyFields(std::uint64_t* in_copy) {
+  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
+  const std::uint64_t points = layout_.points();
+  copy_.fields.resize(field_size_.size());
+  for (size_t k = 0; k < field_size_.size(); ++k) copy_.fields[k].resize(points * field_size_[k]);
+  std::vector<std::uint64_t> from_file;  // blocks the pool has written: read back below
   {
     // Both locks, in order, only for the copy (the arrays' bytes: ~5 ms for 18 MB here).
     std::lock_guard<std::mutex> j(journal_mu_);
     std::unique_lock<std::shared_mutex> d(data_mu_);
     copy_.status = data_.status;
-    copy_.fields.resize(fields_.size());
-    for (size_t k = 0; k < fields_.size(); ++k)
-      copy_.fields[k].assign(fields_[k], fields_[k] + layout_.points() * layout_.fields[k].size());
+    if (!pooled_) {
+      for (size_t k = 0; k < fields_.size(); ++k)
+        std::copy_n(fields_[k], points * field_size_[k], copy_.fields[k].data());
+    } else {
+      std::lock_guard<std::mutex> g(image_mu_);
+      for (std::uint64_t b = 0; b < image_.blocks(); ++b) {
+        const std::uint64_t first = b * K, count = std::min(points, first + K) - first;
+        if (const double* buf = block_buf_[b].load(std::memory_order_acquire)) {
+          for (size_t k = 0; k < field_size_.size(); ++k)
+            std::copy_n(buf + K * field_start_[k], count * field_size_[k],
+                        copy_.fields[k].data() + first * field_size_[k]);
+        } else if (image_.written(b)) {
+          from_file.push_back(b);
+        }
+      }
+    }
     if (in_copy) *in_copy = journal_.records();
+  }
+  // A written block is final (all its points committed): read without holding up the workers.
+  // If the file was dropped meanwhile, its blocks are in the whole arrays (LeavePool).
+  if (!from_file.empty()) {
+    std::lock_guard<std::mutex> g(image_mu_);
+    for (std::uint64_t b : from_file)
+      for (size_t k = 0; k < field_size_.size(); ++k) {
+        double* to = copy_.fields[k].data() + b * K * field_size_[k];
+        if (image_.active()) {
+          image_.ReadBlock(b, k, to);
+        } else {
+          const std::uint64_t count = std::min(points, (b + 1) * K) - b * K;
+          std::copy_n(fields_[k] + b * K * field_size_[k], count * field_size_[k], to);
+        }
+      }
   }
   // A point never computed reads 0 in the zeroed arrays: NaN in the snapshot, as in any file.
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -456,7 +708,11 @@ void ResultStore::Finish(const std::string& state, bool complete) {
   // The snapshot is durable (fsync'd, renamed, directory fsync'd) before the journal is
   // dropped, so the journal needs no fsync of its own here.
   if (image_.active()) {
-    image_.Commit(fields_.data(), data_.status, provenance_(state));
+    if (pooled_) {
+      for (std::uint64_t b = 0; b < image_.blocks(); ++b)
+        if (!image_.written(b)) WriteBlockFromPool(b);
+    }
+    image_.Commit(pooled_ ? nullptr : fields_.data(), data_.status, provenance_(state));
   } else if (arrays_.empty()) {  // the fields are data_'s (NaN where nothing was computed)
     io::WriteResultFile(output_, layout_, data_, provenance_(state));
   } else {  // the image was dropped: its zeroed arrays hold no NaN where nothing was computed

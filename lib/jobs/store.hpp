@@ -64,9 +64,15 @@ class ResultStore {
 
   // The points' outcomes and field k's values (points * field size, point-major); read them
   // only while no Commit can run (before Start, after Finish). Where the final file is written
-  // beside the sweep, a point never computed reads 0 here (NaN in every file).
+  // beside the sweep, a point never computed reads 0 here (NaN in every file); where its
+  // blocks are filled one by one (pooled(): a fresh run) there are no whole arrays, and
+  // field() is null: the values are in the file.
   const std::vector<std::int8_t>& status() const { return data_.status; }
-  const double* field(size_t k) const { return fields_[k]; }
+  const double* field(size_t k) const { return pooled_ ? nullptr : fields_[k]; }
+  bool pooled() const { return pooled_; }
+  // The journal holds references: the workers write the values into the file written beside
+  // the sweep themselves (a fresh run of the whole grid, pooled).
+  bool references() const { return references_; }
   const io::Provenance& previous() const { return previous_; }  // of the file loaded
   std::uint64_t replayed() const { return replayed_; }          // journal records applied
 
@@ -88,11 +94,22 @@ class ResultStore {
   void Finish(const std::string& state, bool complete);
 
  private:
-  void MakeFields(bool loaded);  // fields_, and image_ if it can be made
+  void MakeFields(bool loaded);          // fields_ or the block pool, and image_ if it can be made
+  double* BlockBuffer(std::uint64_t b);  // block b's buffer, taken from the pool if it has none
+  void Scatter(std::uint64_t i, std::int32_t status, const double* payload);
+  void WriteBlockFromPool(std::uint64_t b);  // under image_mu_ (store thread or Finish)
+  void LeavePool();  // whole arrays from the file and the buffers; data_mu_, image_mu_ held
+  void NoteBlockFromPool(std::uint64_t b);  // its CRCs from its buffer, which goes back
+  // A killed run's journal of references: its values, read from that run's file, into a new
+  // snapshot (which then holds them), and the journal removed. Before stale temporaries go.
+  bool ResolveLeftReferences(const std::string& h5, bool loaded);
   bool NeedsWork(std::int8_t status) const;
   bool WriteFinishedBlocks();  // true if it wrote any
   void SyncImage();
-  bool DropImage();  // true if there was an image to drop; thread-safe (image_mu_)
+  // True if there was an image to drop; thread-safe (data_mu_, image_mu_); throws
+  // RuntimeFailure if the pool's values cannot be read back (the image is then kept).
+  bool DropImage();
+  void DropImageOrFail(const std::string& why);
   void SnapshotOnce();
   void CopyFields(std::uint64_t* in_copy);  // copy_ := the fields, NaN where not computed
   void Background();
@@ -111,6 +128,19 @@ class ResultStore {
   io::ResultData data_;
   std::vector<std::unique_ptr<ZeroedArray>> arrays_;
   std::vector<double*> fields_;
+  // The block pool (pooled_): a fresh run whose file is written beside the sweep keeps no whole
+  // arrays. Each block of the file (ResultImage::kBlockPoints points) being filled has a buffer
+  // (field k at kBlockPoints * field_start_[k], point-major), written into the file and handed
+  // back to the pool once the block is finished: a 1000 x 1000 map touches a few MB of memory
+  // instead of 113 MB, whose first touch cost the workers 0.1-0.15 s of page faults here.
+  bool pooled_ = false;
+  bool references_ = false;
+  std::vector<char> placed_by_workers_;  // per block (references_): its values are in place
+  std::vector<std::uint64_t> field_size_, field_start_;  // doubles per point; buffer offsets
+  std::unique_ptr<std::atomic<double*>[]> block_buf_;    // per block, while it is being filled
+  std::mutex pool_mu_;
+  std::vector<double*> pool_free_;
+  std::vector<std::unique_ptr<double[]>> pool_all_;
   io::ResultImage image_;  // the final file, written beside the sweep (store thread)
   std::mutex image_mu_;    // image_ while the sweep runs; lock order journal_mu_ -> image_mu_
   std::unique_ptr<std::atomic<std::uint32_t>[]> unfinished_;  // per block of image_

@@ -27,10 +27,12 @@ double CoarseSeconds() {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
-// One worker thread's state.
+// One worker thread's state. `done` and `buffer_start` are under `mu`: the worker takes it to
+// add a point, the calling thread to hand over what a worker busy with a long point holds.
 struct Worker {
   std::unique_ptr<PointEvaluator> eval;
   std::vector<double> payload;
+  std::mutex mu;
   FinishedPoints done;
   double buffer_start = 0;  // CoarseSeconds()
 };
@@ -54,13 +56,17 @@ PointList PointList::Listed(std::vector<std::uint64_t> list) {
 std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOptions& opt,
                        const SweepCallbacks& cb) {
   std::atomic<std::uint64_t> evaluated{0};
-  tbb::enumerable_thread_specific<Worker> workers([&] {
-    Worker w;
-    w.eval = cb.make_evaluator();
-    w.payload.assign(payload_size, 0.0);
-    return w;
+  std::mutex registry_mu;
+  std::vector<std::unique_ptr<Worker>> registry;  // every worker, for the calling thread
+  tbb::enumerable_thread_specific<Worker*> workers([&] {
+    auto w = std::make_unique<Worker>();
+    w->eval = cb.make_evaluator();
+    w->payload.assign(payload_size, 0.0);
+    std::lock_guard<std::mutex> g(registry_mu);
+    registry.push_back(std::move(w));
+    return registry.back().get();
   });
-  auto hand_over = [&](Worker& w) {
+  auto hand_over = [&](Worker& w) {  // w.mu held
     if (w.done.empty()) return;
     evaluated.fetch_add(w.done.size());
     cb.on_finished(w.done);
@@ -79,12 +85,13 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
       tbb::parallel_for(
           tbb::blocked_range<size_t>(0, todo.size(), size_t(opt.chunk)),
           [&](const tbb::blocked_range<size_t>& r) {
-            Worker& w = workers.local();
+            Worker& w = *workers.local();
             for (size_t k = r.begin(); k != r.end(); ++k) {
               if (cb.stop()) break;
               const std::uint64_t index = todo[k];
               const Outcome o = w.eval->Evaluate(index, w.payload.data());
               if (o == Outcome::kCancelled) break;  // not a result: the point stays pending
+              std::lock_guard<std::mutex> g(w.mu);
               if (w.done.empty()) w.buffer_start = CoarseSeconds();
               w.done.index.push_back(index);
               w.done.status.push_back(std::int32_t(o));
@@ -99,7 +106,10 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
     });
     // What each worker still holds (fewer than a hand-over's worth), once all have finished
     // or stopped: from this thread, the store's Commit being thread-safe.
-    for (Worker& w : workers) hand_over(w);
+    for (Worker* w : workers) {
+      std::lock_guard<std::mutex> g(w->mu);
+      hand_over(*w);
+    }
     {
       std::lock_guard<std::mutex> g(done_mu);
       finished.store(true);
@@ -114,7 +124,18 @@ std::uint64_t RunSweep(const PointList& todo, size_t payload_size, const SweepOp
       std::unique_lock<std::mutex> g(done_mu);
       done_cv.wait_for(g, tick, [&] { return finished.load(); });
     }
-    if (!finished.load() && cb.on_tick) cb.on_tick();
+    if (finished.load()) break;
+    // Points a worker holds while it computes a long one are handed over from here once they
+    // have waited flush_seconds: the bound on what a kill loses does not wait for that point.
+    {
+      std::lock_guard<std::mutex> r(registry_mu);
+      const double now = CoarseSeconds();
+      for (const auto& w : registry) {
+        std::unique_lock<std::mutex> g(w->mu, std::try_to_lock);
+        if (g.owns_lock() && !w->done.empty() && now - w->buffer_start > flush_after) hand_over(*w);
+      }
+    }
+    if (cb.on_tick) cb.on_tick();
   }
   runner.join();
   return evaluated.load();

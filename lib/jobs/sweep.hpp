@@ -56,9 +56,11 @@ class PointEvaluator {
 
 // A worker hands its finished points over (to the store, which journals them: what a kill
 // loses is what was not yet handed over) once it holds `handover_points` points or
-// `handover_bytes` of payload, or once its oldest has waited `flush_seconds`, and when the
-// sweep ends. A kill thus loses at most flush_seconds of each worker's compute, and never more
-// than handover_points points per worker. Hand-overs do not follow the scheduling chunks: one
+// `handover_bytes` of payload, or once its oldest has waited `flush_seconds` (checked after
+// each point, and every tick_seconds by the calling thread while the worker is busy with a
+// long point), and when the sweep ends. A kill thus loses at most about flush_seconds +
+// tick_seconds of each worker's finished points, and never more than handover_points points
+// per worker, plus the points in progress. Hand-overs do not follow the scheduling chunks: one
 // every 64 points (a chunk) made a 1000 x 1000 SLIP map's 2-thread run 0.13-0.15 s (5 %)
 // slower here (docs/PERFORMANCE.md, issue 17).
 struct SweepOptions {

@@ -14,6 +14,7 @@
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "io/journal.hpp"
+#include "jobs/journal_values.hpp"
 
 namespace hopstab::jobs {
 namespace fs = std::filesystem;
@@ -172,12 +173,18 @@ bool LoadSweep(const std::string& path, io::ResultLayout* L, io::ResultData* D,
   std::vector<std::uint64_t> index;
   std::vector<std::int32_t> status;
   std::vector<double> payloads;
+  std::vector<JournalReference> refs;  // a journal of references: values resolved below
   const bool have_journal = fs::exists(paths.journal) &&
                             io::ReadJournal(paths.journal, &h, [&](const io::JournalRecord& r) {
+                              if (!r.payload) {
+                                refs.push_back({r.index, r.status, r.crc});
+                                return;
+                              }
                               index.push_back(r.index);
                               status.push_back(r.status);
                               payloads.insert(payloads.end(), r.payload, r.payload + h.payload);
                             });
+  const ValuesFile values(paths.journal, h);  // before the snapshot: see ValuesFile
   const bool have_h5 = fs::exists(paths.h5);
   if (have_h5) io::ReadResultFile(paths.h5, L, D, prov, true);
   std::uint64_t n = 0;
@@ -185,6 +192,14 @@ bool LoadSweep(const std::string& path, io::ResultLayout* L, io::ResultData* D,
   // hopstab's or a damaged journal): applying one would read past its payload.
   if (have_h5 && have_journal && h.job_hash == L->job_hash && h.payload == L->payload() &&
       h.points == L->points()) {
+    // The values of references, from the file they name (read now: it is at least as new as
+    // the records, its values being written before them).
+    ResolveReferences(values, h, *L, std::move(refs),
+                      [&](std::uint64_t i, std::int32_t st, const double* payload) {
+                        index.push_back(i);
+                        status.push_back(st);
+                        payloads.insert(payloads.end(), payload, payload + h.payload);
+                      });
     for (size_t k = 0; k < index.size(); ++k) {
       if (index[k] >= L->points()) continue;
       // A record the snapshot already holds (written since the journal was read) is not new.

@@ -23,6 +23,7 @@ import resource
 import shlex
 import shutil
 import signal
+import struct
 import subprocess
 import tempfile
 import time
@@ -325,7 +326,18 @@ class ResumeTest(TempDirTest):
         s = run(["status", out])
         self.assertEqual(s.returncode, 0, s.stderr)
         self.assertRegex(s.stdout, r"\bpending\b")
-        self.assertEqual(glob.glob(out + ".tmp*"), [], "a partial snapshot was left behind")
+        # No partial snapshot is left; the file written beside the sweep stays only where a
+        # journal of references keeps its values there (lib/io/journal.hpp).
+        keep = set()
+        if os.path.exists(out + ".journal"):
+            with open(out + ".journal", "rb") as fh:
+                head = fh.read(4096)
+            if head[:8] == b"HOPJRNL2":
+                nf, nl = struct.unpack_from("<II", head, 36)
+                keep.add(os.path.join(os.path.dirname(out),
+                                      head[64 + 8 * nf:64 + 8 * nf + nl].decode()))
+        self.assertEqual([t for t in glob.glob(out + ".tmp*") if t not in keep], [],
+                         "a partial snapshot was left behind")
         grow()
         r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out] +
                 [a for s in extra_sets for a in ("--set", s)])
@@ -343,16 +355,16 @@ class ResumeTest(TempDirTest):
         return done
 
     def test_disk_full(self):
-        # The smoke map's snapshot is ~360 kB and its journal ~410 kB: a 600 kB tmpfs takes the
-        # first snapshot and fills while the journal grows (first run), or when a second
-        # snapshot is written beside the first (second run, snapshots every 0.01 s).
-        mnt = self.mount_tmpfs("600k")
+        # The smoke map's file is ~375 kB, its journal ~410 kB with values or 48 kB of
+        # references beside the file written during the sweep: a 400 kB tmpfs takes the first
+        # snapshot and fills while the journal grows, whichever the run can keep.
+        mnt = self.mount_tmpfs("400k")
         if mnt is not None:
             def grow():
                 subprocess.run(["mount", "-o", "remount,size=8m", mnt], check=True)
 
             def shrink():
-                subprocess.run(["mount", "-o", "remount,size=600k", mnt], check=True)
+                subprocess.run(["mount", "-o", "remount,size=400k", mnt], check=True)
             done = self._disk_full(os.path.join(mnt, "a.h5"), grow=grow)
             self.assertGreater(len(done), 0, "no finished point was preserved")
             for n in os.listdir(mnt):
@@ -381,6 +393,46 @@ class ResumeTest(TempDirTest):
             resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
         done = self._disk_full(self.path("c.h5"), preexec=preexec, grow=lambda: None)
         self.assertGreater(len(done), 0, "no finished point was preserved")
+
+    def test_a_full_disk_during_a_run_that_journals_references(self):
+        # A fresh run journals references: the values are in the file written beside the
+        # sweep (reserved at the start), the records (16 bytes) in the journal. The disk fills
+        # while it runs: exit 3, every persisted point right, and the next run reads the values
+        # back from that file and completes the job exactly.
+        mnt = self.mount_tmpfs("16m")
+        if mnt is None:
+            self.skipTest("mounting a tmpfs is not allowed here")
+        out = os.path.join(mnt, "r.h5")
+        p = subprocess.Popen([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
+                              out] + sets(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                             text=True)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and p.poll() is None:
+            if os.path.exists(out + ".journal") and os.path.getsize(out + ".journal") > 4096:
+                break
+            time.sleep(0.01)
+        with open(out + ".journal", "rb") as fh:
+            self.assertEqual(fh.read(8), b"HOPJRNL2")
+        with open(os.path.join(mnt, "filler"), "wb", buffering=0) as fh:  # the rest of the disk
+            try:
+                while fh.write(b"\0" * 4096):
+                    pass
+            except OSError:
+                pass
+        _, err = p.communicate(timeout=120)
+        self.assertEqual(p.returncode, 3, err)
+        self.assertRegex(err, r"(?i)no space left")
+        done = persisted_points(out)
+        ref_points = persisted_points(self.slow_ref)
+        self.assertGreater(len(done), 0, "no finished point was preserved")
+        for i, v in done.items():
+            self.assertEqual(v, ref_points[i], "persisted point %d differs" % i)
+        os.remove(os.path.join(mnt, "filler"))
+        r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out] + sets())
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stdout, r"\b%d computed now\b" % (30000 - len(done)))
+        self.assert_same_as(self.slow_ref, out)
+        self.assertEqual(glob.glob(out + ".tmp*"), [])
 
     def test_tight_disk_that_fits_the_whole_write_still_completes(self):
         # The final file written beside the sweep takes a whole file's disk for the whole run.

@@ -85,11 +85,15 @@ class StatusCounts(TempDirTest):
             data = bytearray(f.read())
         job_hash = bytes(data[8:24]).decode()
         payload, points = struct.unpack_from("<IQ", data, 24)
+        # A journal of references (HOPJRNL2) has the field offsets and the values file's name
+        # after the 64 bytes, under the same CRC.
+        nf, nl = struct.unpack_from("<II", data, 36) if data[:8] == b"HOPJRNL2" else (0, 0)
+        hsize = 64 + 8 * nf + nl
         for new_payload in (payload + 1, 0xFFFFFFFF):
-            hdr = bytearray(data[:64])
+            hdr = bytearray(data[:hsize])
             struct.pack_into("<I", hdr, 24, new_payload)
-            struct.pack_into("<I", hdr, 60, zlib.crc32(bytes(hdr[:60])))
-            write(out + ".journal", bytes(hdr) + bytes(data[64:]), "wb")
+            struct.pack_into("<I", hdr, 60, zlib.crc32(bytes(hdr[64:]), zlib.crc32(bytes(hdr[:60]))))
+            write(out + ".journal", bytes(hdr) + bytes(data[hsize:]), "wb")
             r = run(["run", self.job, "--quiet", "--output", out], timeout=60)
             self.assertEqual(r.returncode, 4, r.stderr)
             self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)

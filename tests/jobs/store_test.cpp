@@ -5,11 +5,14 @@
 // it had committed must be in the snapshot + journal with its exact payload.
 #include "jobs/store.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -19,6 +22,7 @@
 
 #include "common/errors.hpp"
 #include "common/status.hpp"
+#include "io/journal.hpp"
 #include "jobs/sweep_state.hpp"
 
 namespace hopstab::jobs {
@@ -87,7 +91,9 @@ void Add(FinishedPoints& f, std::uint64_t i, Outcome o = Outcome::kOk) {
     return ::testing::AssertionFailure() << "point " << i << " status " << int(D.status[i]);
   if (D.fields[0][i] != p[0] || D.fields[1][3 * i] != p[1] || D.fields[1][3 * i + 1] != p[2] ||
       D.fields[1][3 * i + 2] != p[3])
-    return ::testing::AssertionFailure() << "point " << i << " payload differs";
+    return ::testing::AssertionFailure()
+           << "point " << i << " payload differs: " << D.fields[0][i] << " " << D.fields[1][3 * i]
+           << " " << D.fields[1][3 * i + 1] << " " << D.fields[1][3 * i + 2];
   return ::testing::AssertionSuccess();
 }
 
@@ -178,7 +184,10 @@ TEST_F(StoreTest, IncompleteFinishEmptiesTheJournal) {
   Add(f, 3);
   s.Commit(f);
   s.Finish("stopped", false);
-  EXPECT_EQ(fs::file_size(out_ + ".journal"), 64u);  // the header alone
+  std::uint64_t records = 0;  // the header alone
+  ASSERT_TRUE(
+      io::ReadJournal(out_ + ".journal", nullptr, [&](const io::JournalRecord&) { ++records; }));
+  EXPECT_EQ(records, 0u);
   io::ResultLayout L2;
   io::ResultData D;
   ASSERT_TRUE(LoadSweep(out_, &L2, &D, nullptr, nullptr));
@@ -304,6 +313,234 @@ TEST_F(StoreTest, SigkillDuringIntervalSnapshotsLosesNoCommittedPoint) {
   }
   EXPECT_GE(kills, 3) << "the child finished before most kills: nothing was tested";
   EXPECT_TRUE(snapshot_seen) << "no kill came after an interval snapshot: the test saw none";
+}
+
+}  // namespace
+}  // namespace hopstab::jobs
+
+namespace hopstab::jobs {
+namespace {
+
+// Commits points [first, end) with stride `step`, in batches of `batch`.
+void CommitRange(ResultStore& s, std::uint64_t first, std::uint64_t end, std::uint64_t step,
+                 size_t batch) {
+  FinishedPoints f;
+  for (std::uint64_t i = first; i < end; i += step) {
+    Add(f, i);
+    if (f.size() == batch) s.Commit(f);
+  }
+  s.Commit(f);
+}
+
+TEST_F(StoreTest, AFreshRunFillsTheFileBlockByBlockFromThePool) {
+  // Three and a half blocks of the file (ResultImage::kBlockPoints = 4096); the blocks finish
+  // out of order, and an interval snapshot reads the written ones back from the file.
+  const std::uint64_t n = 3 * 4096 + 1000;
+  const auto L = MakeLayout(n);
+  StoreOptions o;
+  o.snapshot_seconds = 0.02;
+  o.job_file = "store_test.ini";
+  ResultStore s;
+  s.Open(out_, L, o, Prov);
+  ASSERT_TRUE(s.pooled());
+  EXPECT_EQ(s.field(0), nullptr);
+  s.Start();
+  CommitRange(s, 2 * 4096, n, 1, 300);     // blocks 2 and 3
+  CommitRange(s, 0, 4096, 1, 300);         // block 0
+  CommitRange(s, 4096, 2 * 4096, 2, 300);  // half of block 1
+  const std::uint64_t c0 = s.interval_snapshots();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (s.interval_snapshots() < c0 + 2 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_GE(s.interval_snapshots(), c0 + 2);
+  {
+    io::ResultLayout L2;
+    io::ResultData D;
+    io::SetChildReadGuard(false);
+    const bool loaded = LoadSweep(out_, &L2, &D, nullptr, nullptr);
+    io::SetChildReadGuard(true);
+    ASSERT_TRUE(loaded);
+    for (std::uint64_t i = 0; i < n; ++i) {
+      if (i / 4096 == 1 && i % 2 == 1)
+        ASSERT_EQ(D.status[i], std::int8_t(Outcome::kPending)) << i;
+      else
+        ASSERT_TRUE(Holds(D, i));
+    }
+  }
+  CommitRange(s, 4096 + 1, 2 * 4096, 2, 300);
+  s.Finish("complete", true);
+  EXPECT_FALSE(s.failed()) << s.error();
+  io::ResultLayout L3;
+  io::ResultData D;
+  io::ReadResultFile(out_, &L3, &D, nullptr, true);
+  for (std::uint64_t i = 0; i < n; ++i) ASSERT_TRUE(Holds(D, i));
+}
+
+TEST_F(StoreTest, AFileThatYieldsItsDiskKeepsThePoolsValues) {
+  // The file written beside the sweep is dropped when a snapshot meets a full disk (here a
+  // file-size limit below a snapshot's size); the values of the blocks it had written then
+  // exist only in it, and must be read back before it goes. Finish writes the file whole.
+  // A shard (the even points): pooled, but its journal holds the values (no references).
+  const std::uint64_t n = 2 * (3 * 4096 + 1000);
+  auto L = MakeLayout(n);
+  L.shard_index = 1;  // shards are 1-based: shard 1 of 2 holds the even points
+  L.shard_count = 2;
+  StoreOptions o;
+  o.snapshot_seconds = 0.02;
+  o.job_file = "store_test.ini";
+  ResultStore s;
+  s.Open(out_, L, o, Prov);
+  ASSERT_TRUE(s.pooled());
+  ASSERT_FALSE(s.references());
+  s.Start();
+  CommitRange(s, 0, n, 2, 500);
+  // Every block is finished: wait until the store's thread has written them (the next
+  // snapshot is taken after that), then limit file sizes below a snapshot's (n * 4 doubles).
+  const std::uint64_t c0 = s.interval_snapshots();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (s.interval_snapshots() < c0 + 1 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_GE(s.interval_snapshots(), c0 + 1);
+  struct rlimit old;
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto old_handler = signal(SIGXFSZ, SIG_IGN);
+  struct rlimit lim = old;
+  lim.rlim_cur = 64 * 1024;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  // The next snapshot fails, the file yields (its blocks read back), the retry fails too:
+  // the run fails, with every committed point still held.
+  const auto deadline2 = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!s.failed() && std::chrono::steady_clock::now() < deadline2)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  setrlimit(RLIMIT_FSIZE, &old);
+  signal(SIGXFSZ, old_handler);
+  ASSERT_TRUE(s.failed());
+  EXPECT_FALSE(s.pooled());
+  s.Finish("error", false);
+  io::ResultLayout L2;
+  io::ResultData D;
+  io::ReadResultFile(out_, &L2, &D, nullptr, true);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    if (i % 2 == 0) {
+      ASSERT_TRUE(Holds(D, i));
+    } else {
+      ASSERT_EQ(D.status[i], std::int8_t(Outcome::kNotInShard)) << i;
+      ASSERT_TRUE(std::isnan(D.fields[0][i])) << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hopstab::jobs
+
+namespace hopstab::jobs {
+namespace {
+
+// The temporaries beside the output (the file written beside the sweep among them).
+std::vector<fs::path> Temporaries(const fs::path& dir) {
+  std::vector<fs::path> t;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".h5.tmp.") != std::string::npos) t.push_back(e.path());
+  return t;
+}
+
+TEST_F(StoreTest, AKilledRunsReferencesAreReadBackFromItsFile) {
+  // A fresh run journals references (16 bytes a point) and writes the values into the file
+  // beside the sweep itself. Gone without Finish, it leaves both; the next run reads the
+  // values from that file, checks each against its record's CRC, and snapshots them.
+  const std::uint64_t n = 2 * 4096 + 500;
+  const auto L = MakeLayout(n);
+  StoreOptions o;
+  o.job_file = "store_test.ini";
+  std::uint64_t committed = 0;
+  {
+    ResultStore s;
+    s.Open(out_, L, o, Prov);
+    ASSERT_TRUE(s.references());
+    s.Start();
+    CommitRange(s, 0, 4096 + 300, 1, 500);  // block 0 finished, block 1 in flight
+    CommitRange(s, 2 * 4096, n, 3, 500);    // a third of the last block
+    committed = 4096 + 300 + (n - 2 * 4096 + 2) / 3;
+    EXPECT_FALSE(s.failed()) << s.error();
+  }
+  io::JournalHeader h;
+  std::uint64_t records = 0;
+  ASSERT_TRUE(io::ReadJournal(out_ + ".journal", &h, [&](const io::JournalRecord& r) {
+    EXPECT_EQ(r.payload, nullptr);
+    ++records;
+  }));
+  ASSERT_TRUE(h.references());
+  EXPECT_EQ(records, committed);
+  ASSERT_EQ(Temporaries(dir_).size(), 1u);
+  EXPECT_EQ(Temporaries(dir_)[0].filename().string(), h.values_file);
+  // `status` reads them too (LoadSweep resolves the references).
+  {
+    io::ResultLayout L2;
+    io::ResultData D;
+    ASSERT_TRUE(LoadSweep(out_, &L2, &D, nullptr, nullptr));
+    for (std::uint64_t i = 0; i < n; ++i) {
+      if (D.status[i] != std::int8_t(Outcome::kPending)) {
+        ASSERT_TRUE(Holds(D, i));
+      }
+    }
+    EXPECT_EQ(std::count_if(D.status.begin(), D.status.end(),
+                            [](std::int8_t st) { return st == std::int8_t(Outcome::kOk); }),
+              std::ptrdiff_t(committed));
+  }
+  // Damage one value in the file: that point is computed again, never taken wrong.
+  const std::uint64_t damaged = 17;
+  {
+    const int fd = ::open((dir_ / h.values_file).c_str(), O_WRONLY);
+    ASSERT_GE(fd, 0);
+    const double bad = -12345.0;
+    ASSERT_EQ(pwrite(fd, &bad, 8, off_t(h.field_offsets[0] + damaged * 8)), 8);
+    ::close(fd);
+  }
+  {
+    ResultStore s;
+    s.Open(out_, L, o, Prov);
+    EXPECT_EQ(s.replayed(), committed - 1);
+    EXPECT_FALSE(s.references());  // a resumed run journals values
+    EXPECT_EQ(s.status()[damaged], std::int8_t(Outcome::kPending));
+    for (std::uint64_t i = 0; i < n; ++i) {
+      if (s.status()[i] != std::int8_t(Outcome::kPending)) {
+        ASSERT_TRUE(Holds(s, i));
+      }
+    }
+    // The killed run's file went once its values were in the snapshot (the new run's own file
+    // is the one temporary left).
+    for (const fs::path& t : Temporaries(dir_)) EXPECT_NE(t.filename().string(), h.values_file);
+    s.Start();
+    FinishedPoints f;
+    for (std::uint64_t i = 0; i < n; ++i)
+      if (s.status()[i] == std::int8_t(Outcome::kPending)) Add(f, i);
+    s.Commit(f);
+    s.Finish("complete", true);
+  }
+  io::ResultLayout L3;
+  io::ResultData D;
+  io::ReadResultFile(out_, &L3, &D, nullptr, true);
+  for (std::uint64_t i = 0; i < n; ++i) ASSERT_TRUE(Holds(D, i));
+  EXPECT_TRUE(Temporaries(dir_).empty());
+}
+
+TEST_F(StoreTest, AMissingValuesFileLeavesItsPointsToComputeAgain) {
+  const auto L = MakeLayout(3000);
+  StoreOptions o;
+  {
+    ResultStore s;
+    s.Open(out_, L, o, Prov);
+    ASSERT_TRUE(s.references());
+    s.Start();
+    CommitRange(s, 0, 1000, 1, 100);
+  }
+  for (const fs::path& t : Temporaries(dir_)) fs::remove(t);
+  ResultStore s;
+  s.Open(out_, L, o, Prov);
+  EXPECT_EQ(s.replayed(), 0u);
+  for (std::uint64_t i = 0; i < 3000; ++i)
+    ASSERT_EQ(s.status()[i], std::int8_t(Outcome::kPending)) << i;
+  EXPECT_FALSE(fs::exists(out_ + ".journal.tmp"));
 }
 
 }  // namespace

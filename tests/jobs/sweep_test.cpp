@@ -120,6 +120,41 @@ TEST(Sweep, SlowPointsAreHandedOverByTime) {
   EXPECT_GE(h.batch_sizes.size(), 4u);
 }
 
+// Fast points, then one slow one: the fast ones are handed over while it runs.
+class SlowLastEvaluator : public PointEvaluator {
+ public:
+  Outcome Evaluate(std::uint64_t index, double* payload) override {
+    if (index == 2) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    payload[0] = double(index);
+    return Outcome::kOk;
+  }
+};
+
+TEST(Sweep, PointsWaitingBehindALongPointAreHandedOverMeanwhile) {
+  SweepOptions opt;
+  opt.threads = 1;
+  opt.handover_points = 100;
+  opt.flush_seconds = 0.1;
+  opt.tick_seconds = 0.05;
+  std::mutex mu;
+  std::vector<std::pair<double, size_t>> batches;  // (seconds since the start, points)
+  const auto t0 = std::chrono::steady_clock::now();
+  SweepCallbacks cb;
+  cb.make_evaluator = [] { return std::make_unique<SlowLastEvaluator>(); };
+  cb.on_finished = [&](FinishedPoints& p) {
+    std::lock_guard<std::mutex> g(mu);
+    batches.emplace_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), p.size());
+    p.clear();
+  };
+  cb.stop = [] { return false; };
+  EXPECT_EQ(RunSweep(PointList::Strided(0, 1, 3), 1, opt, cb), 3u);
+  ASSERT_EQ(batches.size(), 2u);
+  EXPECT_EQ(batches[0].second, 2u);
+  EXPECT_LT(batches[0].first, 1.0);  // long before the slow point's 1.5 s
+  EXPECT_EQ(batches[1].second, 1u);
+}
+
 TEST(Sweep, PointsFinishedBeforeAStopAreHandedOver) {
   SweepOptions opt;
   opt.threads = 2;

@@ -1,0 +1,99 @@
+#include "jobs/journal_values.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <filesystem>
+
+namespace hopstab::jobs {
+namespace {
+// Reads `bytes` at `offset`; false on a short read or an error.
+bool ReadAt(int fd, void* to, size_t bytes, std::uint64_t offset) {
+  char* p = static_cast<char*>(to);
+  for (size_t done = 0; done < bytes;) {
+    const ssize_t r = pread(fd, p + done, bytes - done, off_t(offset + done));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    done += size_t(r);
+  }
+  return true;
+}
+}  // namespace
+
+ValuesFile::ValuesFile(const std::string& journal_path, const io::JournalHeader& header) {
+  if (!header.references()) return;
+  const std::string path =
+      (std::filesystem::path(journal_path).parent_path() / header.values_file).string();
+  // O_NONBLOCK: a FIFO planted there cannot block the open.
+  fd_ = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  struct stat st;
+  if (fd_ >= 0 && (fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode))) {
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+ValuesFile::~ValuesFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::uint64_t ResolveReferences(
+    const ValuesFile& file, const io::JournalHeader& header, const io::ResultLayout& layout,
+    std::vector<JournalReference> records,
+    const std::function<void(std::uint64_t, std::int32_t, const double*)>& apply) {
+  const size_t nf = layout.fields.size();
+  const int fd = file.fd();
+  if (fd < 0 || records.empty() || !header.references() || header.field_offsets.size() != nf ||
+      header.payload != layout.payload() || header.points != layout.points())
+    return 0;
+  struct stat st;
+  if (fstat(fd, &st) != 0) return 0;
+  const std::uint64_t size = std::uint64_t(st.st_size);
+  std::vector<std::uint64_t> n(nf);
+  for (size_t k = 0; k < nf; ++k) n[k] = layout.fields[k].size();
+  std::stable_sort(
+      records.begin(), records.end(),
+      [](const JournalReference& a, const JournalReference& b) { return a.index < b.index; });
+  // Slabs of points: each field's values of the slab in one read (payloads are at most
+  // io::kMaxReferencePayload doubles, so a slab is at most 32 MB).
+  constexpr std::uint64_t kSlab = 1024;
+  std::vector<std::vector<double>> slab(nf);
+  std::vector<char> have(nf);
+  std::vector<double> payload(header.payload);
+  std::uint64_t matched = 0;
+  for (size_t r = 0; r < records.size();) {
+    if (records[r].index >= layout.points()) {
+      ++r;
+      continue;
+    }
+    const std::uint64_t first = records[r].index / kSlab * kSlab;
+    const std::uint64_t count = std::min(layout.points(), first + kSlab) - first;
+    for (size_t k = 0; k < nf; ++k) {
+      slab[k].resize(count * n[k]);
+      const std::uint64_t at = header.field_offsets[k] + first * n[k] * sizeof(double);
+      const std::uint64_t bytes = count * n[k] * sizeof(double);
+      have[k] = at <= size && bytes <= size - at && ReadAt(fd, slab[k].data(), bytes, at);
+    }
+    for (; r < records.size() && records[r].index < first + count; ++r) {
+      const JournalReference& rec = records[r];
+      const std::uint64_t j = rec.index - first;
+      bool ok = true;
+      double* p = payload.data();
+      for (size_t k = 0; k < nf && ok; ++k) {
+        ok = have[k] != 0;
+        if (ok) p = std::copy_n(slab[k].data() + j * n[k], n[k], p);
+      }
+      if (!ok || io::Journal::ReferenceCrc(rec.index, rec.status, payload.data(), header.payload) !=
+                     rec.crc)
+        continue;
+      apply(rec.index, rec.status, payload.data());
+      ++matched;
+    }
+  }
+  return matched;
+}
+
+}  // namespace hopstab::jobs
