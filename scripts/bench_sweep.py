@@ -65,6 +65,15 @@ def main():
               (t, "s" if t > 1 else " ", med[t], min(maps[t]), max(maps[t]), mr[t],
                min(runs[t]), max(runs[t]), 100 * (mr[t] - med[t]) / med[t]))
     print("  2 threads vs 1: maps %.2fx, hopstab run %.2fx" % (med[1] / med[2], mr[1] / mr[2]))
+    # Paired per round (each run against the maps measured just before it): less moved by
+    # the machine's drift between rounds than the ratio of medians above.
+    for t in (1, 2):
+        over = [100 * (r - m) / m for r, m in zip(runs[t], maps[t])]
+        print("  paired per round, %d thread%s: overhead median %.0f %% (%.0f to %.0f %%)" %
+              (t, "s" if t > 1 else " ", statistics.median(over), min(over), max(over)))
+    ratio = [a / b for a, b in zip(runs[1], runs[2])]
+    print("  paired per round, hopstab run 2 threads vs 1: median %.2fx (%.2f-%.2fx)" %
+          (statistics.median(ratio), min(ratio), max(ratio)))
     print("  process start-up (hopstab --version): %.1f ms" % (1e3 * statistics.median(start)))
     for n in () if a.no_memory else (50, 100, 200, 400):
         res = os.path.join(tmp, "mem%d.h5" % n)
