@@ -61,7 +61,7 @@ std::uint64_t ResolveReferences(
   // io::kMaxReferencePayload doubles, so a slab is at most 32 MB).
   constexpr std::uint64_t kSlab = 1024;
   std::vector<std::vector<double>> slab(nf);
-  std::vector<char> have(nf);
+  std::vector<std::uint64_t> have(nf);  // points of the slab the file holds, per field
   std::vector<double> payload(header.payload);
   std::uint64_t matched = 0;
   for (size_t r = 0; r < records.size();) {
@@ -73,9 +73,18 @@ std::uint64_t ResolveReferences(
     const std::uint64_t count = std::min(layout.points(), first + kSlab) - first;
     for (size_t k = 0; k < nf; ++k) {
       slab[k].resize(count * n[k]);
-      const std::uint64_t at = header.field_offsets[k] + first * n[k] * sizeof(double);
-      const std::uint64_t bytes = count * n[k] * sizeof(double);
-      have[k] = at <= size && bytes <= size - at && ReadAt(fd, slab[k].data(), bytes, at);
+      const std::uint64_t point_bytes = n[k] * sizeof(double);
+      const std::uint64_t base = header.field_offsets[k];
+      // A file cut short (a crash before its blocks reached the disk) still gives what it has.
+      std::uint64_t avail = 0;
+      if (point_bytes == 0)
+        avail = count;
+      else if (base <= size && first <= (size - base) / point_bytes)
+        avail = std::min(count, (size - base) / point_bytes - first);
+      if (avail && point_bytes &&
+          !ReadAt(fd, slab[k].data(), avail * point_bytes, base + first * point_bytes))
+        avail = 0;
+      have[k] = avail;
     }
     for (; r < records.size() && records[r].index < first + count; ++r) {
       const JournalReference& rec = records[r];
@@ -83,7 +92,7 @@ std::uint64_t ResolveReferences(
       bool ok = true;
       double* p = payload.data();
       for (size_t k = 0; k < nf && ok; ++k) {
-        ok = have[k] != 0;
+        ok = j < have[k];
         if (ok) p = std::copy_n(slab[k].data() + j * n[k], n[k], p);
       }
       if (!ok || io::Journal::ReferenceCrc(rec.index, rec.status, payload.data(), header.payload) !=
