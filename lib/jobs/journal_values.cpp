@@ -57,9 +57,10 @@ std::uint64_t ResolveReferences(
   std::stable_sort(
       records.begin(), records.end(),
       [](const JournalReference& a, const JournalReference& b) { return a.index < b.index; });
-  // Slabs of points: each field's values of the slab in one read (payloads are at most
-  // io::kMaxReferencePayload doubles, so a slab is at most 32 MB).
-  constexpr std::uint64_t kSlab = 1024;
+  // Slabs of about 8 MB: each field's values of the slab in one read (slabs of 1024 points
+  // made a 1000 x 1000 map's resolve 13,000 reads).
+  const std::uint64_t kSlab = std::max<std::uint64_t>(
+      1, (std::uint64_t(8) << 20) / (sizeof(double) * std::max<std::uint64_t>(1, header.payload)));
   std::vector<std::vector<double>> slab(nf);
   std::vector<std::uint64_t> have(nf);  // points of the slab the file holds, per field
   std::vector<double> payload(header.payload);

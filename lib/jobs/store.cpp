@@ -178,7 +178,7 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
     }
   }
   if (!no_space.empty()) throw RuntimeFailure(no_space);
-  if (!opt.restart && ResolveLeftReferences(paths.h5, loaded)) loaded = true;
+  if (!opt.restart) ResolveLeftReferences();
   // Temporaries of a killed run of this output (snapshots, the file being written, the
   // progress file): with the lock held no live writer owns one. Only names of that exact
   // pattern, owned by this user; only once the run is known to go ahead (a refused run
@@ -342,7 +342,7 @@ void ResultStore::LeavePool() {
   pool_all_.clear();
 }
 
-bool ResultStore::ResolveLeftReferences(const std::string& h5, bool loaded) {
+void ResultStore::ResolveLeftReferences() {
   io::JournalHeader h;
   std::vector<JournalReference> refs;
   std::error_code ec;
@@ -350,25 +350,43 @@ bool ResultStore::ResolveLeftReferences(const std::string& h5, bool loaded) {
       !io::ReadJournal(journal_path_, &h, [&](const io::JournalRecord& r) {
         if (r.payload == nullptr) refs.push_back({r.index, r.status, r.crc});
       }))
-    return false;
+    return;
   // Another job's journal, or one of other records: Journal::Open refuses it below.
   if (!h.references() || h.job_hash != layout_.job_hash || h.payload != layout_.payload() ||
       h.points != layout_.points())
-    return false;
-  if (refs.empty()) {  // emptied by a final snapshot (a stopped run): nothing to add
-    fs::remove(journal_path_);
-    return loaded;
+    return;
+  // The values that match go into a journal of values written beside it, which then replaces
+  // it (a rename: a kill leaves one or the other) and is replayed as any journal. Writing
+  // them as a snapshot instead (113 MB for a 1000 x 1000 map) made a resume 0.5-0.7 s slower.
+  const std::string tmp = journal_path_ + ".tmp";
+  std::remove(tmp.c_str());
+  io::JournalHeader values{h.job_hash, h.payload, h.points};
+  {
+    io::Journal j;
+    j.Open(tmp, values, [](const io::JournalRecord&) {});
+    std::vector<char> buf;
+    auto flush = [&] {
+      j.Append(buf);
+      buf.clear();
+    };
+    ResolveReferences(ValuesFile(journal_path_, h), h, layout_, std::move(refs),
+                      [&](std::uint64_t i, std::int32_t st, const double* payload) {
+                        j.Encode(i, st, payload, &buf);
+                        if (buf.size() >= (std::size_t(1) << 20)) flush();
+                      });
+    flush();
+    j.Sync();
   }
-  if (!loaded) data_ = EmptyData(layout_);
-  replayed_ = ResolveReferences(ValuesFile(journal_path_, h), h, layout_, std::move(refs),
-                                [&](std::uint64_t i, std::int32_t st, const double* payload) {
-                                  ApplyRecord(layout_, i, st, payload, &data_);
-                                });
-  // The snapshot holds them before the journal (and with the stale temporaries, the file that
-  // held their values) goes.
-  io::WriteResultFile(h5, layout_, data_, provenance_("running"));
-  fs::remove(journal_path_);
-  return true;
+  if (std::rename(tmp.c_str(), journal_path_.c_str()) != 0)
+    throw RuntimeFailure("cannot rename " + tmp + " to " + journal_path_ + ": " +
+                         std::strerror(errno));
+  // The rename on disk too (the journal of references is gone once stale temporaries are).
+  const int dir =
+      ::open(fs::path(journal_path_).parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
 }
 
 bool ResultStore::NeedsWork(std::int8_t status) const {

@@ -100,9 +100,9 @@ class ResultStore {
   void WriteBlockFromPool(std::uint64_t b);  // under image_mu_ (store thread or Finish)
   void LeavePool();  // whole arrays from the file and the buffers; data_mu_, image_mu_ held
   void NoteBlockFromPool(std::uint64_t b);  // its CRCs from its buffer, which goes back
-  // A killed run's journal of references: its values, read from that run's file, into a new
-  // snapshot (which then holds them), and the journal removed. Before stale temporaries go.
-  bool ResolveLeftReferences(const std::string& h5, bool loaded);
+  // A killed run's journal of references becomes a journal of values: read from that run's
+  // file, checked against their CRCs. Before stale temporaries (that file) go.
+  void ResolveLeftReferences();
   bool NeedsWork(std::int8_t status) const;
   bool WriteFinishedBlocks();  // true if it wrote any
   void SyncImage();
