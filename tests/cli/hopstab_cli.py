@@ -136,6 +136,26 @@ class TempDirTest(unittest.TestCase):
         return mnt
 
 
+def journal_records(path):
+    """How many whole records the journal at `path` holds (0 if there is none): a journal of
+    values (HOPJRNL1) has a 64-byte header and records of 16 + 8 n bytes, a journal of
+    references (HOPJRNL2) a longer header (the field offsets and the values file's name) and
+    16-byte records (lib/io/journal.hpp)."""
+    import struct
+    if not os.path.exists(path):
+        return 0
+    with open(path, "rb") as fh:
+        data = fh.read(4096)
+    size = os.path.getsize(path)
+    if len(data) < 64:
+        return 0
+    payload = struct.unpack_from("<I", data, 24)[0]
+    if data[:8] == b"HOPJRNL2":
+        nf, nl = struct.unpack_from("<II", data, 36)
+        return max(0, size - (64 + 8 * nf + nl)) // 16
+    return max(0, size - 64) // (16 + 8 * payload)
+
+
 def binary_available():
     return os.path.isfile(BINARY) and os.access(BINARY, os.X_OK)
 

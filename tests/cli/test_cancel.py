@@ -28,7 +28,8 @@ import unittest
 import h5py
 import numpy as np
 
-from hopstab_cli import (SLIP_CONFIG, SOURCE_DIR, TempDirTest, binary_available, compare, popen, run,
+from hopstab_cli import (SLIP_CONFIG, SOURCE_DIR, TempDirTest, binary_available, compare,
+                         journal_records, popen, run,
                          status_counts, write)
 
 PENDING, NO_TOUCHDOWN, WALL_TIME_LIMIT = -1, 6, 18
@@ -61,8 +62,7 @@ def wait_for_stored(out, n, timeout=60):
     deadline = time.monotonic() + timeout
     journal = out + ".journal"
     while time.monotonic() < deadline:
-        # 64-byte header, then fixed-size records: two records make it grow past the header.
-        if os.path.exists(journal) and os.path.getsize(journal) > 64:
+        if journal_records(journal) >= n:
             return True
         time.sleep(0.05)
     return False
@@ -199,7 +199,7 @@ class CancelTest(TempDirTest):
         self.assertIn("second signal: exiting now", stderr)
         self.assertIn("Resume with: hopstab run", stderr)
         # No final snapshot: the two fast points are in the journal, the slow one pending.
-        self.assertTrue(os.path.getsize(out + ".journal") > 64)
+        self.assertGreaterEqual(journal_records(out + ".journal"), 2)
         st = run(["status", out])
         self.assertEqual(st.returncode, 0, st.stderr)
         self.assertIn("0 ok, 2 failed, 1 pending", st.stdout)

@@ -32,8 +32,8 @@ import unittest
 import h5py
 import numpy as np
 
-from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, popen, run, seal,
-                         snapshot, status_counts)
+from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare,
+                         journal_records, popen, run, seal, snapshot, status_counts)
 from figlib.hopstab_h5 import lock_held  # scripts/ is on the path (hopstab_cli); as report.py checks
 
 
@@ -106,7 +106,7 @@ class ResumeTest(TempDirTest):
         SIGSTOP (so that it cannot finish before the test signals it; SIGCONT resumes it)."""
         def some():
             j = out + ".journal"
-            return p.poll() is not None or (os.path.exists(j) and os.path.getsize(j) > 64 + 4096)
+            return p.poll() is not None or journal_records(j) >= 256
         self.assertTrue(wait_for(some, timeout), "no progress within %d s" % timeout)
         p.send_signal(signal.SIGSTOP)
         self.assertIsNone(p.poll(), "the run finished before it could be interrupted; "
@@ -408,7 +408,7 @@ class ResumeTest(TempDirTest):
                              text=True)
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and p.poll() is None:
-            if os.path.exists(out + ".journal") and os.path.getsize(out + ".journal") > 4096:
+            if journal_records(out + ".journal") >= 256:
                 break
             time.sleep(0.01)
         with open(out + ".journal", "rb") as fh:

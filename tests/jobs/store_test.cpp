@@ -381,42 +381,58 @@ TEST_F(StoreTest, AFileThatYieldsItsDiskKeepsThePoolsValues) {
   // file-size limit below a snapshot's size); the values of the blocks it had written then
   // exist only in it, and must be read back before it goes. Finish writes the file whole.
   // A shard (the even points): pooled, but its journal holds the values (no references).
+  // In a child process: the limit is per process, and HDF5's exit-time clean-up crashes on a
+  // snapshot it could not close (the binary ends with _Exit then: apps/hopstab/main_dispatch).
   const std::uint64_t n = 2 * (3 * 4096 + 1000);
   auto L = MakeLayout(n);
   L.shard_index = 1;  // shards are 1-based: shard 1 of 2 holds the even points
   L.shard_count = 2;
-  StoreOptions o;
-  o.snapshot_seconds = 0.02;
-  o.job_file = "store_test.ini";
-  ResultStore s;
-  s.Open(out_, L, o, Prov);
-  ASSERT_TRUE(s.pooled());
-  ASSERT_FALSE(s.references());
-  s.Start();
-  CommitRange(s, 0, n, 2, 500);
-  // Every block is finished: wait until the store's thread has written them (the next
-  // snapshot is taken after that), then limit file sizes below a snapshot's (n * 4 doubles).
-  const std::uint64_t c0 = s.interval_snapshots();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (s.interval_snapshots() < c0 + 1 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  ASSERT_GE(s.interval_snapshots(), c0 + 1);
-  struct rlimit old;
-  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
-  const auto old_handler = signal(SIGXFSZ, SIG_IGN);
-  struct rlimit lim = old;
-  lim.rlim_cur = 64 * 1024;
-  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &lim), 0);
-  // The next snapshot fails, the file yields (its blocks read back), the retry fails too:
-  // the run fails, with every committed point still held.
-  const auto deadline2 = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (!s.failed() && std::chrono::steady_clock::now() < deadline2)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  setrlimit(RLIMIT_FSIZE, &old);
-  signal(SIGXFSZ, old_handler);
-  ASSERT_TRUE(s.failed());
-  EXPECT_FALSE(s.pooled());
-  s.Finish("error", false);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int code = 0;
+    try {
+      StoreOptions o;
+      o.snapshot_seconds = 0.02;
+      o.job_file = "store_test.ini";
+      ResultStore s;
+      s.Open(out_, L, o, Prov);
+      if (!s.pooled() || s.references()) std::_Exit(2);
+      s.Start();
+      CommitRange(s, 0, n, 2, 500);
+      // Every block is finished: wait until the store's thread has written them (the next
+      // snapshot is taken after that), then limit file sizes below a snapshot's.
+      const std::uint64_t c0 = s.interval_snapshots();
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (s.interval_snapshots() < c0 + 1 && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (s.interval_snapshots() < c0 + 1) std::_Exit(3);
+      struct rlimit old;
+      getrlimit(RLIMIT_FSIZE, &old);
+      signal(SIGXFSZ, SIG_IGN);
+      struct rlimit lim = old;
+      lim.rlim_cur = 64 * 1024;
+      setrlimit(RLIMIT_FSIZE, &lim);
+      // The next snapshot fails, the file yields (its blocks read back), the retry fails too:
+      // the run fails, with every committed point still held.
+      const auto deadline2 = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (!s.failed() && std::chrono::steady_clock::now() < deadline2)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      setrlimit(RLIMIT_FSIZE, &old);
+      if (!s.failed()) code = 4;
+      if (s.pooled()) code = 5;
+      s.Finish("error", false);
+    } catch (...) {
+      code = 6;
+    }
+    std::_Exit(code);
+  }
+  int wst = 0;
+  ASSERT_EQ(waitpid(child, &wst, 0), child);
+  ASSERT_TRUE(WIFEXITED(wst)) << "child status " << wst;
+  // 2: not pooled, or references; 3: no snapshot; 4: the run did not fail; 5: still pooled
+  // after the file yielded; 6: an exception.
+  ASSERT_EQ(WEXITSTATUS(wst), 0);
   io::ResultLayout L2;
   io::ResultData D;
   io::ReadResultFile(out_, &L2, &D, nullptr, true);
