@@ -4,9 +4,10 @@
 // final file, written block by block beside the sweep (io/result_image.hpp) or, without room
 // for it, whole at the end.
 //
-// Workers call Commit() concurrently: the points are scattered into the arrays under a shared
-// lock (points are disjoint), then their records are appended to the journal under its
-// mutex. An interval snapshot, on the store's own thread, takes both exclusively only to
+// Workers call Commit() concurrently: the points are scattered into the arrays (or the block
+// pool's buffers) under a shared lock (points are disjoint), with references their values are
+// written into the file beside the sweep, then their records are appended to the journal
+// under its mutex. An interval snapshot, on the store's own thread, takes both exclusively only to
 // copy the arrays and note how many records the journal holds (P); it writes the HDF5 file
 // from the copy with no lock held, then drops the journal's first P records (the copy holds
 // them; Journal::DropBefore). Scatter before append means the copy holds every journalled
@@ -142,7 +143,8 @@ class ResultStore {
   std::vector<double*> pool_free_;
   std::vector<std::unique_ptr<double[]>> pool_all_;
   io::ResultImage image_;  // the final file, written beside the sweep (store thread)
-  std::mutex image_mu_;    // image_ while the sweep runs; lock order journal_mu_ -> image_mu_
+  std::mutex image_mu_;    // image_ while the sweep runs; lock order journal_mu_ -> data_mu_ ->
+                           // image_mu_
   std::unique_ptr<std::atomic<std::uint32_t>[]> unfinished_;  // per block of image_
   bool blocks_ready_ = false;                                 // under thread_mu_
   io::ResultData copy_;  // the interval snapshot's copy (store thread only)
