@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/errors.hpp"
+#include "io/fd_io.hpp"
 #include "io/journal.hpp"
 
 namespace hopstab::io {
@@ -28,19 +29,6 @@ constexpr unsigned char kHdf5Signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x
 
 std::string Errno(const std::string& what, const std::string& path) {
   return what + " " + path + ": " + std::strerror(errno);
-}
-
-bool ReadAll(int fd, std::uint64_t off, void* buf, size_t n) {
-  char* p = static_cast<char*>(buf);
-  while (n > 0) {
-    const ssize_t r = pread(fd, p, n, off_t(off));
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) return false;
-    p += r;
-    n -= size_t(r);
-    off += std::uint64_t(r);
-  }
-  return true;
 }
 
 std::string Header(std::uint64_t bytes, std::uint32_t crc) {

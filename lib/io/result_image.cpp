@@ -13,10 +13,19 @@
 
 #include "common/errors.hpp"
 #include "common/status.hpp"
+#include "io/fd_io.hpp"
 #include "io/journal.hpp"
 #include "io/side_files.hpp"
 
 namespace hopstab::io {
+
+namespace {
+// After a failed WriteAll: errno, or 0 when the file took nothing.
+RuntimeFailure WriteError(const std::string& path) {
+  return RuntimeFailure("cannot write " + path + ": " +
+                        (errno ? std::strerror(errno) : "nothing written"));
+}
+}  // namespace
 
 ResultImage::~ResultImage() { Discard(); }
 
@@ -71,17 +80,8 @@ void ResultImage::NoteBlock(std::uint64_t b, const double* const* fields, const 
 void ResultImage::WritePoints(size_t k, std::uint64_t first, std::uint64_t count,
                               const double* values) {
   const std::uint64_t n = layout_.fields[k].size();
-  const char* p = reinterpret_cast<const char*>(values);
-  const size_t bytes = size_t(count * n * sizeof(double));
-  for (size_t done = 0; done < bytes;) {
-    const ssize_t w =
-        pwrite(fd_, p + done, bytes - done, off_t(offsets_[k] + first * n * 8 + done));
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0)
-      throw RuntimeFailure("cannot write " + tmp_ + ": " +
-                           (w < 0 ? std::strerror(errno) : "nothing written"));
-    done += size_t(w);
-  }
+  if (!WriteAll(fd_, offsets_[k] + first * n * 8, values, size_t(count * n * sizeof(double))))
+    throw WriteError(tmp_);
 }
 
 std::string ResultImage::name() const {
@@ -122,15 +122,7 @@ void ResultImage::PlaceBlock(std::uint64_t b, const double* const* fields,
       const size_t bytes = stage_.size() * sizeof(double);
       crc = Journal::Crc32(stage_.data(), bytes, crc);
       if (!write) continue;
-      const char* p = reinterpret_cast<const char*>(stage_.data());
-      for (size_t done = 0; done < bytes;) {
-        const ssize_t w = pwrite(fd_, p + done, bytes - done, off_t(offsets_[k] + from * 8 + done));
-        if (w < 0 && errno == EINTR) continue;
-        if (w <= 0)
-          throw RuntimeFailure("cannot write " + tmp_ + ": " +
-                               (w < 0 ? std::strerror(errno) : "nothing written"));
-        done += size_t(w);
-      }
+      if (!WriteAll(fd_, offsets_[k] + from * 8, stage_.data(), bytes)) throw WriteError(tmp_);
     }
     crc_[k][b] = crc;
   }
@@ -141,16 +133,10 @@ void ResultImage::ReadBlock(std::uint64_t b, size_t k, double* to) const {
   const std::uint64_t first = b * kBlockPoints;
   const std::uint64_t last = std::min(layout_.points(), first + kBlockPoints);
   const std::uint64_t n = layout_.fields[k].size();
-  char* p = reinterpret_cast<char*>(to);
-  const size_t bytes = size_t((last - first) * n * sizeof(double));
-  for (size_t done = 0; done < bytes;) {
-    const ssize_t r = pread(fd_, p + done, bytes - done, off_t(offsets_[k] + first * n * 8 + done));
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0)
-      throw RuntimeFailure("cannot read back " + tmp_ + ": " +
-                           (r < 0 ? std::strerror(errno) : "end of file"));
-    done += size_t(r);
-  }
+  errno = 0;
+  if (!ReadAll(fd_, offsets_[k] + first * n * 8, to, size_t((last - first) * n * sizeof(double))))
+    throw RuntimeFailure("cannot read back " + tmp_ + ": " +
+                         (errno ? std::strerror(errno) : "end of file"));
 }
 
 void ResultImage::Sync() {

@@ -8,20 +8,9 @@
 #include <cerrno>
 #include <filesystem>
 
+#include "io/fd_io.hpp"
+
 namespace hopstab::jobs {
-namespace {
-// Reads `bytes` at `offset`; false on a short read or an error.
-bool ReadAt(int fd, void* to, size_t bytes, std::uint64_t offset) {
-  char* p = static_cast<char*>(to);
-  for (size_t done = 0; done < bytes;) {
-    const ssize_t r = pread(fd, p + done, bytes - done, off_t(offset + done));
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) return false;
-    done += size_t(r);
-  }
-  return true;
-}
-}  // namespace
 
 ValuesFile::ValuesFile(const std::string& journal_path, const io::JournalHeader& header) {
   if (!header.references()) return;
@@ -83,7 +72,7 @@ std::uint64_t ResolveReferences(
       else if (base <= size && first <= (size - base) / point_bytes)
         avail = std::min(count, (size - base) / point_bytes - first);
       if (avail && point_bytes &&
-          !ReadAt(fd, slab[k].data(), avail * point_bytes, base + first * point_bytes))
+          !io::ReadAll(fd, base + first * point_bytes, slab[k].data(), avail * point_bytes))
         avail = 0;
       have[k] = avail;
     }

@@ -274,43 +274,33 @@ double* ResultStore::BlockBuffer(std::uint64_t b) {
 }
 
 void ResultStore::Scatter(std::uint64_t i, std::int32_t status, const double* payload) {
-  data_.status[i] = std::int8_t(status);
   if (!pooled_) {
-    for (size_t k = 0; k < field_size_.size(); ++k) {
-      std::copy_n(payload, field_size_[k], fields_[k] + i * field_size_[k]);
-      payload += field_size_[k];
-    }
+    ApplyRecord(layout_, i, status, payload, data_.status.data(), fields_.data());
     return;
   }
+  data_.status[i] = std::int8_t(status);
   constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
   double* buf = BlockBuffer(i / K);
-  const std::uint64_t j = i % K;
   for (size_t k = 0; k < field_size_.size(); ++k) {
-    std::copy_n(payload, field_size_[k], buf + K * field_start_[k] + j * field_size_[k]);
+    std::copy_n(payload, field_size_[k], buf + InBuffer(k, i % K));
     payload += field_size_[k];
   }
 }
 
-void ResultStore::NoteBlockFromPool(std::uint64_t b) {
-  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
-  double* buf = block_buf_[b].load(std::memory_order_acquire);
-  std::vector<const double*> values(field_size_.size(), nullptr);
-  if (buf)
-    for (size_t k = 0; k < values.size(); ++k) values[k] = buf + K * field_start_[k];
-  image_.NoteBlock(b, values.data(), data_.status.data(), b * K);
-  if (!buf) return;
-  block_buf_[b].store(nullptr, std::memory_order_release);
-  std::lock_guard<std::mutex> g(pool_mu_);
-  pool_free_.push_back(buf);
+std::uint64_t ResultStore::InBuffer(size_t k, std::uint64_t j) const {
+  return io::ResultImage::kBlockPoints * field_start_[k] + j * field_size_[k];
 }
 
-void ResultStore::WriteBlockFromPool(std::uint64_t b) {
-  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
+void ResultStore::FinishBlockFromPool(std::uint64_t b, bool write) {
   double* buf = block_buf_[b].load(std::memory_order_acquire);
   std::vector<const double*> values(field_size_.size(), nullptr);
   if (buf)
-    for (size_t k = 0; k < values.size(); ++k) values[k] = buf + K * field_start_[k];
-  image_.WriteBlock(b, values.data(), data_.status.data(), b * K);
+    for (size_t k = 0; k < values.size(); ++k) values[k] = buf + InBuffer(k, 0);
+  const std::uint64_t base = b * io::ResultImage::kBlockPoints;
+  if (write)
+    image_.WriteBlock(b, values.data(), data_.status.data(), base);
+  else
+    image_.NoteBlock(b, values.data(), data_.status.data(), base);
   if (!buf) return;
   block_buf_[b].store(nullptr, std::memory_order_release);
   std::lock_guard<std::mutex> g(pool_mu_);
@@ -330,7 +320,7 @@ void ResultStore::LeavePool() {
       if (image_.written(b))
         image_.ReadBlock(b, k, to);
       else if (buf)
-        std::copy_n(buf + K * field_start_[k], count * field_size_[k], to);
+        std::copy_n(buf + InBuffer(k, 0), count * field_size_[k], to);
     }
   }
   arrays_ = std::move(arrays);
@@ -437,8 +427,7 @@ bool ResultStore::Commit(FinishedPoints& p) {
       if (references_ && run_end > run_first) {
         const double* buf = block_buf_[run_first / K].load(std::memory_order_acquire);
         for (size_t f = 0; f < field_size_.size(); ++f)
-          image_.WritePoints(f, run_first, run_end - run_first,
-                             buf + K * field_start_[f] + (run_first % K) * field_size_[f]);
+          image_.WritePoints(f, run_first, run_end - run_first, buf + InBuffer(f, run_first % K));
       }
       run_first = run_end;
     };
@@ -564,10 +553,8 @@ bool ResultStore::WriteFinishedBlocks() {
     try {
       for (std::uint64_t b = 0; b < image_.blocks(); ++b)
         if (!image_.written(b) && unfinished_[b].load(std::memory_order_acquire) == 0) {
-          if (references_ && placed_by_workers_[b])
-            NoteBlockFromPool(b);
-          else if (pooled_)
-            WriteBlockFromPool(b);
+          if (pooled_)  // with references, a block the workers wrote is only noted
+            FinishBlockFromPool(b, !(references_ && placed_by_workers_[b]));
           else
             image_.WriteBlock(b, fields_.data(), data_.status.data());
           any = true;
@@ -662,7 +649,7 @@ void ResultStore::CopyFields(std::uint64_t* in_copy) {
         const std::uint64_t first = b * K, count = std::min(points, first + K) - first;
         if (const double* buf = block_buf_[b].load(std::memory_order_acquire)) {
           for (size_t k = 0; k < field_size_.size(); ++k)
-            std::copy_n(buf + K * field_start_[k], count * field_size_[k],
+            std::copy_n(buf + InBuffer(k, 0), count * field_size_[k],
                         copy_.fields[k].data() + first * field_size_[k]);
         } else if (image_.written(b)) {
           from_file.push_back(b);
@@ -728,7 +715,7 @@ void ResultStore::Finish(const std::string& state, bool complete) {
   if (image_.active()) {
     if (pooled_) {
       for (std::uint64_t b = 0; b < image_.blocks(); ++b)
-        if (!image_.written(b)) WriteBlockFromPool(b);
+        if (!image_.written(b)) FinishBlockFromPool(b, true);
     }
     image_.Commit(pooled_ ? nullptr : fields_.data(), data_.status, provenance_(state));
   } else if (arrays_.empty()) {  // the fields are data_'s (NaN where nothing was computed)

@@ -98,9 +98,12 @@ class ResultStore {
   void MakeFields(bool loaded);          // fields_ or the block pool, and image_ if it can be made
   double* BlockBuffer(std::uint64_t b);  // block b's buffer, taken from the pool if it has none
   void Scatter(std::uint64_t i, std::int32_t status, const double* payload);
-  void WriteBlockFromPool(std::uint64_t b);  // under image_mu_ (store thread or Finish)
+  // Where field k of point j is in a block's buffer (doubles from its start).
+  std::uint64_t InBuffer(size_t k, std::uint64_t j) const;
+  // Writes block b from its buffer (NaN for points without one), or with !write only notes its
+  // CRCs, then hands the buffer back; under image_mu_ (store thread or Finish).
+  void FinishBlockFromPool(std::uint64_t b, bool write);
   void LeavePool();  // whole arrays from the file and the buffers; data_mu_, image_mu_ held
-  void NoteBlockFromPool(std::uint64_t b);  // its CRCs from its buffer, which goes back
   // A killed run's journal of references becomes a journal of values: read from that run's
   // file, checked against their CRCs. Before stale temporaries (that file) go.
   void ResolveLeftReferences();

@@ -17,35 +17,46 @@
 namespace hopstab::jobs {
 namespace {
 
-// Writes the index into every payload double; sleeps `sleep_ms` per point.
+// Points take `ms` milliseconds each, or only point `only` does (when it is set).
+struct Slowness {
+  int ms = 0;
+  std::int64_t only = -1;
+};
+
+// Writes the index into every payload double.
 class IndexEvaluator : public PointEvaluator {
  public:
-  explicit IndexEvaluator(int sleep_ms) : sleep_ms_(sleep_ms) {}
+  explicit IndexEvaluator(Slowness slow) : slow_(slow) {}
   Outcome Evaluate(std::uint64_t index, double* payload) override {
-    if (sleep_ms_) std::this_thread::sleep_for(std::chrono::milliseconds(sleep_ms_));
+    if (slow_.ms && (slow_.only < 0 || std::uint64_t(slow_.only) == index))
+      std::this_thread::sleep_for(std::chrono::milliseconds(slow_.ms));
     payload[0] = double(index);
     return Outcome::kOk;
   }
 
  private:
-  int sleep_ms_;
+  Slowness slow_;
 };
 
 struct Handed {
   std::vector<size_t> batch_sizes;
+  std::vector<double> batch_seconds;  // when each batch arrived, from the start
   std::vector<std::uint64_t> indices;
 };
 
 Handed Sweep(
-    std::uint64_t n, size_t payload, const SweepOptions& opt, int sleep_ms = 0,
+    std::uint64_t n, size_t payload, const SweepOptions& opt, Slowness slow = {},
     std::function<bool()> stop = [] { return false; }) {
   Handed h;
   std::mutex mu;
+  const auto t0 = std::chrono::steady_clock::now();
   SweepCallbacks cb;
-  cb.make_evaluator = [&] { return std::make_unique<IndexEvaluator>(sleep_ms); };
+  cb.make_evaluator = [&] { return std::make_unique<IndexEvaluator>(slow); };
   cb.on_finished = [&](FinishedPoints& p) {
     std::lock_guard<std::mutex> g(mu);
     h.batch_sizes.push_back(p.size());
+    h.batch_seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     for (size_t k = 0; k < p.size(); ++k) {
       h.indices.push_back(p.index[k]);
       EXPECT_EQ(p.payload[k * payload], double(p.index[k]));
@@ -114,45 +125,23 @@ TEST(Sweep, SlowPointsAreHandedOverByTime) {
   opt.threads = 1;
   opt.handover_points = 100;
   opt.flush_seconds = 0.05;
-  Handed h = Sweep(20, 1, opt, 20);
+  Handed h = Sweep(20, 1, opt, {20});
   ExpectEveryPointOnce(h, 20);
   EXPECT_LE(*std::max_element(h.batch_sizes.begin(), h.batch_sizes.end()), 6u);
   EXPECT_GE(h.batch_sizes.size(), 4u);
 }
 
-// Fast points, then one slow one: the fast ones are handed over while it runs.
-class SlowLastEvaluator : public PointEvaluator {
- public:
-  Outcome Evaluate(std::uint64_t index, double* payload) override {
-    if (index == 2) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    payload[0] = double(index);
-    return Outcome::kOk;
-  }
-};
-
 TEST(Sweep, PointsWaitingBehindALongPointAreHandedOverMeanwhile) {
+  // Two fast points, then one of 1.5 s: the fast ones are handed over while it runs.
   SweepOptions opt;
   opt.threads = 1;
   opt.handover_points = 100;
   opt.flush_seconds = 0.1;
   opt.tick_seconds = 0.05;
-  std::mutex mu;
-  std::vector<std::pair<double, size_t>> batches;  // (seconds since the start, points)
-  const auto t0 = std::chrono::steady_clock::now();
-  SweepCallbacks cb;
-  cb.make_evaluator = [] { return std::make_unique<SlowLastEvaluator>(); };
-  cb.on_finished = [&](FinishedPoints& p) {
-    std::lock_guard<std::mutex> g(mu);
-    batches.emplace_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), p.size());
-    p.clear();
-  };
-  cb.stop = [] { return false; };
-  EXPECT_EQ(RunSweep(PointList::Strided(0, 1, 3), 1, opt, cb), 3u);
-  ASSERT_EQ(batches.size(), 2u);
-  EXPECT_EQ(batches[0].second, 2u);
-  EXPECT_LT(batches[0].first, 1.0);  // long before the slow point's 1.5 s
-  EXPECT_EQ(batches[1].second, 1u);
+  Handed h = Sweep(3, 1, opt, {1500, 2});
+  ExpectEveryPointOnce(h, 3);
+  ASSERT_EQ(h.batch_sizes, (std::vector<size_t>{2, 1}));
+  EXPECT_LT(h.batch_seconds[0], 1.0);  // long before the slow point's 1.5 s
 }
 
 TEST(Sweep, PointsFinishedBeforeAStopAreHandedOver) {
@@ -160,7 +149,7 @@ TEST(Sweep, PointsFinishedBeforeAStopAreHandedOver) {
   opt.threads = 2;
   opt.handover_points = 1000;
   std::atomic<int> polls{0};
-  Handed h = Sweep(100000, 1, opt, 0, [&] { return polls.fetch_add(1) >= 300; });
+  Handed h = Sweep(100000, 1, opt, {}, [&] { return polls.fetch_add(1) >= 300; });
   // Every point evaluated was handed over (RunSweep's count equals the points received:
   // checked in Sweep), none twice, and the stop came before the end.
   std::sort(h.indices.begin(), h.indices.end());
