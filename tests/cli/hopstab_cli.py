@@ -136,24 +136,36 @@ class TempDirTest(unittest.TestCase):
         return mnt
 
 
-def journal_records(path):
-    """How many whole records the journal at `path` holds (0 if there is none): a journal of
-    values (HOPJRNL1) has a 64-byte header and records of 16 + 8 n bytes, a journal of
-    references (HOPJRNL2) a longer header (the field offsets and the values file's name) and
-    16-byte records (lib/io/journal.hpp)."""
+def journal_header(path):
+    """The header of the journal at `path` (lib/io/journal.hpp), or None if there is none: a
+    dict of `magic`, `size` (its bytes: 64 for a journal of values, HOPJRNL1; more for one of
+    references, HOPJRNL2, which adds the field offsets and the values file's name), `payload`
+    (doubles per point) and `values_file` (a path beside the journal, or None)."""
     import struct
     if not os.path.exists(path):
-        return 0
+        return None
     with open(path, "rb") as fh:
-        data = fh.read(4096)
-    size = os.path.getsize(path)
+        data = fh.read(64 + 8 * 4096 + 1024)
     if len(data) < 64:
-        return 0
-    payload = struct.unpack_from("<I", data, 24)[0]
+        return None
+    h = {"magic": data[:8], "size": 64, "payload": struct.unpack_from("<I", data, 24)[0],
+         "values_file": None}
     if data[:8] == b"HOPJRNL2":
         nf, nl = struct.unpack_from("<II", data, 36)
-        return max(0, size - (64 + 8 * nf + nl)) // 16
-    return max(0, size - 64) // (16 + 8 * payload)
+        h["size"] = 64 + 8 * nf + nl
+        h["values_file"] = os.path.join(os.path.dirname(path),
+                                        data[64 + 8 * nf:h["size"]].decode(errors="replace"))
+    return h
+
+
+def journal_records(path):
+    """How many whole records the journal at `path` holds (0 if there is none): records of
+    16 + 8 n bytes in a journal of values, 16 bytes in one of references."""
+    h = journal_header(path)
+    if h is None:
+        return 0
+    rs = 16 if h["values_file"] else 16 + 8 * h["payload"]
+    return max(0, os.path.getsize(path) - h["size"]) // rs
 
 
 def binary_available():

@@ -23,7 +23,6 @@ import resource
 import shlex
 import shutil
 import signal
-import struct
 import subprocess
 import tempfile
 import time
@@ -33,7 +32,8 @@ import h5py
 import numpy as np
 
 from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare,
-                         journal_records, popen, run, seal, snapshot, status_counts)
+                         journal_header, journal_records, popen, run, seal, snapshot,
+                         status_counts)
 from figlib.hopstab_h5 import lock_held  # scripts/ is on the path (hopstab_cli); as report.py checks
 
 
@@ -328,15 +328,9 @@ class ResumeTest(TempDirTest):
         self.assertRegex(s.stdout, r"\bpending\b")
         # No partial snapshot is left; the file written beside the sweep stays only where a
         # journal of references keeps its values there (lib/io/journal.hpp).
-        keep = set()
-        if os.path.exists(out + ".journal"):
-            with open(out + ".journal", "rb") as fh:
-                head = fh.read(4096)
-            if head[:8] == b"HOPJRNL2":
-                nf, nl = struct.unpack_from("<II", head, 36)
-                keep.add(os.path.join(os.path.dirname(out),
-                                      head[64 + 8 * nf:64 + 8 * nf + nl].decode()))
-        self.assertEqual([t for t in glob.glob(out + ".tmp*") if t not in keep], [],
+        head = journal_header(out + ".journal")
+        keep = head["values_file"] if head else None
+        self.assertEqual([t for t in glob.glob(out + ".tmp*") if t != keep], [],
                          "a partial snapshot was left behind")
         grow()
         r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out] +

@@ -22,7 +22,8 @@ import time
 import unittest
 import zlib
 
-from hopstab_cli import BINARY, SLIP_MAP_JOB, TempDirTest, binary_available, run, write
+from hopstab_cli import (BINARY, SLIP_MAP_JOB, TempDirTest, binary_available, journal_header, run,
+                         write)
 
 STRACE = shutil.which("strace")
 
@@ -87,8 +88,7 @@ class StatusCounts(TempDirTest):
         payload, points = struct.unpack_from("<IQ", data, 24)
         # A journal of references (HOPJRNL2) has the field offsets and the values file's name
         # after the 64 bytes, under the same CRC.
-        nf, nl = struct.unpack_from("<II", data, 36) if data[:8] == b"HOPJRNL2" else (0, 0)
-        hsize = 64 + 8 * nf + nl
+        hsize = journal_header(out + ".journal")["size"]
         for new_payload in (payload + 1, 0xFFFFFFFF):
             hdr = bytearray(data[:hsize])
             struct.pack_into("<I", hdr, 24, new_payload)
