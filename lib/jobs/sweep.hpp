@@ -60,14 +60,18 @@ class PointEvaluator {
 // each point, and every tick_seconds by the calling thread while the worker is busy with a
 // long point), and when the sweep ends. A kill thus loses at most about flush_seconds +
 // tick_seconds of each worker's finished points, and never more than handover_points points
-// per worker, plus the points in progress. Hand-overs do not follow the scheduling chunks: one
-// every 64 points (a chunk) made a 1000 x 1000 SLIP map's 2-thread run 0.13-0.15 s (5 %)
-// slower here (docs/PERFORMANCE.md, issue 17).
+// (or handover_bytes of payload) per worker, plus the points in progress. Hand-overs do not
+// follow the scheduling chunks. Each costs the store a write per result field and a journal
+// append (15 system calls for a SLIP map) whatever its size: against 1 MB hand-overs
+// (9,362 points of a SLIP map), 512-point ones made the 2-thread 1000 x 1000 SLIP map 19 %
+// slower than the maps alone instead of 12 %, and one per 64-point chunk 27 %
+// (docs/PERFORMANCE.md, issue 17). For cheap points the larger batch is still only
+// milliseconds of work (40 ms for that map).
 struct SweepOptions {
   int threads = 1;
   std::uint64_t chunk = 64;                // points per scheduling chunk
-  std::uint64_t handover_points = 512;     // see above
-  std::uint64_t handover_bytes = 4 << 20;  // payload, for points of large fields
+  std::uint64_t handover_points = 16384;   // see above
+  std::uint64_t handover_bytes = 1 << 20;  // payload
   double flush_seconds = 0.25;             // expensive points go one by one
   double tick_seconds = 0.2;               // period of `on_tick` on the calling thread
 };

@@ -305,8 +305,14 @@ class ResumeTest(TempDirTest):
         self.assertEqual(stats["mismatches"], 0, "the final file differs from the reference")
         self.assertGreater(sum(stats["persisted_gain"]), 0, "no kill landed after progress")
         # At most the points in flight are lost: what a worker has not yet handed over, at most
-        # 512 points per thread (jobs/sweep.hpp), plus the point each thread had started.
-        self.assertLessEqual(max(stats["in_flight"] or [0]), 2 * 512 + 2)
+        # 16384 points or 1 MB of payload per thread (jobs/sweep.hpp), plus the point each
+        # thread had started.
+        with h5py.File(self.slow_ref, "r") as f:
+            ndim = f["results/status"].ndim
+            payload = sum(int(np.prod(f[p].shape[ndim:], dtype=np.int64))
+                          for p in kill_test.field_order(f))
+        per_thread = min(16384, -(-(1 << 20) // (8 * payload)))
+        self.assertLessEqual(max(stats["in_flight"] or [0]), 2 * per_thread + 2)
 
     # ---- disk full ----
 
