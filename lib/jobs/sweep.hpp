@@ -63,7 +63,7 @@ class PointEvaluator {
 // (or handover_bytes of payload) per worker, plus the points in progress. Hand-overs do not
 // follow the scheduling chunks. Each costs the store a write per result field and a journal
 // append (15 system calls for a SLIP map) whatever its size: against 1 MB hand-overs
-// (9,362 points of a SLIP map), 512-point ones made the 2-thread 1000 x 1000 SLIP map 19 %
+// (9,363 points of a SLIP map), 512-point ones made the 2-thread 1000 x 1000 SLIP map 19 %
 // slower than the maps alone instead of 12 %, and one per 64-point chunk 27 %
 // (docs/PERFORMANCE.md, issue 17). For cheap points the larger batch is still only
 // milliseconds of work (40 ms for that map).
