@@ -273,12 +273,14 @@ double* ResultStore::BlockBuffer(std::uint64_t b) {
   return have;
 }
 
-void ResultStore::Scatter(std::uint64_t i, std::int32_t status, const double* payload) {
+void ResultStore::ScatterValues(std::uint64_t i, const double* payload) {
   if (!pooled_) {
-    ApplyRecord(layout_, i, status, payload, data_.status.data(), fields_.data());
+    for (size_t k = 0; k < field_size_.size(); ++k) {
+      std::copy_n(payload, field_size_[k], fields_[k] + i * field_size_[k]);
+      payload += field_size_[k];
+    }
     return;
   }
-  data_.status[i] = std::int8_t(status);
   constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
   double* buf = BlockBuffer(i / K);
   for (size_t k = 0; k < field_size_.size(); ++k) {
@@ -415,13 +417,12 @@ bool ResultStore::Commit(FinishedPoints& p) {
   p.scratch.clear();
   for (size_t k = 0; k < p.size(); ++k)
     journal_.Encode(p.index[k], p.status[k], p.payload.data() + k * n, &p.scratch);
-  bool block_done = false;
+  constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
   try {
+    // The values first, under a shared lock (points are disjoint). With references they also
+    // go into the file, a run of consecutive points of one block at a time (one write per
+    // field), from the block's buffer: before the records that point at them.
     std::shared_lock<std::shared_mutex> g(data_mu_);
-    constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
-    // With references the values go into the file first, a run of consecutive points of one
-    // block at a time (one write per field), from the block's buffer: before the record
-    // that points at them, and before the block's count lets the store's thread reuse it.
     std::uint64_t run_first = 0, run_end = 0;
     auto place = [&] {
       if (references_ && run_end > run_first) {
@@ -431,46 +432,27 @@ bool ResultStore::Commit(FinishedPoints& p) {
       }
       run_first = run_end;
     };
-    // Counted per run of points in one block (a batch is mostly one or two blocks), then
-    // taken off the block's count once, after the values (release): the store's thread reads
-    // a block once its count is 0.
-    std::uint64_t block = 0, counted = 0;
-    auto settle = [&] {
-      place();
-      if (counted && unfinished_[block].fetch_sub(std::uint32_t(counted),
-                                                  std::memory_order_acq_rel) == counted)
-        block_done = true;
-      counted = 0;
-    };
     for (size_t k = 0; k < p.size(); ++k) {
       const std::uint64_t i = p.index[k];
-      if (unfinished_ && i / K != block) {
-        settle();
-        block = i / K;
-      }
-      if (i != run_end) {
+      if (i != run_end || i / K != run_first / K) {
         place();
         run_first = run_end = i;
       }
-      if (unfinished_ && NeedsWork(data_.status[i])) ++counted;
-      Scatter(i, p.status[k], p.payload.data() + k * n);
+      ScatterValues(i, p.payload.data() + k * n);
       run_end = i + 1;
     }
-    settle();
+    place();
   } catch (const RuntimeFailure& e) {
     // The file holding the journal's values cannot be written: the run fails, these points
     // unjournalled (computed again by a resume).
     Fail(e.what());
-    p.clear();
+    ForgetValues(p);
     return false;
   }
-  if (block_done) {
-    {
-      std::lock_guard<std::mutex> g(thread_mu_);
-      blocks_ready_ = true;
-    }
-    thread_cv_.notify_all();
-  }
+  // Then the records, and the statuses with them, under the journal's mutex: an interval
+  // snapshot (which takes it too) holds exactly the journalled points, and a batch the
+  // journal refused (a full disk) leaves its points pending in memory, so that the run's
+  // summary and final file count only what was stored.
   bool stored = false;
   {
     std::lock_guard<std::mutex> j(journal_mu_);
@@ -485,15 +467,58 @@ bool ResultStore::Commit(FinishedPoints& p) {
           if (!DropImage()) throw;
           journal_.Append(p.scratch);
         }
-        appended_.fetch_add(p.size());
         stored = true;
       } catch (const std::exception& e) {
         Fail(e.what());
       }
     }
+    if (stored) {
+      std::shared_lock<std::shared_mutex> g(data_mu_);
+      // Counted per run of points in one block (a batch is mostly one or two blocks), then
+      // taken off the block's count once, after the statuses (release): the store's thread
+      // reads a block once its count is 0.
+      bool block_done = false;
+      std::uint64_t block = 0, counted = 0;
+      auto settle = [&] {
+        if (counted && unfinished_[block].fetch_sub(std::uint32_t(counted),
+                                                    std::memory_order_acq_rel) == counted)
+          block_done = true;
+        counted = 0;
+      };
+      for (size_t k = 0; k < p.size(); ++k) {
+        const std::uint64_t i = p.index[k];
+        if (unfinished_ && i / K != block) {
+          settle();
+          block = i / K;
+        }
+        if (unfinished_ && NeedsWork(data_.status[i])) ++counted;
+        data_.status[i] = std::int8_t(p.status[k]);
+      }
+      settle();
+      appended_.fetch_add(p.size());
+      if (block_done) {
+        {
+          std::lock_guard<std::mutex> t(thread_mu_);
+          blocks_ready_ = true;
+        }
+        thread_cv_.notify_all();
+      }
+    }
   }
+  if (!stored) ForgetValues(p);
   p.clear();
   return stored;
+}
+
+// What Commit scattered of a batch it could not journal goes back to NaN: those points keep
+// their status (pending, or failed for a retry), whose values are NaN.
+void ResultStore::ForgetValues(FinishedPoints& p) {
+  std::shared_lock<std::shared_mutex> g(data_mu_);
+  if (!pooled_) {  // a pooled block is written with NaN for every point still pending
+    const std::vector<double> nan(layout_.payload(), std::numeric_limits<double>::quiet_NaN());
+    for (std::uint64_t i : p.index) ScatterValues(i, nan.data());
+  }
+  p.clear();
 }
 
 void ResultStore::Background() {

@@ -4,15 +4,16 @@
 // final file, written block by block beside the sweep (io/result_image.hpp) or, without room
 // for it, whole at the end.
 //
-// Workers call Commit() concurrently: the points are scattered into the arrays (or the block
-// pool's buffers) under a shared lock (points are disjoint), with references their values are
-// written into the file beside the sweep, then their records are appended to the journal
-// under its mutex. An interval snapshot, on the store's own thread, takes both exclusively only to
-// copy the arrays and note how many records the journal holds (P); it writes the HDF5 file
-// from the copy with no lock held, then drops the journal's first P records (the copy holds
-// them; Journal::DropBefore). Scatter before append means the copy holds every journalled
-// point (and perhaps a few whose records come after P: replaying them again is harmless), so
-// a snapshot never misses a journalled point while the workers never wait for HDF5.
+// Workers call Commit() concurrently: the points' values are scattered into the arrays (or
+// the block pool's buffers) under a shared lock (points are disjoint), with references they
+// are written into the file beside the sweep, then their records are appended to the journal
+// under its mutex, and their statuses set before that mutex is released. An interval
+// snapshot, on the store's own thread, takes both exclusively only to copy the arrays and
+// note how many records the journal holds (P); it writes the HDF5 file from the copy with no
+// lock held, then drops the journal's first P records (the copy holds them;
+// Journal::DropBefore). So the copy holds exactly the journalled points, a snapshot never
+// misses one while the workers never wait for HDF5, and a batch the journal refused stays
+// pending in memory too (the run's summary counts only what was stored).
 // While the sweep runs, the store's thread is the only one calling HDF5 (the library as
 // linked is not built thread-safe): nothing else may touch HDF5 between Start and Finish.
 #pragma once
@@ -97,7 +98,8 @@ class ResultStore {
  private:
   void MakeFields(bool loaded);          // fields_ or the block pool, and image_ if it can be made
   double* BlockBuffer(std::uint64_t b);  // block b's buffer, taken from the pool if it has none
-  void Scatter(std::uint64_t i, std::int32_t status, const double* payload);
+  void ScatterValues(std::uint64_t i, const double* payload);  // point i's values, not status
+  void ForgetValues(FinishedPoints& p);
   // Where field k of point j is in a block's buffer (doubles from its start).
   std::uint64_t InBuffer(size_t k, std::uint64_t j) const;
   // Writes block b from its buffer (NaN for points without one), or with !write only notes its

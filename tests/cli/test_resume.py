@@ -329,6 +329,11 @@ class ResumeTest(TempDirTest):
         ref_points = persisted_points(self.map_ref)
         for i, v in done.items():
             self.assertEqual(v, ref_points[i], "persisted point %d differs" % i)
+        # The summary line counts what was stored, not what was computed and then refused.
+        m = re.search(r"(\d+)/(\d+) points done", r.stdout)
+        self.assertIsNotNone(m, r.stdout)
+        self.assertEqual(int(m.group(1)), len(done), "the summary counts unstored points: " +
+                         r.stdout)
         s = run(["status", out])
         self.assertEqual(s.returncode, 0, s.stderr)
         self.assertRegex(s.stdout, r"\bpending\b")
