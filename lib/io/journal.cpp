@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/errors.hpp"
+#include "io/fd_io.hpp"
 #include "io/side_files.hpp"
 
 namespace hopstab::io {
@@ -234,7 +235,6 @@ void Journal::Open(const std::string& path, const JournalHeader& header,
     if (end_ != st.st_size && ftruncate(fd_, end_) != 0)  // drop a torn last record
       throw RuntimeFailure(Errno("cannot truncate torn journal record in", path));
   }
-  if (lseek(fd_, end_, SEEK_SET) < 0) throw RuntimeFailure(Errno("cannot seek journal", path));
 }
 
 std::uint32_t Journal::ReferenceCrc(std::uint64_t index, std::int32_t status, const double* payload,
@@ -267,17 +267,11 @@ void Journal::Encode(std::uint64_t index, std::int32_t status, const double* pay
 }
 
 void Journal::Append(const std::vector<char>& encoded) {
-  size_t done = 0;
-  while (done < encoded.size()) {
-    ssize_t n = ::write(fd_, encoded.data() + done, encoded.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = Errno("cannot append to journal", path_);
-      // Keep the file a whole number of records.
-      if (ftruncate(fd_, end_) == 0) lseek(fd_, end_, SEEK_SET);
-      throw RuntimeFailure(why);
-    }
-    done += size_t(n);
+  if (!WriteAll(fd_, std::uint64_t(end_), encoded.data(), encoded.size())) {
+    const std::string why = Errno("cannot append to journal", path_);
+    // Keep the file a whole number of records.
+    if (ftruncate(fd_, end_) != 0) throw RuntimeFailure(why + " (nor cut back to its last record)");
+    throw RuntimeFailure(why);
   }
   end_ += static_cast<long long>(encoded.size());
   written_ += encoded.size() / record_size_;
@@ -296,7 +290,7 @@ void Journal::Sync() {
 
 void Journal::Truncate() {
   if (fd_ < 0) return;
-  if (ftruncate(fd_, header_size_) != 0 || lseek(fd_, header_size_, SEEK_SET) < 0)
+  if (ftruncate(fd_, header_size_) != 0)
     throw RuntimeFailure(Errno("cannot truncate journal", path_));
   end_ = header_size_;
   Sync();
@@ -307,21 +301,16 @@ std::uint64_t Journal::records() const {
 }
 
 namespace {
-// Copies bytes [from, to) of `src` to the end of `dst`.
-bool CopyRange(int src, int dst, long long from, long long to) {
+// Copies bytes [from, to) of `src` to `dst` at `*at`, which it advances.
+bool CopyRange(int src, int dst, long long from, long long to, long long* at) {
   std::vector<char> buf(1 << 20);
   while (from < to) {
-    const size_t want = size_t(std::min<long long>(to - from, (long long)buf.size()));
-    const ssize_t n = pread(src, buf.data(), want, from);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    for (ssize_t done = 0; done < n;) {
-      const ssize_t w = ::write(dst, buf.data() + done, size_t(n - done));
-      if (w < 0 && errno == EINTR) continue;
-      if (w <= 0) return false;
-      done += w;
-    }
-    from += n;
+    const size_t n = size_t(std::min<long long>(to - from, (long long)buf.size()));
+    if (!ReadAll(src, std::uint64_t(from), buf.data(), n) ||
+        !WriteAll(dst, std::uint64_t(*at), buf.data(), n))
+      return false;
+    from += static_cast<long long>(n);
+    *at += static_cast<long long>(n);
   }
   return true;
 }
@@ -347,17 +336,16 @@ void Journal::DropBefore(std::uint64_t first, std::mutex& append_mu) {
   };
   // Records appended before `mid` are complete and never rewritten: copy them unlocked.
   const std::vector<char> h = EncodeHeader(header_);
-  if (::write(out, h.data(), h.size()) != ssize_t(h.size())) fail("cannot write journal header to");
-  if (!CopyRange(fd_, out, start, mid)) fail("cannot copy journal records to");
+  if (!WriteAll(out, 0, h.data(), h.size())) fail("cannot write journal header to");
+  long long at = static_cast<long long>(h.size());
+  if (!CopyRange(fd_, out, start, mid, &at)) fail("cannot copy journal records to");
   if (fdatasync(out) != 0) fail("cannot sync");
   std::lock_guard<std::mutex> g(append_mu);
-  const long long end = end_;
-  if (!CopyRange(fd_, out, mid, end)) fail("cannot copy journal records to");
+  if (!CopyRange(fd_, out, mid, end_, &at)) fail("cannot copy journal records to");
   if (std::rename(tmp.c_str(), path_.c_str()) != 0) fail("cannot rename journal");
   ::close(fd_);
   fd_ = out;
-  end_ = header_size_ + (end - start);
-  if (lseek(fd_, end_, SEEK_SET) < 0) throw RuntimeFailure(Errno("cannot seek journal", path_));
+  end_ = at;  // Append writes at end_: no file position to keep
 }
 
 void Journal::Close() {
