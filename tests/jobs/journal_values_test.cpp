@@ -11,16 +11,17 @@
 #include <fstream>
 #include <vector>
 
+#include "../support/temp_dir_test.hpp"
+
 namespace hopstab::jobs {
 namespace {
 namespace fs = std::filesystem;
 
-class JournalValuesTest : public ::testing::Test {
+class JournalValuesTest : public test_support::TempDirTest {
  protected:
+  JournalValuesTest() : TempDirTest("hopstab_values_") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hopstab_values_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     layout_.shape = {10};
     io::FieldLayout f;
     f.name = "a";
@@ -40,8 +41,6 @@ class JournalValuesTest : public ::testing::Test {
       records_.push_back({i, 0, io::Journal::ReferenceCrc(i, 0, &x, 1)});
     }
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::vector<std::uint64_t> Resolve() {
     std::vector<std::uint64_t> got;
     ResolveReferences(ValuesFile((dir_ / "j").string(), header_), header_, layout_, records_,
@@ -52,7 +51,6 @@ class JournalValuesTest : public ::testing::Test {
     return got;
   }
 
-  fs::path dir_;
   io::ResultLayout layout_;
   io::JournalHeader header_;
   std::vector<JournalReference> records_;

@@ -17,6 +17,7 @@
 #include <limits>
 #include <string>
 
+#include "../support/temp_dir_test.hpp"
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "io/file_seal.hpp"
@@ -63,15 +64,9 @@ Provenance Prov() {
   return p;
 }
 
-class ImageTest : public ::testing::Test {
+class ImageTest : public test_support::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hopstab_image_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  ImageTest() : TempDirTest("hopstab_image_") {}
 
   // Status: every 7th point pending, every 5th failed, the rest ok; values i and 10 i + c.
   void Fill(std::uint64_t n) {
@@ -102,7 +97,6 @@ class ImageTest : public ::testing::Test {
     return d;
   }
 
-  fs::path dir_;
   std::vector<std::int8_t> status_;
   std::vector<double> speed_, vec_;
 };

@@ -20,6 +20,7 @@
 #include <random>
 #include <thread>
 
+#include "../support/temp_dir_test.hpp"
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "io/journal.hpp"
@@ -106,16 +107,13 @@ void Add(FinishedPoints& f, std::uint64_t i, Outcome o = Outcome::kOk) {
   return Holds(D, i);
 }
 
-class StoreTest : public ::testing::Test {
+class StoreTest : public test_support::TempDirTest {
  protected:
+  StoreTest() : TempDirTest("hopstab_store_") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hopstab_store_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    out_ = (dir_ / "out.h5").string();
+    TempDirTest::SetUp();
+    out_ = Path("out.h5");
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
   std::string out_;
 };
 
