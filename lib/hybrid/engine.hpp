@@ -142,6 +142,119 @@ bool AllFinite(const std::array<double, N>& x) {
     if (!std::isfinite(v)) return false;
   return true;
 }
+
+// The guards of the current domain between steps: which are armed, their last values, and
+// the search of each step for the earliest crossing. Shared by Simulate and
+// SimulateSensitivity (hybrid/sensitivity.hpp), whose events must agree bit for bit.
+template <class System>
+class GuardWatch {
+ public:
+  using State = typename System::State;
+  // What Scan found: the earliest crossing guard (-1: none) and its time, or a guard whose
+  // value at the step end is not finite.
+  struct Crossing {
+    int guard = -1;
+    double t = 0.0;
+    int non_finite = -1;
+  };
+
+  // Enters domain `d` at (t, x): counts (and checks) its guards and arms those strictly
+  // before their crossing side. False when a guard value is not finite.
+  bool Enter(const System& sys, int d, double t, const State& x) {
+    ng_ = CheckedNumGuards(sys, d);
+    if constexpr (kBatch) sys.GuardValues(d, t, x, gnow_.data());
+    for (int g = 0; g < ng_; ++g) {
+      if constexpr (kBatch) {
+        gval_[g] = gnow_[g];
+      } else {
+        gval_[g] = sys.GuardValue(d, g, t, x);
+      }
+      if (!std::isfinite(gval_[g])) return false;
+      armed_[g] = BeforeSide(sys.Direction(d, g), gval_[g]);
+    }
+    return true;
+  }
+
+  // The earliest armed guard of domain `d` that crossed within the step [ta, tb] ending at
+  // xb; `at(t)` gives the step's dense-output state at t.
+  template <class At>
+  Crossing Scan(const System& sys, int d, double ta, double tb, const State& xb, At&& at,
+                const IntegratorOptions& opt) {
+    Crossing c;
+    c.t = tb;
+    if constexpr (kBatch) sys.GuardValues(d, tb, xb, gnow_.data());
+    for (int g = 0; g < ng_; ++g) {
+      const GuardDirection dir = sys.Direction(d, g);
+      double gb;
+      if constexpr (kBatch) {
+        gb = gnow_[g];
+      } else {
+        gb = sys.GuardValue(d, g, tb, xb);
+      }
+      if (!std::isfinite(gb)) {
+        c.non_finite = g;
+        return c;
+      }
+      // Bracket start: the step start for an armed guard; for an unarmed one, the last
+      // sampled point of this step strictly on the before side (if any).
+      double ta_g = ta;
+      if (!armed_[g]) {
+        if (BeforeSide(dir, gb)) {
+          armed_[g] = true;  // now strictly before: the next crossing will fire
+          gval_[g] = gb;
+          continue;
+        }
+        bool found = false;
+        for (int k = 1; k < kArmSamples; ++k) {
+          const double ts = ta + (tb - ta) * double(k) / kArmSamples;
+          const double gs = sys.GuardValue(d, g, ts, at(ts));
+          if (BeforeSide(dir, gs)) {
+            found = true;
+            ta_g = ts;
+            gval_[g] = gs;
+          } else if (found && !BeforeSide(dir, gs)) {
+            break;
+          }
+        }
+        if (!found || !AfterSide(dir, gb)) {
+          gval_[g] = gb;
+          continue;
+        }
+      } else if (!AfterSide(dir, gb)) {
+        gval_[g] = gb;
+        continue;
+      }
+      // Bracketed crossing: locate it on the dense output.
+      auto f = [&](double t) { return sys.GuardValue(d, g, t, at(t)); };
+      double fa = gval_[g];
+      double fb = gb;
+      double tc = tb;
+      if (fa != 0.0) {
+        std::uintmax_t iters = static_cast<std::uintmax_t>(opt.event_max_iter);
+        const double tol = opt.event_time_tol;
+        auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
+        auto br = boost::math::tools::toms748_solve(f, ta_g, tb, fa, fb, done, iters);
+        // Take the bracket end on the crossed side, so the guard is not armed after a reset.
+        tc = br.second;
+      } else {
+        tc = ta_g;
+      }
+      if (c.guard < 0 || tc < c.t) {
+        c.guard = g;
+        c.t = tc;
+      }
+    }
+    return c;
+  }
+
+ private:
+  static constexpr int kArmSamples = 8;  // dense-output samples per step for an unarmed guard
+  static constexpr bool kBatch = HasGuardValues<System>::value;
+  int ng_ = 0;  // guards of the current domain, counted (and checked) by Enter
+  std::array<double, kMaxGuards> gval_{};
+  std::array<bool, kMaxGuards> armed_{};
+  std::array<double, kMaxGuards> gnow_{};  // the batch of guard values at one point (kBatch)
+};
 }  // namespace detail
 
 // Integrate `sys` from (domain, t0, x0) until a guard stops it or a cap is hit.
@@ -154,8 +267,6 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
   if constexpr (detail::HasGuardCount<System>::value)
     static_assert(System::kGuardCount >= 0 && System::kGuardCount <= kMaxGuards,
                   "System::kGuardCount exceeds the engine's guard buffers (hybrid::kMaxGuards)");
-  constexpr int kArmSamples = 8;  // dense-output samples per step for an unarmed guard
-
   SimResult<System::kDim> res;
   res.domain = domain;
   res.t = t0;
@@ -172,27 +283,7 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
                      ? odeint::make_dense_output(opt.atol, opt.rtol, opt.max_step, Base())
                      : odeint::make_dense_output(opt.atol, opt.rtol, Base());
 
-  constexpr bool kBatch = detail::HasGuardValues<System>::value;
-  std::array<double, kMaxGuards> gval{};
-  std::array<bool, kMaxGuards> armed{};
-  // The batch of guard values at one point (kBatch only).
-  [[maybe_unused]] std::conditional_t<kBatch, std::array<double, kMaxGuards>, char> gnow;
-  // Guards of the current domain, counted (and checked) when the domain is entered.
-  int ng = 0;
-  auto arm = [&](double t, const State& x) -> bool {
-    ng = detail::CheckedNumGuards(sys, cur);
-    if constexpr (kBatch) sys.GuardValues(cur, t, x, gnow.data());
-    for (int g = 0; g < ng; ++g) {
-      if constexpr (kBatch) {
-        gval[g] = gnow[g];
-      } else {
-        gval[g] = sys.GuardValue(cur, g, t, x);
-      }
-      if (!std::isfinite(gval[g])) return false;
-      armed[g] = detail::BeforeSide(sys.Direction(cur, g), gval[g]);
-    }
-    return true;
-  };
+  detail::GuardWatch<System> guards;
 
   auto finish = [&](Outcome o, int guard, double t, const State& x) {
     res.outcome = o;
@@ -204,7 +295,8 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     return res;
   };
 
-  if (!detail::AllFinite(x0) || !arm(t0, x0)) return finish(Outcome::kNonFinite, -1, t0, x0);
+  if (!detail::AllFinite(x0) || !guards.Enter(sys, cur, t0, x0))
+    return finish(Outcome::kNonFinite, -1, t0, x0);
   double dt = opt.initial_step;
   stepper.initialize(x0, t0, dt);
   State xe;
@@ -222,72 +314,16 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     const State& xb = stepper.current_state();
     if (!detail::AllFinite(xb)) return finish(Outcome::kNonFinite, -1, tb, xb);
 
-    // Find the earliest armed guard that crossed within [ta, tb].
-    int first = -1;
-    double t_first = tb;
-    if constexpr (kBatch) sys.GuardValues(cur, tb, xb, gnow.data());
-    for (int g = 0; g < ng; ++g) {
-      const GuardDirection dir = sys.Direction(cur, g);
-      double gb;
-      if constexpr (kBatch) {
-        gb = gnow[g];
-      } else {
-        gb = sys.GuardValue(cur, g, tb, xb);
-      }
-      if (!std::isfinite(gb)) return finish(Outcome::kNonFinite, g, tb, xb);
-      // Bracket start: the step start for an armed guard; for an unarmed one, the last
-      // sampled point of this step strictly on the before side (if any).
-      double ta_g = ta;
-      if (!armed[g]) {
-        if (detail::BeforeSide(dir, gb)) {
-          armed[g] = true;  // now strictly before: the next crossing will fire
-          gval[g] = gb;
-          continue;
-        }
-        bool found = false;
-        for (int k = 1; k < kArmSamples; ++k) {
-          const double ts = ta + (tb - ta) * double(k) / kArmSamples;
-          stepper.calc_state(ts, xe);
-          const double gs = sys.GuardValue(cur, g, ts, xe);
-          if (detail::BeforeSide(dir, gs)) {
-            found = true;
-            ta_g = ts;
-            gval[g] = gs;
-          } else if (found && !detail::BeforeSide(dir, gs)) {
-            break;
-          }
-        }
-        if (!found || !detail::AfterSide(dir, gb)) {
-          gval[g] = gb;
-          continue;
-        }
-      } else if (!detail::AfterSide(dir, gb)) {
-        gval[g] = gb;
-        continue;
-      }
-      // Bracketed crossing: locate it on the dense output.
-      auto f = [&](double t) {
-        stepper.calc_state(t, xe);
-        return sys.GuardValue(cur, g, t, xe);
-      };
-      double fa = gval[g];
-      double fb = gb;
-      double tc = tb;
-      if (fa != 0.0) {
-        std::uintmax_t iters = static_cast<std::uintmax_t>(opt.event_max_iter);
-        const double tol = opt.event_time_tol;
-        auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
-        auto br = boost::math::tools::toms748_solve(f, ta_g, tb, fa, fb, done, iters);
-        // Take the bracket end on the crossed side, so the guard is not armed after a reset.
-        tc = br.second;
-      } else {
-        tc = ta_g;
-      }
-      if (first < 0 || tc < t_first) {
-        first = g;
-        t_first = tc;
-      }
-    }
+    const auto c = guards.Scan(
+        sys, cur, ta, tb, xb,
+        [&](double t) -> const State& {
+          stepper.calc_state(t, xe);
+          return xe;
+        },
+        opt);
+    if (c.non_finite >= 0) return finish(Outcome::kNonFinite, c.non_finite, tb, xb);
+    const int first = c.guard;
+    const double t_first = c.t;
 
     if (first < 0) {
       obs.Step(cur, tb, xb);
@@ -305,7 +341,7 @@ SimResult<System::kDim> Simulate(const System& sys, int domain, double t0,
     cur = jump.next_domain;
     obs.Event(guard_domain, first, t_first, xe);
     if (res.events >= opt.max_events) return finish(Outcome::kStepLimit, first, t_first, xe);
-    if (!detail::AllFinite(xe) || !arm(t_first, xe))
+    if (!detail::AllFinite(xe) || !guards.Enter(sys, cur, t_first, xe))
       return finish(Outcome::kNonFinite, -1, t_first, xe);
     // Restart no larger than the initial step: the step size before the event says nothing
     // about the dynamics after the reset (and a huge first step could hide a guard that

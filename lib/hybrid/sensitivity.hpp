@@ -45,7 +45,6 @@
 
 #include <algorithm>
 #include <array>
-#include <boost/math/tools/toms748_solve.hpp>
 #include <boost/numeric/odeint/stepper/controlled_runge_kutta.hpp>
 #include <boost/numeric/odeint/stepper/dense_output_runge_kutta.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
@@ -147,8 +146,6 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
   constexpr int kNp = detail::ParamCount<System>::value;
   using State = typename System::State;
   using Aug = std::array<double, kAug>;
-  constexpr int kMaxGuards = 16;
-  constexpr int kArmSamples = 8;  // as in Simulate
 
   SensResult<N, M> out;
   SimResult<N>& res = out.sim;
@@ -197,18 +194,7 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
       Controlled(SensitivityErrorChecker<N>(opt.atol, opt.rtol),
                  Adjuster(opt.max_step > 0.0 ? opt.max_step : 0.0), Base()));
 
-  std::array<double, kMaxGuards> gval{};
-  std::array<bool, kMaxGuards> armed{};
-  auto arm = [&](double t, const State& x) -> bool {
-    const int ng = sys.NumGuards(cur);
-    if (ng > kMaxGuards) return false;
-    for (int g = 0; g < ng; ++g) {
-      gval[g] = sys.GuardValue(cur, g, t, x);
-      if (!std::isfinite(gval[g])) return false;
-      armed[g] = detail::BeforeSide(sys.Direction(cur, g), gval[g]);
-    }
-    return true;
-  };
+  detail::GuardWatch<System> guards;  // the events of Simulate, on the same dense output
   auto finish = [&](Outcome o, int guard, double t, const Aug& a) {
     res.outcome = o;
     res.domain = cur;
@@ -223,7 +209,8 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
   Aug a0;
   std::copy(x0.begin(), x0.end(), a0.begin());
   std::copy(S0.begin(), S0.end(), a0.begin() + N);
-  if (!detail::AllFinite(x0) || !arm(t0, x0)) return finish(Outcome::kNonFinite, -1, t0, a0);
+  if (!detail::AllFinite(x0) || !guards.Enter(sys, cur, t0, x0))
+    return finish(Outcome::kNonFinite, -1, t0, a0);
   double dt = opt.initial_step;
   stepper.initialize(a0, t0, dt);
   Aug ae;
@@ -242,63 +229,16 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
     const State xb = state_of(ab);
     if (!detail::AllFinite(xb)) return finish(Outcome::kNonFinite, -1, tb, ab);
 
-    // The earliest armed guard that crossed within [ta, tb] (Simulate's logic, state only).
-    const int ng = sys.NumGuards(cur);
-    int first = -1;
-    double t_first = tb;
-    for (int g = 0; g < ng; ++g) {
-      const GuardDirection dir = sys.Direction(cur, g);
-      const double gb = sys.GuardValue(cur, g, tb, xb);
-      if (!std::isfinite(gb)) return finish(Outcome::kNonFinite, g, tb, ab);
-      double ta_g = ta;
-      if (!armed[g]) {
-        if (detail::BeforeSide(dir, gb)) {
-          armed[g] = true;
-          gval[g] = gb;
-          continue;
-        }
-        bool found = false;
-        for (int k = 1; k < kArmSamples; ++k) {
-          const double ts = ta + (tb - ta) * double(k) / kArmSamples;
-          stepper.calc_state(ts, ae);
-          const double gs = sys.GuardValue(cur, g, ts, state_of(ae));
-          if (detail::BeforeSide(dir, gs)) {
-            found = true;
-            ta_g = ts;
-            gval[g] = gs;
-          } else if (found && !detail::BeforeSide(dir, gs)) {
-            break;
-          }
-        }
-        if (!found || !detail::AfterSide(dir, gb)) {
-          gval[g] = gb;
-          continue;
-        }
-      } else if (!detail::AfterSide(dir, gb)) {
-        gval[g] = gb;
-        continue;
-      }
-      auto f = [&](double t) {
-        stepper.calc_state(t, ae);
-        return sys.GuardValue(cur, g, t, state_of(ae));
-      };
-      double fa = gval[g];
-      double fb = gb;
-      double tc = tb;
-      if (fa != 0.0) {
-        std::uintmax_t iters = static_cast<std::uintmax_t>(opt.event_max_iter);
-        const double tol = opt.event_time_tol;
-        auto done = [tol](double l, double r) { return std::fabs(r - l) <= tol; };
-        auto br = boost::math::tools::toms748_solve(f, ta_g, tb, fa, fb, done, iters);
-        tc = br.second;
-      } else {
-        tc = ta_g;
-      }
-      if (first < 0 || tc < t_first) {
-        first = g;
-        t_first = tc;
-      }
-    }
+    const auto c = guards.Scan(
+        sys, cur, ta, tb, xb,
+        [&](double t) {
+          stepper.calc_state(t, ae);
+          return state_of(ae);
+        },
+        opt);
+    if (c.non_finite >= 0) return finish(Outcome::kNonFinite, c.non_finite, tb, ab);
+    const int first = c.guard;
+    const double t_first = c.t;
 
     if (first < 0) {
       obs.Step(cur, tb, xb);
@@ -353,7 +293,7 @@ SensResult<System::kDim, M> SimulateSensitivity(const System& sys, int domain, d
       for (int j = 0; j < M; ++j) SR[i * M + j] -= fp[i] * tau[j];
     std::copy(SR.begin(), SR.end(), ae.begin() + N);
     if (res.events >= opt.max_events) return finish(Outcome::kStepLimit, first, t_first, ae);
-    if (!detail::AllFinite(xe) || !arm(t_first, xe))
+    if (!detail::AllFinite(xe) || !guards.Enter(sys, cur, t_first, xe))
       return finish(Outcome::kNonFinite, -1, t_first, ae);
     dt =
         std::max(std::min(stepper.current_time_step(), opt.initial_step), 1e3 * opt.event_time_tol);
