@@ -205,6 +205,10 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   SweepOptions sw;
   sw.threads = threads;
   sw.chunk = job.chunk;
+  // Tests: hand-overs of this many points, so that the kill test's short runs store many
+  // batches each, as long runs do (tests/cli/test_resume.py).
+  if (const char* h = std::getenv("HOPSTAB_TEST_HANDOVER_POINTS"))
+    sw.handover_points = std::max<std::uint64_t>(1, std::strtoull(h, nullptr, 10));
   SweepCallbacks cb;
   cb.make_evaluator = [&] { return MakeJobEvaluator(job, *analysis, layout, err); };
   // Tests kill the run with SIGKILL once this many points are stored (a kill at a known

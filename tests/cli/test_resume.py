@@ -289,11 +289,18 @@ class ResumeTest(TempDirTest):
     # ---- SIGKILL at random moments ----
 
     def test_kill_at_random_moments(self):
-        kt = kill_test.KillTest(BINARY, SMOKE_MAP, self.dir, SLOW_SETS, threads=2,
-                                log=lambda s: print("  " + s))
-        kt.use_reference(self.slow_ref)  # the same job and options, 1 thread, uninterrupted
-        stats = kt.loop(kills=6, seed=20261214, min_delay=0.02, max_delay=0.6, probes=3,
-                        timeout=150)
+        # Hand-overs of 512 points (the default is 1 MB of payload, 9,363 points here, which
+        # these short runs seldom reach before their kill): many stored batches per run.
+        handover = 512
+        os.environ["HOPSTAB_TEST_HANDOVER_POINTS"] = str(handover)
+        try:
+            kt = kill_test.KillTest(BINARY, SMOKE_MAP, self.dir, SLOW_SETS, threads=2,
+                                    log=lambda s: print("  " + s))
+            kt.use_reference(self.slow_ref)  # the same job and options, 1 thread, uninterrupted
+            stats = kt.loop(kills=6, seed=20261214, min_delay=0.02, max_delay=0.6, probes=3,
+                            timeout=150)
+        finally:
+            del os.environ["HOPSTAB_TEST_HANDOVER_POINTS"]
         print("  " + kill_test.summarize(stats))
         self.assertGreaterEqual(stats["kills"], 6)
         self.assertEqual(stats["unreadable"], 0, "a snapshot or journal was unreadable after a kill")
@@ -305,14 +312,8 @@ class ResumeTest(TempDirTest):
         self.assertEqual(stats["mismatches"], 0, "the final file differs from the reference")
         self.assertGreater(sum(stats["persisted_gain"]), 0, "no kill landed after progress")
         # At most the points in flight are lost: what a worker has not yet handed over, at most
-        # 16384 points or 1 MB of payload per thread (jobs/sweep.hpp), plus the point each
-        # thread had started.
-        with h5py.File(self.slow_ref, "r") as f:
-            ndim = f["results/status"].ndim
-            payload = sum(int(np.prod(f[p].shape[ndim:], dtype=np.int64))
-                          for p in kill_test.field_order(f))
-        per_thread = min(16384, -(-(1 << 20) // (8 * payload)))
-        self.assertLessEqual(max(stats["in_flight"] or [0]), 2 * per_thread + 2)
+        # `handover` points per thread (jobs/sweep.hpp), plus the point each thread had started.
+        self.assertLessEqual(max(stats["in_flight"] or [0]), 2 * handover + 2)
 
     # ---- disk full ----
 
