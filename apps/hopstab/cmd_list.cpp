@@ -53,20 +53,20 @@ void PrintCompatibility() {
   std::cout << "compatibility (x: works; analyses, then controllers in the closed-loop "
                "analyses):\n  "
             << std::left << std::setw(int(w0)) << "";
-  for (const auto& m : ms) std::cout << std::setw(int(m.name.size() + 2)) << m.name;
+  for (const auto& m : ms) std::cout << std::setw(int(m.name().size() + 2)) << m.name();
   std::cout << "\n";
   size_t r = 0;
   for (const auto& a : packages::Analyses()) {
     std::cout << "  " << std::setw(int(w0)) << rows[r++];
     for (const auto& m : ms)
-      std::cout << std::setw(int(m.name.size() + 2))
+      std::cout << std::setw(int(m.name().size() + 2))
                 << (packages::Incompatibility(a, m).empty() ? "x" : ".");
     std::cout << "\n";
   }
   for (const auto& c : control::ControllerRegistry()) {
     std::cout << "  " << std::setw(int(w0)) << rows[r++];
     for (const auto& m : ms)
-      std::cout << std::setw(int(m.name.size() + 2)) << (c.Applies(m) ? "x" : ".");
+      std::cout << std::setw(int(m.name().size() + 2)) << (c.Applies(m) ? "x" : ".");
     std::cout << "\n";
   }
 }
@@ -74,9 +74,9 @@ void PrintCompatibility() {
 void PrintOverview() {
   std::cout << "models:\n";
   for (const models::ModelEntry& m : packages::Models()) {
-    std::cout << "  " << m.name << ": " << m.doc << "\n";
+    std::cout << "  " << m.name() << ": " << m.doc() << "\n";
     std::cout << "    section state:";
-    for (const auto& c : m.state) std::cout << " " << c.name << " [" << c.unit << "]";
+    for (const auto& c : m.state()) std::cout << " " << c.name << " [" << c.unit << "]";
     std::cout << "\n";
     const std::vector<std::string> caps = m.capabilities().Names();
     if (!caps.empty()) {
@@ -111,7 +111,7 @@ const models::ModelEntry* ModelOrThrow(const std::string& name) {
   const models::ModelEntry* m = packages::FindModel(name);
   if (!m) {
     std::string names;
-    for (const auto& e : packages::Models()) names += (names.empty() ? "" : ", ") + e.name;
+    for (const auto& e : packages::Models()) names += (names.empty() ? "" : ", ") + e.name();
     throw ConfigError("", "list", "'" + name + "' is not a model; one of {" + names + "}");
   }
   return m;
@@ -122,13 +122,13 @@ int ListAnalysis(const analyses::AnalysisEntry& a, const models::ModelEntry* onl
   std::cout << "works with models: {" << packages::ModelsFor(a) << "}\n";
   if (only && !packages::Incompatibility(a, *only).empty())
     throw ConfigError("", "list",
-                      "analysis " + a.name + " does not work with model " + only->name + " (" +
+                      "analysis " + a.name + " does not work with model " + only->name() + " (" +
                           packages::Incompatibility(a, *only) + "); models that qualify: {" +
                           packages::ModelsFor(a) + "}");
   for (const models::ModelEntry& m : packages::Models()) {
     if (only && only != &m) continue;
     if (!packages::Incompatibility(a, m).empty()) continue;
-    std::cout << "[analysis] keys with model " << m.name << ":\n";
+    std::cout << "[analysis] keys with model " << m.name() << ":\n";
     PrintKeys(a.params(m), "  ");
   }
   PrintCommonSections();
@@ -136,9 +136,9 @@ int ListAnalysis(const analyses::AnalysisEntry& a, const models::ModelEntry* onl
 }
 
 int ListModel(const models::ModelEntry& m) {
-  std::cout << "model " << m.name << ": " << m.doc << "\n";
+  std::cout << "model " << m.name() << ": " << m.doc() << "\n";
   std::cout << "section state (the [analysis] initial-state keys):";
-  for (const auto& c : m.state) std::cout << " " << c.name << " [" << c.unit << "]";
+  for (const auto& c : m.state()) std::cout << " " << c.name << " [" << c.unit << "]";
   std::cout << "\n";
   std::cout << "analyses:";
   for (const auto& a : packages::Analyses())
@@ -146,7 +146,7 @@ int ListModel(const models::ModelEntry& m) {
   std::cout << "\ncontrollers:";
   for (const auto& c : control::ControllerRegistry())
     if (c.Applies(m)) std::cout << " " << c.name;
-  std::cout << "\n[model] keys (name = " << m.name << "):\n";
+  std::cout << "\n[model] keys (name = " << m.name() << "):\n";
   PrintKeys(m.params, "  ");
   PrintCommonSections();
   return kExitOk;
@@ -159,13 +159,13 @@ int ListController(const control::ControllerEntry& c, const models::ModelEntry* 
   for (const models::ModelEntry& m : packages::Models()) {
     if ((only && only != &m) || !c.Applies(m)) continue;
     any = true;
-    std::cout << "[analysis] keys it adds with model " << m.name << ":\n";
+    std::cout << "[analysis] keys it adds with model " << m.name() << ":\n";
     PrintKeys(c.params(m), "  ");
   }
   if (!any)
     throw ConfigError("", "list",
                       "controller " + c.name + " does not apply to model " +
-                          (only ? only->name : std::string("any model")));
+                          (only ? only->name() : std::string("any model")));
   return kExitOk;
 }
 
@@ -226,8 +226,8 @@ std::string Reference() {
   MarkdownKeys(out, hybrid::IntegratorOptions::Table());
   out << "## [model]\n\n`name` is one of the models below; the other keys are the model's.\n\n";
   for (const models::ModelEntry& m : packages::Models()) {
-    out << "### model " << m.name << "\n\n" << m.doc << ". Section state:";
-    for (const auto& c : m.state) out << " `" << c.name << "` [" << c.unit << "]";
+    out << "### model " << m.name() << "\n\n" << m.doc() << ". Section state:";
+    for (const auto& c : m.state()) out << " `" << c.name << "` [" << c.unit << "]";
     out << ".\n\n";
     MarkdownKeys(out, m.params);
   }
@@ -236,7 +236,7 @@ std::string Reference() {
     out << "### analysis " << a.name << "\n\n" << a.doc << ".\n\n";
     for (const models::ModelEntry& m : packages::Models()) {
       if (!packages::Incompatibility(a, m).empty()) continue;
-      out << "#### " << a.name << " with model " << m.name << "\n\n";
+      out << "#### " << a.name << " with model " << m.name() << "\n\n";
       MarkdownKeys(out, a.params(m));
     }
   }
@@ -246,7 +246,7 @@ std::string Reference() {
     out << "### controller " << c.name << "\n\n" << c.doc << ".\n\n";
     for (const models::ModelEntry& m : packages::Models()) {
       if (!c.Applies(m)) continue;
-      out << "#### " << c.name << " with model " << m.name << "\n\n";
+      out << "#### " << c.name << " with model " << m.name() << "\n\n";
       MarkdownKeys(out, c.params(m));
     }
   }
@@ -288,7 +288,7 @@ int List(const std::vector<std::string>& args) {
   }
   std::string all;
   for (const auto& a : packages::Analyses()) all += (all.empty() ? "" : ", ") + a.name;
-  for (const auto& m : packages::Models()) all += ", " + m.name;
+  for (const auto& m : packages::Models()) all += ", " + m.name();
   for (const auto& c : control::ControllerRegistry()) all += ", " + c.name;
   throw ConfigError(
       "", "list",

@@ -199,7 +199,7 @@ int Validate(const std::vector<std::string>& args) {
     std::cout << ResolvedJobText(job);
     return kExitOk;
   }
-  std::cout << job.file << ": ok: job " << job.name << ", model " << job.model->name
+  std::cout << job.file << ": ok: job " << job.name << ", model " << job.model->name()
             << ", analysis " << job.analysis->name << ", " << job.grid.Size() << " grid points";
   if (!job.grid.axes.empty()) {
     std::cout << " (";

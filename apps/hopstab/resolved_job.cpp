@@ -24,7 +24,7 @@ std::string SiText(const ParamSpec& p, double v) {
 void Section(std::ostream& out, const jobs::JobSpec& job, const std::string& section,
              const ParamTable& table, const ParamSet& values, const std::set<std::string>& axes) {
   out << "\n[" << section << "]\n";
-  if (section == "model") out << "name = " << job.model->name << "\n";
+  if (section == "model") out << "name = " << job.model->name() << "\n";
   for (const ParamSpec& p : table) {
     if (axes.count(p.key)) {
       out << "# " << p.key << ": a grid axis (see [grid])\n";

@@ -14,7 +14,7 @@ models::Vec InitialState(const models::Model& m, const ParamSet& p) {
 
 ParamTable StateKeys(const models::ModelEntry& e) {
   ParamTable t;
-  for (const models::Component& c : e.state) {
+  for (const models::Component& c : e.state()) {
     ParamSpec p =
         ParamSpec::Real(c.name, c.unit, "initial apex state (or fixed-point guess): " + c.doc);
     // Ranges from what the component is, where that is clear from its declaration: a

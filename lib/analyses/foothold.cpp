@@ -74,7 +74,7 @@ ParamTable FootholdKeys(const models::ModelEntry& e) {
       "cpu_time fields NaN (bit-identical results)";
   ct.choices = {"on", "off"};
   t.push_back(ct);
-  for (const models::Component& c : e.state) {
+  for (const models::Component& c : e.state()) {
     t.push_back(ParamSpec::Real(
                     "plan_" + c.name + "_min", c.unit,
                     "lowest " + c.name + " a planned apex may have without penalty (-inf: none)")
@@ -91,7 +91,7 @@ ParamTable FootholdKeys(const models::ModelEntry& e) {
                       "weight of the squared distance of a planned apex outside the plan_* box")
           .Default(100.0)
           .AtLeast(0));
-  for (const ParamSpec& p : control::ApexControlOptions::Table(e.state)) t.push_back(p);
+  for (const ParamSpec& p : control::ApexControlOptions::Table(e.state())) t.push_back(p);
   return t;
 }
 

@@ -60,7 +60,7 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
                               "ground-height change under the first step (> 0 rises, < 0 drops)")
                   .Default(0.0)
                   .AtMost(kInf));
-  for (const models::Component& c : e.state)
+  for (const models::Component& c : e.state())
     t.push_back(ParamSpec::Real("offset_" + c.name, c.unit,
                                 "perturbation = state: offset of the apex-0 " + c.name)
                     .Default(0.0)
@@ -86,7 +86,7 @@ ParamTable RecoveryKeys(const models::ModelEntry& e) {
   nk.doc = "max: every PE_c of eq. (13) within the tolerance; euclid: J of eq. (14)";
   nk.choices = {"max", "euclid"};
   t.push_back(nk);
-  for (const models::Component& c : e.state)
+  for (const models::Component& c : e.state())
     t.push_back(ParamSpec::Real("check_" + c.name, "1",
                                 "1: PE_" + c.name +
                                     " counts in the recovery error; 0: ignored (e.g. a neutral "

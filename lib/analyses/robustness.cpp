@@ -18,7 +18,7 @@ ParamTable RobustnessKeys(const models::ModelEntry& e) {
   p.key = "perturb";
   p.unit = "1";
   p.doc = "section-state component that is perturbed";
-  for (const models::Component& c : e.state) p.choices.push_back(c.name);
+  for (const models::Component& c : e.state()) p.choices.push_back(c.name);
   t.push_back(p);
   t.push_back(ParamSpec::Real("direction", "1", "sign of the perturbation (+1 or -1)")
                   .Default(1.0)

@@ -195,7 +195,7 @@ AnalysisEntry StabilityAnalysis::Entry() {
           [](const models::ModelEntry& e) {
             ParamTable t = StateKeys(e);
             std::vector<std::string> words = {"default"};
-            for (const models::Component& c : e.state) words.push_back(c.name);
+            for (const models::Component& c : e.state()) words.push_back(c.name);
             t.push_back(ParamSpec::Real("pin", "",
                                         "state component held at its [analysis] value while "
                                         "Newton solves for the others (one per neutral "

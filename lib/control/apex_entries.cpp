@@ -10,13 +10,13 @@ constexpr double kPaperSigma = 0.8;  // sec. V-B, Fig. 11
 
 ParamTable ApexKeys(const models::ModelEntry& e) {
   ParamTable t = TargetKeys(e);
-  for (const models::Component& s : e.state)
+  for (const models::Component& s : e.state())
     t.push_back(ParamSpec::Real("sigma_" + s.name, "1",
                                 "adaptive gain of eqs. (15)-(16) for " + s.name + " (paper: 0.8)")
                     .Default(kPaperSigma)
                     .AtLeast(0)
                     .Below(1));
-  for (const ParamSpec& p : ApexControlOptions::Table(e.state)) t.push_back(p);
+  for (const ParamSpec& p : ApexControlOptions::Table(e.state())) t.push_back(p);
   return t;
 }
 

@@ -88,7 +88,7 @@ ParamTable TargetKeys(const models::ModelEntry& e) {
   tg.doc = "s_des,0: the initial apex (initial) or the target_<component> keys (given)";
   tg.choices = {"initial", "given"};
   t.push_back(tg);
-  for (const models::Component& s : e.state)
+  for (const models::Component& s : e.state())
     t.push_back(
         ParamSpec::Real("target_" + s.name, s.unit, "desired apex (target = given): " + s.doc)
             .Default(0.0)
@@ -106,7 +106,7 @@ Vec TargetApex(const models::Model& m, const ParamSet& p, const Vec& initial) {
 
 ParamTable ScaleKeys(const models::ModelEntry& e) {
   ParamTable t;
-  for (const ParamSpec& p : ApexControlOptions::Table(e.state))
+  for (const ParamSpec& p : ApexControlOptions::Table(e.state()))
     if (p.key.rfind("scale_", 0) == 0) t.push_back(p);
   return t;
 }

@@ -88,7 +88,7 @@ int DryRun(const JobSpec& job, const analyses::Analysis& analysis, const io::Res
   if (plan.shard_count)
     out << " (" << plan.owned.size() << " in shard " << plan.shard_index << "/" << plan.shard_count
         << ")";
-  out << ", analysis " << job.analysis->name << ", model " << job.model->name << "\n";
+  out << ", analysis " << job.analysis->name << ", model " << job.model->name() << "\n";
   if (existing)
     out << "to do: " << n_todo << " of " << plan.owned.size() << " points (the rest are in "
         << plan.output << ", read in " << FormatDuration(read_seconds) << ")\n";

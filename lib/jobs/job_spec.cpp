@@ -374,7 +374,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   job.model = packages::FindModel(mn->value);
   if (!job.model) {
     std::string names;
-    for (const auto& m : packages::Models()) names += (names.empty() ? "" : ", ") + m.name;
+    for (const auto& m : packages::Models()) names += (names.empty() ? "" : ", ") + m.name();
     throw ConfigError(mn->file, "model.name",
                       "'" + mn->value + "' is not a model; one of {" + names + "}");
   }
@@ -384,7 +384,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   if (!why.empty())
     throw ConfigError(an->file, "job.analysis",
                       "analysis " + job.analysis->name + " does not work with model " +
-                          job.model->name + " (" + why + "); models that qualify: {" +
+                          job.model->name() + " (" + why + "); models that qualify: {" +
                           packages::ModelsFor(*job.analysis) + "}");
 
   // [grid]
@@ -426,7 +426,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     const std::string bad_unit =
         enumerated
             ? ""
-            : UnitProblem(a.unit, *spec, UnitsFor(*spec, *table, doc, section, job.model->state));
+            : UnitProblem(a.unit, *spec, UnitsFor(*spec, *table, doc, section, job.model->state()));
     if (!bad_unit.empty()) throw ConfigError(e->file, "grid." + e->key, bad_unit);
     // The end points now (they stand in for the key below); every value once materialised.
     if (a.lazy_n)
@@ -473,11 +473,11 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
 
   // [model], [analysis], [integrator] against their tables.
   job.model_params = ResolveSection(doc, "model", job.model->params, {"name"}, model_first, path,
-                                    job.model->state);
+                                    job.model->state());
   job.analysis_params =
-      ResolveSection(doc, "analysis", analysis_table, {}, analysis_first, path, job.model->state);
+      ResolveSection(doc, "analysis", analysis_table, {}, analysis_first, path, job.model->state());
   job.integrator_params = ResolveSection(doc, "integrator", hybrid::IntegratorOptions::Table(), {},
-                                         integrator_first, path, job.model->state);
+                                         integrator_first, path, job.model->state());
   job.integrator = hybrid::IntegratorOptions::FromParams(job.integrator_params);
 
   // The model and analysis must accept the base point (catches invalid combinations now).
@@ -551,7 +551,7 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
   lines.push_back("job.name = " + job.name);
   lines.push_back("job.analysis = " + job.analysis->name);
   lines.push_back("job.seed = " + std::to_string(job.seed));
-  lines.push_back("model.name = " + job.model->name);
+  lines.push_back("model.name = " + job.model->name());
   auto add = [&](const std::string& sec, const ParamSet& ps,
                  const std::set<std::string>& axis_keys) {
     for (const auto& [k, v] : ps.values())

@@ -24,7 +24,7 @@ io::ResultLayout LayoutFor(const JobSpec& job, std::uint64_t shard_index,
   io::ResultLayout L;
   L.job_name = job.name;
   L.analysis = job.analysis->name;
-  L.model = job.model->name;
+  L.model = job.model->name();
   L.job_hash = job.hash;
   L.description = job.description;
   L.canonical = job.canonical;

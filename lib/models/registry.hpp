@@ -15,19 +15,19 @@
 namespace hopstab::models {
 
 struct ModelEntry {
-  // Copied from the package's ModelInfo (declared once there), for the callers' convenience.
-  std::string name;  // the job file's [model] name
-  std::string doc;   // one line, with the paper it comes from
+  const ModelInfo* info = nullptr;  // the package's declaration (name, doc, state, ...)
   ParamTable params;
-  // Section state components (names of the initial-state keys in [analysis]).
-  std::vector<Component> state;
-  const ModelInfo* info = nullptr;
   // Builds a model from resolved parameters. Throws ConfigError(file, "model.KEY", ...) when
   // the combination is invalid (e.g. both gamma and k given).
   std::function<std::unique_ptr<Model>(const ParamSet&, const hybrid::IntegratorOptions&,
                                        const std::string& file)>
       make;
 
+  // From the package's ModelInfo, declared once there.
+  const std::string& name() const { return info->name; }  // the job file's [model] name
+  const std::string& doc() const { return info->doc; }    // one line, with its paper
+  // Section state components (names of the initial-state keys in [analysis]).
+  const std::vector<Component>& state() const { return info->state; }
   CapabilitySet capabilities() const { return info->capabilities; }
 
   // The entry of a package's model class M: M::Describe() is its ModelInfo, P = M's
@@ -35,11 +35,7 @@ struct ModelEntry {
   template <class M, class P>
   static ModelEntry For() {
     ModelEntry e;
-    const ModelInfo& i = M::Describe();
-    e.name = i.name;
-    e.doc = i.doc;
-    e.state = i.state;
-    e.info = &i;
+    e.info = &M::Describe();
     e.params = P::Spec().Table();
     e.make = [](const ParamSet& p, const hybrid::IntegratorOptions& o,
                 const std::string& file) -> std::unique_ptr<Model> {

@@ -27,7 +27,7 @@ const std::vector<models::ModelEntry>& Models() {
 
 const models::ModelEntry* FindModel(const std::string& name) {
   for (const models::ModelEntry& e : Models())
-    if (e.name == name) return &e;
+    if (e.name() == name) return &e;
   return nullptr;
 }
 
@@ -36,7 +36,7 @@ const std::vector<analyses::AnalysisEntry>& Analyses() {
     std::vector<analyses::AnalysisEntry> v = analyses::GenericAnalyses();
     for (const PackageEntry& p : Packages())
       for (analyses::AnalysisEntry e : p.analyses) {
-        e.package = p.model.name;
+        e.package = p.model.name();
         v.push_back(std::move(e));
       }
     return v;
@@ -51,7 +51,7 @@ const analyses::AnalysisEntry* FindAnalysis(const std::string& name) {
 }
 
 std::string Incompatibility(const analyses::AnalysisEntry& a, const models::ModelEntry& m) {
-  if (!a.package.empty() && a.package != m.name) return "only for model " + a.package;
+  if (!a.package.empty() && a.package != m.name()) return "only for model " + a.package;
   for (const auto& [c, name] : models::AllCapabilities())
     if (a.needs.Has(c) && !m.capabilities().Has(c)) return "needs capability " + name;
   for (const models::StandardOutputInfo& o : models::StandardOutputs())
@@ -63,7 +63,7 @@ std::string Incompatibility(const analyses::AnalysisEntry& a, const models::Mode
 std::string ModelsFor(const analyses::AnalysisEntry& a) {
   std::string s;
   for (const models::ModelEntry& m : Models())
-    if (Incompatibility(a, m).empty()) s += (s.empty() ? "" : ", ") + m.name;
+    if (Incompatibility(a, m).empty()) s += (s.empty() ? "" : ", ") + m.name();
   return s;
 }
 

@@ -38,7 +38,7 @@ TEST(ControllerRegistry, TablesDeclareEachKeyOnce) {
     for (const char* a : kLoopAnalyses) {
       std::set<std::string> seen;
       for (const ParamSpec& p : packages::FindAnalysis(a)->params(m))
-        EXPECT_TRUE(seen.insert(p.key).second) << a << " on " << m.name << ": " << p.key;
+        EXPECT_TRUE(seen.insert(p.key).second) << a << " on " << m.name() << ": " << p.key;
       // The union holds the keys of every controller the model offers.
       for (const ControllerEntry* c : ControllersFor(*m.info))
         for (const ParamSpec& p : c->params(m)) EXPECT_TRUE(seen.count(p.key)) << p.key;

@@ -26,7 +26,8 @@ std::vector<std::string> SmokeJobs() {
     if (e.path().extension() != ".ini") continue;
     jobs::JobSpec job = jobs::LoadJob(e.path().string(), {});
     bool has_state = true;
-    for (const auto& c : job.model->state) has_state = has_state && job.analysis_params.Has(c.name);
+    for (const auto& c : job.model->state())
+      has_state = has_state && job.analysis_params.Has(c.name);
     if (has_state) v.push_back(e.path().string());
   }
   std::sort(v.begin(), v.end());
@@ -47,9 +48,9 @@ bool BitEqual(const models::MapResult& a, const models::MapResult& b) {
 
 TEST(ModelConformance, EveryRegisteredModelIsCoveredBySmokeJobs) {
   std::set<std::string> covered;
-  for (const std::string& j : SmokeJobs()) covered.insert(jobs::LoadJob(j, {}).model->name);
+  for (const std::string& j : SmokeJobs()) covered.insert(jobs::LoadJob(j, {}).model->name());
   for (const models::ModelEntry& e : packages::Models())
-    EXPECT_TRUE(covered.count(e.name)) << "no jobs/smoke job uses model " << e.name;
+    EXPECT_TRUE(covered.count(e.name())) << "no jobs/smoke job uses model " << e.name();
 }
 
 TEST(ModelConformance, MapsAreDeclaredDeterministicAndThreadSafe) {
@@ -58,9 +59,9 @@ TEST(ModelConformance, MapsAreDeclaredDeterministicAndThreadSafe) {
     jobs::JobSpec job = jobs::LoadJob(path, {});
     auto m = jobs::MakeModel(job, job.model_params);
     // The registry's state list is the model's.
-    ASSERT_EQ(m->State().size(), job.model->state.size());
+    ASSERT_EQ(m->State().size(), job.model->state().size());
     for (size_t i = 0; i < m->State().size(); ++i)
-      EXPECT_EQ(m->State()[i].name, job.model->state[i].name);
+      EXPECT_EQ(m->State()[i].name, job.model->state()[i].name);
     EXPECT_EQ(m->NominalInput().size(), long(m->Inputs().size()));
     // Every section component has an initial value in the job (the analysis' state keys).
     models::Vec s(m->State().size());
@@ -164,7 +165,7 @@ TEST(ModelSpec, DefaultsAreInsideTheirRanges) {
   for (const models::ModelEntry& e : packages::Models())
     for (const ParamSpec& p : e.params) {
       if (p.required() || !p.alternative.empty()) continue;
-      EXPECT_EQ(p.Check(p.default_value), "") << e.name << "." << p.key;
+      EXPECT_EQ(p.Check(p.default_value), "") << e.name() << "." << p.key;
     }
 }
 
