@@ -192,21 +192,17 @@ bool LoadSweep(const std::string& path, io::ResultLayout* L, io::ResultData* D,
   // hopstab's or a damaged journal): applying one would read past its payload.
   if (have_h5 && have_journal && h.job_hash == L->job_hash && h.payload == L->payload() &&
       h.points == L->points()) {
-    // The values of references, from the file they name (read now: it is at least as new as
-    // the records, its values being written before them).
-    ResolveReferences(values, h, *L, std::move(refs),
-                      [&](std::uint64_t i, std::int32_t st, const double* payload) {
-                        index.push_back(i);
-                        status.push_back(st);
-                        payloads.insert(payloads.end(), payload, payload + h.payload);
-                      });
-    for (size_t k = 0; k < index.size(); ++k) {
-      if (index[k] >= L->points()) continue;
+    auto apply = [&](std::uint64_t i, std::int32_t st, const double* payload) {
+      if (i >= L->points()) return;
       // A record the snapshot already holds (written since the journal was read) is not new.
-      const bool fresh = D->status[index[k]] != status[k];
-      ApplyRecord(*L, index[k], status[k], payloads.data() + k * h.payload, D);
-      n += fresh;
-    }
+      n += D->status[i] != st;
+      ApplyRecord(*L, i, st, payload, D);
+    };
+    for (size_t k = 0; k < index.size(); ++k)
+      apply(index[k], status[k], payloads.data() + k * h.payload);
+    // The values of references, from the file they name (read now: it is at least as new as
+    // the records, its values being written before them), applied as they are read.
+    ResolveReferences(values, h, *L, std::move(refs), apply);
   }
   if (journal_records) *journal_records = n;
   return have_h5;
