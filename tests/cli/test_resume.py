@@ -53,6 +53,10 @@ SMOKE_MAP = os.path.join(SOURCE_DIR, "jobs", "smoke", "slip_map.ini")
 # The smoke map made slow enough to stop mid-run: 30000 points at rtol = atol = 1e-12, with
 # snapshots every 0.2 s (not part of the job's identity).
 SLOW_SETS = kill_test.DEFAULT_SETS
+# Runs that a test interrupts once their first points are journalled hand points over every
+# 512 (the default is 1 MB of payload, 9,363 points of this map, often most of such a run):
+# they still have most of their work ahead when the test signals them or fills the disk.
+SMALL_HANDOVERS = dict(os.environ, HOPSTAB_TEST_HANDOVER_POINTS="512")
 PENDING = -1
 
 
@@ -99,7 +103,7 @@ class ResumeTest(TempDirTest):
 
     def start_slow(self, out, *extra, threads=2):
         return popen(["run", SMOKE_MAP, "--threads", threads, "--quiet", "--output", out] +
-                     sets() + list(extra), cwd=self.dir)
+                     sets() + list(extra), cwd=self.dir, env=SMALL_HANDOVERS)
 
     def wait_progress(self, out, p, timeout=30):
         """Waits until some points are persisted (journal records), then freezes p with
@@ -291,7 +295,7 @@ class ResumeTest(TempDirTest):
     def test_kill_at_random_moments(self):
         # Hand-overs of 512 points (the default is 1 MB of payload, 9,363 points here, which
         # these short runs seldom reach before their kill): many stored batches per run.
-        handover = 512
+        handover = int(SMALL_HANDOVERS["HOPSTAB_TEST_HANDOVER_POINTS"])
         os.environ["HOPSTAB_TEST_HANDOVER_POINTS"] = str(handover)
         try:
             kt = kill_test.KillTest(BINARY, SMOKE_MAP, self.dir, SLOW_SETS, threads=2,
@@ -411,7 +415,7 @@ class ResumeTest(TempDirTest):
         out = os.path.join(mnt, "r.h5")
         p = subprocess.Popen([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
                               out] + sets(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                             text=True)
+                             text=True, env=SMALL_HANDOVERS)
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and p.poll() is None:
             if journal_records(out + ".journal") >= 256:
