@@ -274,17 +274,11 @@ double* ResultStore::BlockBuffer(std::uint64_t b) {
 }
 
 void ResultStore::ScatterValues(std::uint64_t i, const double* payload) {
-  if (!pooled_) {
-    for (size_t k = 0; k < field_size_.size(); ++k) {
-      std::copy_n(payload, field_size_[k], fields_[k] + i * field_size_[k]);
-      payload += field_size_[k];
-    }
-    return;
-  }
   constexpr std::uint64_t K = io::ResultImage::kBlockPoints;
-  double* buf = BlockBuffer(i / K);
+  double* buf = pooled_ ? BlockBuffer(i / K) : nullptr;
   for (size_t k = 0; k < field_size_.size(); ++k) {
-    std::copy_n(payload, field_size_[k], buf + InBuffer(k, i % K));
+    double* to = buf ? buf + InBuffer(k, i % K) : fields_[k] + i * field_size_[k];
+    std::copy_n(payload, field_size_[k], to);
     payload += field_size_[k];
   }
 }

@@ -56,7 +56,8 @@ SLOW_SETS = kill_test.DEFAULT_SETS
 # Runs that a test interrupts once their first points are journalled hand points over every
 # 512 (the default is 1 MB of payload, 9,363 points of this map, often most of such a run):
 # they still have most of their work ahead when the test signals them or fills the disk.
-SMALL_HANDOVERS = dict(os.environ, HOPSTAB_TEST_HANDOVER_POINTS="512")
+SMALL_HANDOVER = 512
+SMALL_HANDOVERS = dict(os.environ, HOPSTAB_TEST_HANDOVER_POINTS=str(SMALL_HANDOVER))
 PENDING = -1
 
 
@@ -295,7 +296,7 @@ class ResumeTest(TempDirTest):
     def test_kill_at_random_moments(self):
         # Hand-overs of 512 points (the default is 1 MB of payload, 9,363 points here, which
         # these short runs seldom reach before their kill): many stored batches per run.
-        handover = int(SMALL_HANDOVERS["HOPSTAB_TEST_HANDOVER_POINTS"])
+        handover = SMALL_HANDOVER
         os.environ["HOPSTAB_TEST_HANDOVER_POINTS"] = str(handover)
         try:
             kt = kill_test.KillTest(BINARY, SMOKE_MAP, self.dir, SLOW_SETS, threads=2,
