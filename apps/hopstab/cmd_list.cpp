@@ -221,7 +221,8 @@ std::string Reference() {
          "`integrator.rtol = 1e-6, 1e-8, 1e-10`, `model.KEY = uniform(a, b) UNIT`\n(random "
          "mode), or a list of choice words for an enumerated key. Axis values are checked "
          "against the\nkey's range and dimension. The last axis varies fastest (the "
-         "`stability` analysis' warm starts and\nboundaries run along it).\n\n";
+         "`stability` analysis' warm starts and\nboundaries run along it; with `boundaries = "
+         "2` also along the second-to-last).\n\n";
   out << "## [integrator]\n\n";
   MarkdownKeys(out, hybrid::IntegratorOptions::Table());
   out << "## [model]\n\n`name` is one of the models below; the other keys are the model's.\n\n";

@@ -87,8 +87,28 @@ class GridLine {
   // [analysis] axis of a cartesian grid, see AnalysisEntry::check_grid). A point that cannot
   // be built (a model refusing the parameters) gives kInvalidPoint without calling f.
   using PointFn = std::function<Status(const PointContext&)>;
-  virtual Status AtPosition(std::uint64_t k, const PointFn& f) = 0;
+  Status AtPosition(std::uint64_t k, const PointFn& f) { return AtIndex(LineStart() + k, f); }
   virtual Status AtValue(double v, const PointFn& f) = 0;
+  // Calls f with the context of grid point `index`, on this line or another one.
+  virtual Status AtIndex(std::uint64_t index, const PointFn& f) = 0;
+
+  // The cross axis: the grid's second-fastest axis (the rows of a 2-D map; stability's
+  // boundaries = 2). This point's neighbour along it is position Position() of the next
+  // line, which starts at LineStart() + Length(). False without one: a grid of fewer than two
+  // axes or not cartesian, or this point at the cross axis' last value.
+  virtual bool HasCrossNeighbour() const { return false; }
+  // The cross axis' SI value at this point's coordinate (d = 0) or its neighbour's (d = 1).
+  virtual double CrossValue(int d) const {
+    (void)d;
+    return 0.0;
+  }
+  // Calls f with the context of this point with the cross axis set to v (between grid
+  // values: boundary location; only for a numeric [model] or [analysis] cross axis).
+  virtual Status AtCrossValue(double v, const PointFn& f) {
+    (void)v;
+    (void)f;
+    return Status::Fail(Outcome::kInvalidPoint, "the grid has no cross axis");
+  }
 
   std::unique_ptr<LineScratch> scratch;
 };
@@ -99,6 +119,10 @@ struct FastAxis {
   std::string key;        // "model.r_vpp"; "" for a grid without axes
   bool numeric = false;   // a [model] or [analysis] key that takes any value between its grid
                           // values (not an enumerated or integer key, not [integrator])
+  // The same of the second-fastest (cross) axis; cross_key "" for a grid of fewer than two
+  // axes.
+  std::string cross_key;
+  bool cross_numeric = false;
 };
 
 // A point's output buffer seen through its fields: every write names its field and is
@@ -144,6 +168,10 @@ class Analysis {
   // field; per-clearance optimiser status codes) keep what they wrote up to a failure: where
   // the run ended is the result. Every other analysis is NaN in every field on failure.
   virtual bool KeepsPartialResults() const { return false; }
+  // Whole grid lines a scheduling chunk should span (0: no preference). An analysis that
+  // reuses a worker's work on the next line (stability's cross-axis boundaries) asks for
+  // chunks of several lines, so that most lines it looks ahead to are its own next ones.
+  virtual std::uint64_t PreferredChunkLines() const { return 0; }
 
  protected:
   // The analysis proper: fills `out` by field name. Slots not written stay NaN.

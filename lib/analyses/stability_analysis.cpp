@@ -11,28 +11,42 @@ LineOptions LineOptionsFrom(const ParamSet& p) {
   LineOptions o;
   o.warm = p.Get("warm_start") == 1.0;
   o.block = std::uint64_t(p.Get("warm_block"));
-  o.boundaries = p.Get("boundaries") == 1.0;
+  o.boundaries = p.Get("boundaries") >= 1.0;
+  o.cross = p.Get("boundaries") == 2.0;
   o.boundary = poincare::BoundaryOptions::FromParams(p);
   return o;
 }
 
-// Boundaries are located by moving the fastest axis between its grid values: it must be a
-// numeric [model] or [analysis] key of a cartesian grid.
+// Boundaries are located by moving the fastest axis (boundaries = 2: also the second-fastest)
+// between its grid values: each must be a numeric [model] or [analysis] key of a cartesian
+// grid.
 void CheckGrid(const ParamSet& base, const FastAxis& fast, const std::string& file) {
-  if (base.Get("boundaries") != 1.0) return;
+  const double b = base.Get("boundaries");
+  if (b == 0.0) return;
+  auto not_numeric = [](const std::string& which, const std::string& key) {
+    return which + " " + key +
+           " is not a numeric [model] or [analysis] key (enumerated, integer or [integrator])";
+  };
   std::string why;
   if (!fast.cartesian)
     why = "a zip or random grid has no grid lines";
   else if (fast.key.empty())
     why = "the grid has no axes";
   else if (!fast.numeric)
-    why = "the fastest axis " + fast.key +
-          " is not a numeric [model] or [analysis] key (enumerated, integer or [integrator])";
+    why = not_numeric("the fastest axis", fast.key);
+  else if (b == 2.0 && fast.cross_key.empty())
+    why = "the grid has one axis";
+  else if (b == 2.0 && !fast.cross_numeric)
+    why = not_numeric("the second-fastest axis", fast.cross_key);
   if (!why.empty())
     throw ConfigError(file, "analysis.boundaries",
-                      "boundaries = 1 needs a cartesian grid whose last (fastest) axis is a "
-                      "numeric model or analysis key: " +
-                          why + "; put such an axis last or set boundaries = 0");
+                      b == 1.0
+                          ? "boundaries = 1 needs a cartesian grid whose last (fastest) axis is a "
+                            "numeric model or analysis key: " +
+                                why + "; put such an axis last or set boundaries = 0"
+                          : "boundaries = 2 needs a cartesian grid whose last two axes are numeric "
+                            "model or analysis keys: " +
+                                why + "; put such axes last, or set boundaries = 1 or 0");
 }
 
 std::string Names(const models::Model& m, const std::vector<int>& idx) {
@@ -68,6 +82,18 @@ void CheckPin(const models::Model& probe, const ParamSet& base, const std::strin
                       "pin = " + chosen + " does not fix the neutral direction of model " +
                           probe.Name() + " at the [analysis] state; allowed: default, " +
                           Names(probe, ok));
+}
+// A located boundary between grid values x0 and x1 into the fields <prefix>offset, type,
+// eig_re, eig_im (NaN when none) and solves.
+void WriteBoundary(const poincare::Boundary& b, double x0, double x1, const std::string& prefix,
+                   const PointOutput& out) {
+  if (!std::isnan(b.value)) {
+    out[prefix + "offset"].Set((b.value - x0) / (x1 - x0));
+    out[prefix + "type"].Set(double(int(b.type)));
+    out[prefix + "eig_re"].Set(b.critical.real());
+    out[prefix + "eig_im"].Set(b.critical.imag());
+  }
+  out[prefix + "solves"].Set(b.evals);
 }
 }  // namespace
 
@@ -138,6 +164,22 @@ StabilityAnalysis::StabilityAnalysis(const models::Model& probe, const poincare:
     fields_.push_back(
         {"boundary_solves", "1", "fixed-point solves spent locating the boundary", {}});
   }
+  if (line_.cross) {
+    fields_.push_back({"boundary2_offset",
+                       "1",
+                       "stability boundary (lambda_max = 1) between this point and the next along "
+                       "the second-fastest axis (the grid's second-to-last), as the fraction of "
+                       "the way there (y + offset dy); NaN as boundary_offset",
+                       {}});
+    fields_.push_back({"boundary2_type", "1", "that boundary's type, coded as boundary_type", {}});
+    fields_.push_back({"boundary2_eig_re",
+                       "1",
+                       "the critical (largest effective) eigenvalue at that boundary, real part",
+                       {}});
+    fields_.push_back({"boundary2_eig_im", "1", "the critical eigenvalue, imaginary part", {}});
+    fields_.push_back(
+        {"boundary2_solves", "1", "fixed-point solves spent locating that boundary", {}});
+  }
 }
 
 Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
@@ -175,16 +217,17 @@ Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& ou
   out["stable"].Set(spec.lambda_max < 1.0 - opt_.stability_margin ? 1.0 : 0.0);
   if (line_.warm) out["newton_start"].Set(double(int(sp.start)));
   if (line_.boundaries && on_line) {
-    const poincare::Boundary b = BoundaryToRight(ctx, opt_, line_);
-    if (!std::isnan(b.value)) {
-      const std::uint64_t k = ctx.line->Position();
-      const double x0 = ctx.line->Value(k), x1 = ctx.line->Value(k + 1);
-      out["boundary_offset"].Set((b.value - x0) / (x1 - x0));
-      out["boundary_type"].Set(double(int(b.type)));
-      out["boundary_eig_re"].Set(b.critical.real());
-      out["boundary_eig_im"].Set(b.critical.imag());
+    const SolvedPoint own = sp;  // a copy: solving the neighbours may drop sp from the cache
+    const GridLine& line = *ctx.line;
+    if (line_.cross) {
+      const poincare::Boundary b = BoundaryAcross(ctx, own, opt_, line_);
+      WriteBoundary(b, line.HasCrossNeighbour() ? line.CrossValue(0) : 0.0,
+                    line.HasCrossNeighbour() ? line.CrossValue(1) : 1.0, "boundary2_", out);
     }
-    out["boundary_solves"].Set(b.evals);
+    const poincare::Boundary b = BoundaryToRight(ctx, own, opt_, line_);
+    const std::uint64_t k = line.Position();
+    WriteBoundary(b, line.Value(k), k + 1 < line.Length() ? line.Value(k + 1) : 1.0, "boundary_",
+                  out);
   }
   return Status::Ok();
 }
@@ -226,10 +269,12 @@ AnalysisEntry StabilityAnalysis::Entry() {
                                         "1: locate the stability boundary (lambda_max = 1) "
                                         "between neighbours along the fastest axis and its type "
                                         "(fold, period doubling, Neimark-Sacker): fields "
-                                        "boundary_*")
+                                        "boundary_*; 2: also along the second-fastest axis "
+                                        "(both axes of a 2-D map): fields boundary2_*, at "
+                                        "about 1/8 more fixed points (chunks of 8 grid lines)")
                             .Default(0)
                             .AtLeast(0)
-                            .AtMost(1)
+                            .AtMost(2)
                             .Integer());
             for (const ParamSpec& p : poincare::BoundaryOptions::Table()) t.push_back(p);
             return t;

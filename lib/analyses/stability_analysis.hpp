@@ -1,7 +1,8 @@
 // `stability`: fixed point of the return map (Newton, neutral directions pinned), its
 // Jacobian (exact or central differences), all eigenvalues, the effective ones, lambda_max
-// and a stable flag; optionally warm starts and stability boundaries along the grid's fastest
-// axis (stability_line.hpp). Usable with any model; the model declares its neutral directions.
+// and a stable flag; optionally warm starts along the grid's fastest axis and stability
+// boundaries along it and the second-fastest (stability_line.hpp). Usable with any model; the model
+// declares its neutral directions.
 #pragma once
 
 #include "analyses/analysis.hpp"
@@ -15,6 +16,9 @@ class StabilityAnalysis : public Analysis {
   StabilityAnalysis(const models::Model& probe, const poincare::NewtonOptions& opt,
                     const LineOptions& line);
   const std::vector<FieldSpec>& Fields() const override { return fields_; }
+  // Cross-axis boundaries look ahead to the next line: chunks of 8 lines solve about 1/8
+  // of the points twice instead of every point.
+  std::uint64_t PreferredChunkLines() const override { return line_.cross ? 8 : 0; }
 
  protected:
   Status Compute(const PointContext& ctx, const PointOutput& out) const override;

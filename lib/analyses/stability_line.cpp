@@ -12,14 +12,16 @@ std::vector<int> Pinned(const models::Model& m, double pin) {
   return {int(pin) - 1};
 }
 
-// The solved points of one line a worker holds (positions it solved or looked ahead to).
+// The solved points a worker holds, per line (by its start index): of the line it is on,
+// and of the next line along the cross axis, which it looks ahead to for boundaries = 2 and
+// usually reaches next (chunks of whole lines: PreferredChunkLines).
 struct StabilityLine : LineScratch {
   static constexpr char kTag = 0;
   const void* Tag() const override { return &kTag; }
-  std::uint64_t line_start = std::numeric_limits<std::uint64_t>::max();
-  std::map<std::uint64_t, SolvedPoint> solved;
+  std::map<std::uint64_t, std::map<std::uint64_t, SolvedPoint>> lines;
 };
 
+// The worker's cache, keeping only the lines this point may use: its own and the next one.
 StabilityLine& LineCache(GridLine& line) {
   LineScratch* sc = line.scratch.get();
   auto* c = sc && sc->Tag() == &StabilityLine::kTag ? static_cast<StabilityLine*>(sc) : nullptr;
@@ -27,22 +29,72 @@ StabilityLine& LineCache(GridLine& line) {
     line.scratch = std::make_unique<StabilityLine>();
     c = static_cast<StabilityLine*>(line.scratch.get());
   }
-  if (c->line_start != line.LineStart()) {
-    c->solved.clear();
-    c->line_start = line.LineStart();
-  }
+  const std::uint64_t own = line.LineStart(), next = own + line.Length();
+  for (auto it = c->lines.begin(); it != c->lines.end();)
+    it = it->first == own || it->first == next ? std::next(it) : c->lines.erase(it);
   return *c;
 }
 
-SolvedPoint SolveVia(GridLine& line, std::uint64_t k, const models::Vec* from,
+SolvedPoint SolveVia(GridLine& line, std::uint64_t index, const models::Vec* from,
                      const poincare::NewtonOptions& opt) {
   SolvedPoint r;
-  const Status st = line.AtPosition(k, [&](const PointContext& c) {
+  const Status st = line.AtIndex(index, [&](const PointContext& c) {
     r = SolvePoint(c, from, opt);
     return r.status;
   });
   if (!st.ok()) r.status = st;
   return r;
+}
+
+// The solved point at position k of the line starting at `start`, by the rule of
+// stability_line.hpp, from what `solved` (that line's cache) holds.
+const SolvedPoint& SolveAt(GridLine& line, std::map<std::uint64_t, SolvedPoint>& solved,
+                           std::uint64_t start, std::uint64_t k, const poincare::NewtonOptions& opt,
+                           const LineOptions& lo) {
+  if (auto it = solved.find(k); it != solved.end()) return it->second;
+  // Without warm starts a point depends on nothing else; with them, on the block's prefix:
+  // resume from the last position of this block the worker holds, else from the block start.
+  std::uint64_t from = k;
+  if (lo.warm) {
+    const std::uint64_t block_start = k - k % lo.block;
+    from = block_start;
+    auto it = solved.lower_bound(k);
+    if (it != solved.begin() && std::prev(it)->first >= block_start)
+      from = std::prev(it)->first + 1;
+  }
+  for (std::uint64_t j = from; j <= k; ++j) {
+    const SolvedPoint* prev = nullptr;
+    if (lo.warm && j % lo.block != 0) {
+      auto p = solved.find(j - 1);
+      if (p != solved.end() && p->second.status.ok()) prev = &p->second;
+    }
+    solved[j] = SolveVia(line, start + j, prev ? &prev->fp.s : nullptr, opt);
+  }
+  return solved.at(k);
+}
+
+// Locates the crossing between solved points a and b, the parameter moved from va to vb by
+// `at` (AtValue or AtCrossValue). Each solve inside the bracket starts from the last fixed
+// point found (a's first): the sequence of solves is a function of the two neighbours only.
+poincare::Boundary Locate(const SolvedPoint& a, const SolvedPoint& b, double va, double vb,
+                          const std::function<Status(double, const GridLine::PointFn&)>& at,
+                          const poincare::NewtonOptions& opt, const LineOptions& lo) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const poincare::BoundarySample sa = a.Sample(), sb = b.Sample();
+  if (!poincare::Crosses(sa, sb, lo.boundary))
+    return {kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
+  models::Vec last = a.fp.s;
+  auto solve = [&](double v) {
+    SolvedPoint s;
+    const Status st = at(v, [&](const PointContext& c) {
+      s = SolvePoint(c, &last, opt);
+      return s.status;
+    });
+    if (!st.ok()) s.status = st;
+    if (s.status.ok()) last = s.fp.s;
+    return s.Sample();
+  };
+  return poincare::LocateBoundary(va, sa, vb, sb, solve, lo.boundary);
 }
 }  // namespace
 
@@ -102,59 +154,39 @@ SolvedPoint SolvePoint(const PointContext& ctx, const models::Vec* from,
 const SolvedPoint& SolveOnLine(const PointContext& ctx, std::uint64_t k,
                                const poincare::NewtonOptions& opt, const LineOptions& lo) {
   GridLine& line = *ctx.line;
-  StabilityLine& cache = LineCache(line);
-  if (auto it = cache.solved.find(k); it != cache.solved.end()) return it->second;
-  // Without warm starts a point depends on nothing else; with them, on the block's prefix:
-  // resume from the last position of this block the worker holds, else from the block start.
-  std::uint64_t from = k;
-  if (lo.warm) {
-    const std::uint64_t block_start = k - k % lo.block;
-    from = block_start;
-    auto it = cache.solved.lower_bound(k);
-    if (it != cache.solved.begin() && std::prev(it)->first >= block_start)
-      from = std::prev(it)->first + 1;
-  }
-  for (std::uint64_t j = from; j <= k; ++j) {
-    const SolvedPoint* prev = nullptr;
-    if (lo.warm && j % lo.block != 0) {
-      auto p = cache.solved.find(j - 1);
-      if (p != cache.solved.end() && p->second.status.ok()) prev = &p->second;
-    }
-    SolvedPoint s = SolveVia(line, j, prev ? &prev->fp.s : nullptr, opt);
-    cache.solved[j] = std::move(s);
-  }
+  auto& solved = LineCache(line).lines[line.LineStart()];
+  const SolvedPoint& r = SolveAt(line, solved, line.LineStart(), k, opt, lo);
   // Keep what the next positions can use: this one (the next point's warm start) and any
   // look-ahead beyond it.
-  cache.solved.erase(cache.solved.begin(), cache.solved.lower_bound(k));
-  return cache.solved.at(k);
+  solved.erase(solved.begin(), solved.lower_bound(k));
+  return r;
 }
 
-poincare::Boundary BoundaryToRight(const PointContext& ctx, const poincare::NewtonOptions& opt,
-                                   const LineOptions& lo) {
+poincare::Boundary BoundaryToRight(const PointContext& ctx, const SolvedPoint& a,
+                                   const poincare::NewtonOptions& opt, const LineOptions& lo) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  poincare::Boundary none{kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
   GridLine& line = *ctx.line;
   const std::uint64_t k = line.Position();
-  if (k + 1 >= line.Length()) return none;
-  // Copies: solving k + 1 may drop k from the cache (the cache keeps positions >= k + 1).
-  const SolvedPoint a = SolveOnLine(ctx, k, opt, lo);
+  if (k + 1 >= line.Length()) return {kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
   const SolvedPoint& b = SolveOnLine(ctx, k + 1, opt, lo);
-  const poincare::BoundarySample sa = a.Sample(), sb = b.Sample();
-  if (!poincare::Crosses(sa, sb, lo.boundary)) return none;
-  // Each solve inside the bracket starts from the last fixed point found (the bracket's left
-  // end first): the sequence of solves is a function of the two neighbours only.
-  models::Vec last = a.fp.s;
-  auto solve = [&](double v) {
-    SolvedPoint s;
-    const Status st = line.AtValue(v, [&](const PointContext& c) {
-      s = SolvePoint(c, &last, opt);
-      return s.status;
-    });
-    if (!st.ok()) s.status = st;
-    if (s.status.ok()) last = s.fp.s;
-    return s.Sample();
-  };
-  return poincare::LocateBoundary(line.Value(k), sa, line.Value(k + 1), sb, solve, lo.boundary);
+  return Locate(
+      a, b, line.Value(k), line.Value(k + 1),
+      [&](double v, const GridLine::PointFn& f) { return line.AtValue(v, f); }, opt, lo);
+}
+
+poincare::Boundary BoundaryAcross(const PointContext& ctx, const SolvedPoint& a,
+                                  const poincare::NewtonOptions& opt, const LineOptions& lo) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  GridLine& line = *ctx.line;
+  if (!line.HasCrossNeighbour()) return {kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
+  const std::uint64_t k = line.Position();
+  // The next line's point by the same rule as when that line is evaluated: its cache keeps
+  // every position, for when the worker gets there.
+  const std::uint64_t next = line.LineStart() + line.Length();
+  const SolvedPoint& b = SolveAt(line, LineCache(line).lines[next], next, k, opt, lo);
+  return Locate(
+      a, b, line.CrossValue(0), line.CrossValue(1),
+      [&](double v, const GridLine::PointFn& f) { return line.AtCrossValue(v, f); }, opt, lo);
 }
 
 }  // namespace hopstab::analyses

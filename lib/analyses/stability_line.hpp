@@ -1,6 +1,7 @@
 // The stability analysis' per-point solve and what it carries along a grid line (issue 17):
 // warm starts from the neighbour's fixed point in fixed blocks of the fastest axis, and the
-// stability boundary between a point and its right neighbour.
+// stability boundaries between a point and its right neighbour, and its neighbour on the next
+// line along the cross axis.
 //
 // The rule that makes warm starts deterministic: position p of a line (GridLine) starts Newton
 // from the job's guess when p % block == 0 or position p - 1 has no fixed point, else from
@@ -43,7 +44,8 @@ SolvedPoint SolvePoint(const PointContext& ctx, const models::Vec* from,
 struct LineOptions {
   bool warm = false;         // warm_start = neighbour
   std::uint64_t block = 16;  // warm_block
-  bool boundaries = false;
+  bool boundaries = false;   // boundaries >= 1: along the fastest axis
+  bool cross = false;        // boundaries = 2: also along the cross (second-fastest) axis
   poincare::BoundaryOptions boundary;
 };
 
@@ -51,8 +53,15 @@ struct LineOptions {
 const SolvedPoint& SolveOnLine(const PointContext& ctx, std::uint64_t k,
                                const poincare::NewtonOptions& opt, const LineOptions& lo);
 
-// The boundary between ctx's point and its right neighbour (value NaN when none).
-poincare::Boundary BoundaryToRight(const PointContext& ctx, const poincare::NewtonOptions& opt,
-                                   const LineOptions& lo);
+// The boundary between ctx's point, solved as `own` (SolveOnLine; a copy, not a reference
+// into the cache, which solving the neighbours may drop), and its right neighbour (value NaN
+// when none).
+poincare::Boundary BoundaryToRight(const PointContext& ctx, const SolvedPoint& own,
+                                   const poincare::NewtonOptions& opt, const LineOptions& lo);
+
+// The same between ctx's point and its neighbour along the cross axis (the same position of
+// the next line), that neighbour solved by the same rule as when its own line is evaluated.
+poincare::Boundary BoundaryAcross(const PointContext& ctx, const SolvedPoint& own,
+                                  const poincare::NewtonOptions& opt, const LineOptions& lo);
 
 }  // namespace hopstab::analyses

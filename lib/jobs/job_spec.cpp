@@ -354,8 +354,10 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     job.max_points = PositiveInteger(*e, "job.max_points", 1, 1e12);
   if (const IniEntry* e = doc.Find("job", "max_result_bytes"))
     job.max_result_bytes = PositiveInteger(*e, "job.max_result_bytes", 1, 1.8e19);
-  if (const IniEntry* e = doc.Find("job", "chunk"))
+  if (const IniEntry* e = doc.Find("job", "chunk")) {
     job.chunk = PositiveInteger(*e, "job.chunk", 1, 1e6);
+    job.chunk_given = true;
+  }
   if (const IniEntry* e = doc.Find("job", "journal_sync_seconds"))
     job.journal_sync_seconds = PositiveSeconds(*e, "job.journal_sync_seconds");
   if (const IniEntry* e = doc.Find("job", "snapshot_seconds"))
@@ -500,12 +502,19 @@ JobSpec LoadJob(const std::string& path, const std::vector<std::string>& overrid
     // What the analysis may need of the grid's fastest axis (stability's boundaries).
     analyses::FastAxis fast;
     fast.cartesian = job.grid.mode == GridMode::kCartesian;
-    if (!job.grid.axes.empty()) {
-      const Axis& last = job.grid.axes.back();
-      fast.key = last.key;
+    auto numeric = [&](const Axis& a) {
       const ParamSpec* spec =
-          last.section == "integrator" ? nullptr : FindParam(*table_of(last.section), last.name);
-      fast.numeric = spec && spec->choices.empty() && !spec->integer;
+          a.section == "integrator" ? nullptr : FindParam(*table_of(a.section), a.name);
+      return spec && spec->choices.empty() && !spec->integer;
+    };
+    const auto& axes = job.grid.axes;
+    if (!axes.empty()) {
+      fast.key = axes.back().key;
+      fast.numeric = numeric(axes.back());
+    }
+    if (axes.size() >= 2) {
+      fast.cross_key = axes[axes.size() - 2].key;
+      fast.cross_numeric = numeric(axes[axes.size() - 2]);
     }
     job.analysis->check_grid(job.analysis_params, fast, path);
   }

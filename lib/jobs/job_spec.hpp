@@ -37,6 +37,7 @@ struct JobSpec {
   double journal_sync_seconds = 1.0;  // fsync the journal at most this often
   double snapshot_seconds = 60.0;     // rewrite the HDF5 snapshot at most this often
   std::uint64_t chunk = 64;           // points per scheduling chunk
+  bool chunk_given = false;           // [job] chunk written (else the analysis may ask more)
 
   const models::ModelEntry* model = nullptr;
   const analyses::AnalysisEntry* analysis = nullptr;

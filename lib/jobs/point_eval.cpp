@@ -61,6 +61,11 @@ class JobEvaluator : public PointEvaluator, public analyses::GridLine {
     const auto& axes = job.grid.axes;
     line_length_ = job.grid.mode == GridMode::kCartesian ? (axes.empty() ? 1 : axes.back().Count())
                                                          : job.grid.Size();
+    // The cross axis (the second-fastest) of a cartesian grid of two axes or more.
+    if (job.grid.mode == GridMode::kCartesian && axes.size() >= 2) {
+      cross_axis_ = axes.size() - 2;
+      cross_count_ = axes[cross_axis_].Count();
+    }
   }
 
   Outcome Evaluate(std::uint64_t index, double* payload) override {
@@ -103,22 +108,39 @@ class JobEvaluator : public PointEvaluator, public analyses::GridLine {
     return job_.grid.axes.empty() ? 0.0
                                   : job_.grid.Value(LineStart() + k, job_.grid.axes.size() - 1);
   }
-  Status AtPosition(std::uint64_t k, const PointFn& f) override {
-    const std::uint64_t index = LineStart() + k;
+  Status AtIndex(std::uint64_t index, const PointFn& f) override {
     if (index == index_) return f(Context(main_, index));
-    return AtPoint(index, std::nullopt, f);
+    return AtPoint(index, {}, f);
   }
-  Status AtValue(double v, const PointFn& f) override { return AtPoint(index_, v, f); }
+  Status AtValue(double v, const PointFn& f) override {
+    return AtPoint(index_, Override{job_.grid.axes.size() - 1, v}, f);
+  }
+  bool HasCrossNeighbour() const override {
+    return cross_count_ > 1 && (index_ / line_length_) % cross_count_ + 1 < cross_count_;
+  }
+  double CrossValue(int d) const override {
+    return job_.grid.Value(index_ + std::uint64_t(d) * line_length_, cross_axis_);
+  }
+  Status AtCrossValue(double v, const PointFn& f) override {
+    if (cross_count_ == 0) return GridLine::AtCrossValue(v, f);
+    return AtPoint(index_, Override{cross_axis_, v}, f);
+  }
 
  private:
-  // Sets p's parameters to point `index`'s (the fastest axis to `fast` when given) and builds
-  // its model if its inputs changed. Throws ConfigError when the model refuses them.
-  void Prepare(PointState& p, std::uint64_t index, std::optional<double> fast) {
+  // One axis set to a value between its grid values (boundary location).
+  struct Override {
+    size_t axis;
+    double value;
+  };
+
+  // Sets p's parameters to point `index`'s (one axis overridden when given) and builds its
+  // model if its inputs changed. Throws ConfigError when the model refuses them.
+  void Prepare(PointState& p, std::uint64_t index, std::optional<Override> set) {
     p.key.clear();  // reused: no allocation per point
     const size_t n = job_.grid.axes.size();
     for (size_t a = 0; a < n; ++a) {
       const Axis& ax = job_.grid.axes[a];
-      const double v = fast && a + 1 == n ? *fast : job_.grid.Value(index, a);
+      const double v = set && set->axis == a ? set->value : job_.grid.Value(index, a);
       if (ax.section == "model") {
         p.model_params.Set(ax.name, v);
         p.key.push_back(v);
@@ -148,9 +170,9 @@ class JobEvaluator : public PointEvaluator, public analyses::GridLine {
                                   static_cast<analyses::GridLine*>(this)};
   }
 
-  Status AtPoint(std::uint64_t index, std::optional<double> fast, const PointFn& f) {
+  Status AtPoint(std::uint64_t index, std::optional<Override> set, const PointFn& f) {
     try {
-      Prepare(other_, index, fast);
+      Prepare(other_, index, set);
     } catch (const ConfigError& e) {
       other_.model.reset();
       return Status::Fail(Outcome::kInvalidPoint, e.what());
@@ -184,6 +206,8 @@ class JobEvaluator : public PointEvaluator, public analyses::GridLine {
   PointState other_;  // its neighbours and in-between values (GridLine)
   std::uint64_t index_ = 0;
   std::uint64_t line_length_ = 1;
+  size_t cross_axis_ = 0;
+  std::uint64_t cross_count_ = 0;                    // 0: no cross axis
   const double* wall_time_max_;                      // the cap per point [s]
   std::vector<std::pair<size_t, size_t>> segments_;  // per layout field: (analysis offset, size)
   std::vector<double> scratch_;

@@ -205,6 +205,12 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   SweepOptions sw;
   sw.threads = threads;
   sw.chunk = job.chunk;
+  // Chunks of whole lines where the analysis reuses its look-ahead to the next line, yet at
+  // least four per thread (a [job] chunk written in the job is kept as written).
+  if (const std::uint64_t lines = analysis->PreferredChunkLines();
+      lines && !job.chunk_given && job.grid.mode == GridMode::kCartesian && !job.grid.axes.empty())
+    sw.chunk = std::max(sw.chunk, std::min(lines * job.grid.axes.back().Count(),
+                                           todo.size() / (4 * std::uint64_t(threads))));
   // Tests: hand-overs of this many points, so that the kill test's short runs store many
   // batches each, as long runs do (tests/cli/test_resume.py).
   if (const char* h = std::getenv("HOPSTAB_TEST_HANDOVER_POINTS"))

@@ -14,7 +14,8 @@ module's fits() refuses the grid):
 lambda-like fields (lambda_max, *_lmax) use a logarithmic diverging scale centred on 1 (blue
 stable, red unstable) and the lambda = 1 contour where neighbouring computed points straddle 1;
 a stability job with `boundaries = 1` also gets its located boundaries as markers by type on
-heat maps whose x or y axis is the grid's fastest axis (figlib/boundaries.py).
+heat maps whose x or y axis is the grid's fastest axis, and with `boundaries = 2` those along
+the second-fastest axis too (figlib/boundaries.py).
 Shard files draw the other shards' points as "not in this shard"; pending points are left
 white and counted. Axes in the job's written units, enumerated axes by choice name.
 
@@ -290,13 +291,13 @@ def draw(h5file, out_png, fields=None):
     st2 = st.squeeze(axis=squeeze) if squeeze else st
     vals = [v.squeeze(axis=squeeze) if squeeze else v for _, v, _, _ in flds]
     vaxes = [dict(axs[i]) for i in vary]
-    # Located boundaries (crossing positions along the fastest axis, in its written unit),
-    # squeezed and sorted with the fields.
-    extra = _boundary_arrays(f, axs, vary)
-    if extra is not None:
-        extra = [v.squeeze(axis=squeeze) if squeeze else v for v in extra]
-    vaxes, vals, st2 = _sorted_axes(vaxes, vals + (extra or []), st2)
-    bnd = tuple(vals[len(flds):]) if extra is not None else None
+    # Located boundaries (crossing positions along the fastest axis, and with boundaries = 2
+    # the second-fastest, in the axis' written unit), squeezed and sorted with the fields.
+    dirs = _boundary_arrays(f, axs, vary)
+    extra = [v.squeeze(axis=squeeze) if squeeze else v for _, p, k in dirs for v in (p, k)]
+    vaxes, vals, st2 = _sorted_axes(vaxes, vals + extra, st2)
+    bnd = [(vary.index(g), vals[len(flds) + 2 * n], vals[len(flds) + 2 * n + 1])
+           for n, (g, _, _) in enumerate(dirs)] or None
     vals = vals[:len(flds)]
     flds = [(l, v, u, n) for (l, _, u, n), v in zip(flds, vals)]
     if not vaxes:
@@ -307,20 +308,28 @@ def draw(h5file, out_png, fields=None):
 
 
 def _boundary_arrays(f, axs, vary):
-    """(crossing position in the fastest axis' written unit, type code), grid-shaped, or None
-    when the file has no boundaries or its fastest axis is not drawn as an increasing axis."""
-    if not bd.has_boundaries(f) or not axs or len(axs) - 1 not in vary:
-        return None
-    fast = axs[-1]
-    w = np.asarray(fast["values"], float)
-    if fast["labels"] or w.size < 2 or not np.all(np.diff(w) > 0):
-        return None
-    off = f["/results/boundary_offset"][()]
-    kind = f["/results/boundary_type"][()]
-    c = np.arange(w.size)
-    nxt = np.minimum(c + 1, w.size - 1)
-    x = w[c] + off * (w[nxt] - w[c])  # broadcast over the last (fastest) dimension
-    return [np.where(np.isfinite(off), x, np.nan), np.where(np.isfinite(off), kind, np.nan)]
+    """Per located boundary direction (the fastest axis; with boundaries = 2 also the
+    second-fastest): (grid axis, crossing position in that axis' written unit, type code),
+    grid-shaped; none for an axis not drawn as an increasing axis."""
+    out = []
+    for g, prefix, present in ((len(axs) - 1, "boundary_", bd.has_boundaries(f)),
+                               (len(axs) - 2, "boundary2_", bd.has_cross(f))):
+        if not present or g < 0 or g not in vary:
+            continue
+        w = np.asarray(axs[g]["values"], float)
+        if axs[g]["labels"] or w.size < 2 or not np.all(np.diff(w) > 0):
+            continue
+        off = f["/results/" + prefix + "offset"][()]
+        kind = f["/results/" + prefix + "type"][()]
+        c = np.arange(w.size)
+        shape = [1] * off.ndim
+        shape[g] = w.size
+        lo = w[c].reshape(shape)
+        hi = w[np.minimum(c + 1, w.size - 1)].reshape(shape)
+        pos = lo + off * (hi - lo)  # broadcast along axis g
+        out.append((g, np.where(np.isfinite(off), pos, np.nan),
+                    np.where(np.isfinite(off), kind, np.nan)))
+    return out
 
 
 def _finish(fig, f, what, out_png, width):
@@ -453,9 +462,8 @@ def _maps(f, out_png, vaxes, flds, st, what, bnd=None):
             if _lambda_like(name):
                 _contour1(ax, xpos, ypos, z, s)
                 if bnd is not None and name == "lambda_max":
-                    _boundary_markers(ax, sl(bnd[0], r, c), sl(bnd[1], r, c), xpos, ypos,
-                                      fast_is_y=iy == len(vaxes) - 1,
-                                      fast_is_x=ix == len(vaxes) - 1, legend=pi == 0)
+                    _boundary_markers(ax, [(d, sl(p, r, c), sl(k, r, c)) for d, p, k in bnd],
+                                      xpos, ypos, ix, iy, legend=pi == 0)
             head = []
             if r is not None:
                 head.append(f"{vaxes[row_axis]['name']} = {hh.axis_value_text(vaxes[row_axis], r)}")
@@ -474,19 +482,21 @@ def _maps(f, out_png, vaxes, flds, st, what, bnd=None):
     _finish(fig, f, what, out_png, width)
 
 
-def _boundary_markers(ax, bx, bt, xpos, ypos, fast_is_y, fast_is_x, legend):
-    """Markers at the located boundaries of one panel (bx, bt: [y, x] like the map)."""
-    if not (fast_is_x or fast_is_y):
-        return
-    shown = False
-    for t in sorted(bd.STYLE):
-        rows, cols = np.nonzero(bt == t)
-        if not rows.size:
+def _boundary_markers(ax, dirs, xpos, ypos, ix, iy, legend):
+    """Markers at the located boundaries of one panel: per direction (the drawn axis it runs
+    along, positions, types; [y, x] like the map)."""
+    shown = set()
+    for d, bx, bt in dirs:
+        if d not in (ix, iy):
             continue
-        xs = xpos[cols] if fast_is_y else bx[rows, cols]
-        ys = bx[rows, cols] if fast_is_y else ypos[rows]
-        bd.draw(ax, xs, ys, t, size=14 if rows.size < 200 else 5)
-        shown = True
+        for t in sorted(bd.STYLE):
+            rows, cols = np.nonzero(bt == t)
+            if not rows.size:
+                continue
+            xs = xpos[cols] if d == iy else bx[rows, cols]
+            ys = bx[rows, cols] if d == iy else ypos[rows]
+            bd.draw(ax, xs, ys, t, size=14 if rows.size < 200 else 5, labelled=t not in shown)
+            shown.add(t)
     if legend and shown:
         ax.legend(loc="best", fontsize=7, framealpha=0.8)
 

@@ -3,8 +3,8 @@
 draw(h5file, out_png): reads /results/lambda_max and /results/status of a `stability` job on
 the `tslip` model whose grid has the axes model.k_tilde (optional), model.mu, model.r_vpp.
 Unstable points (lambda_max >= 1) are drawn in grey, failed points in white. With
-`boundaries = 1` (issue 17) the located stability boundaries are drawn over the map, one
-marker per crossing by type (fold, period doubling, Neimark-Sacker; figlib/boundaries.py);
+`boundaries = 1` (issue 17) the located stability boundaries along r_VPP are drawn over the
+map (with `boundaries = 2` also those along mu), one marker per crossing by type (fold, period doubling, Neimark-Sacker; figlib/boundaries.py);
 without them, the lambda_max = 1 contour of the grid values.
 """
 import matplotlib
@@ -61,6 +61,8 @@ def draw(h5file, out_png):
     # Boundaries need r_vpp as the fastest axis (the crossing lies along it).
     bnd = bd.points(f, rv) if bd.has_boundaries(f) and order == [0, 1, 2][:len(order)] \
         and keys[-1].split(".")[-1] == "r_vpp" else None
+    # With boundaries = 2 also those along mu (the second-fastest axis).
+    across = bd.points_across(f, mu) if bnd is not None and bd.has_cross(f) else {}
     fig, axs = plt.subplots(1, n, figsize=(4.2 * n + 1, 4.6), squeeze=False, sharey=True)
     # The file's own values: the held apex height, the rest marked as Newton's guess; room for
     # the title's lines above the panels' own titles.
@@ -78,8 +80,9 @@ def draw(h5file, out_png):
         z = np.where(status[i] == 0, lam[i], np.nan)
         pc = ax.pcolormesh(rv, mu, np.ma.masked_invalid(z), cmap=cmap, vmin=vmin, vmax=1.0,
                            shading="nearest")
-        # The lambda_max = 1 contour of the grid values; the located boundaries on top (only
-        # where a boundary crosses a line of the fastest axis: one parallel to it shows few).
+        # The lambda_max = 1 contour of the grid values; the located boundaries on top (with
+        # boundaries = 1 only those crossing a line of the fastest axis, r_VPP: one parallel
+        # to it shows few; boundaries = 2 adds those crossing the mu lines).
         ax.contour(rv, mu, np.nan_to_num(z, nan=2.0), levels=[1.0], colors="k",
                    linewidths=0.8 if bnd is None else 0.4)
         if bnd is not None:
@@ -87,6 +90,11 @@ def draw(h5file, out_png):
                 # idx: (k, mu) indices, or (mu,) without a k_tilde axis.
                 here = idx[0] == i if len(idx) == 2 else np.ones(len(x), bool)
                 bd.draw(ax, x[here], mu[idx[-1][here]], t, size=4 if len(x) > 500 else 12)
+            for t, (y, idx) in across.items():
+                # idx: (k, r_vpp) indices, or (r_vpp,) without a k_tilde axis.
+                here = idx[0] == i if len(idx) == 2 else np.ones(len(y), bool)
+                bd.draw(ax, rv[idx[-1][here]], y[here], t, size=4 if len(y) > 500 else 12,
+                        labelled=t not in bnd)
             if i == 0 and bnd:
                 ax.legend(loc="lower right", fontsize=7, markerscale=2, framealpha=0.8)
         ax.set_xlabel("r_VPP [m]")

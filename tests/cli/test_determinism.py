@@ -92,16 +92,19 @@ class DeterminismTest(TempDirTest):
         with h5py.File(ref, "r") as f:
             start = f["results/newton_start"][...]
             kinds = f["results/boundary_type"][...]
+            across = f["results/boundary2_type"][...]
         # The job exercises what it is meant to: warm starts inside blocks, guesses at the
-        # block starts (every 4th gamma), and located boundaries.
+        # block starts (every 4th gamma), and located boundaries along both axes (the ones
+        # across lines from the look-ahead to the next line).
         self.assertTrue((start[:, 0::4] == 0).all(), start)
         self.assertTrue((start[:, 1::4] >= 1).all(), start)
         self.assertGreater(int((kinds == kinds).sum()), 0, "no boundary located")
-        for chunk in (1, 3, 5):
-            out = self.path("warm.chunk%d.h5" % chunk)
-            self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", out,
-                         "--set", "job.chunk=%d" % chunk])
-            self.same(out, ref, "chunk %d on 2 threads" % chunk)
+        self.assertGreater(int((across == across).sum()), 0, "no boundary located across")
+        for chunk in (1, 3, 5, None):  # None: the analysis' chunks of whole lines
+            out = self.path("warm.chunk%s.h5" % chunk)
+            self.run_ok(["run", job, "--threads", 2, "--quiet", "--output", out] +
+                        ([] if chunk is None else ["--set", "job.chunk=%d" % chunk]))
+            self.same(out, ref, "chunk %s on 2 threads" % chunk)
         shards = []
         for i in (1, 2, 3):
             s = self.path("warm.shard%d.h5" % i)

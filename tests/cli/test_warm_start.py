@@ -42,8 +42,8 @@ def slip_stability(grid, analysis="", integrator=""):
         """).format(cfg=SLIP_CONFIG, grid=grid, analysis=analysis, integrator=integrator)
 
 
-def tslip_line(r_vpp, analysis=""):
-    """Trunk-SLIP Fig. 2 at k~ = 10, mu = 0.4 along r_VPP (jobs/tslip_fig2.ini's settings)."""
+def tslip_job(grid, analysis="", model="mu = 0.4"):
+    """Trunk-SLIP Fig. 2 at k~ = 10 (jobs/tslip_fig2.ini's settings) over `grid`."""
     return textwrap.dedent("""\
         [job]
         name = warmtest_tslip
@@ -52,9 +52,9 @@ def tslip_line(r_vpp, analysis=""):
         name = tslip
         include = {cfg}
         k_tilde = 10
-        mu = 0.4
+        {model}
         [grid]
-        model.r_vpp = {r} m
+        {grid}
         [analysis]
         y = 1.125 m
         phi = 90 deg
@@ -64,7 +64,12 @@ def tslip_line(r_vpp, analysis=""):
         [integrator]
         rtol = 1e-10
         atol = 1e-10
-        """).format(cfg=TSLIP_CONFIG, r=r_vpp, analysis=analysis)
+        """).format(cfg=TSLIP_CONFIG, grid=grid, analysis=analysis, model=model)
+
+
+def tslip_line(r_vpp, analysis=""):
+    """Along r_VPP at mu = 0.4."""
+    return tslip_job("model.r_vpp = %s m" % r_vpp, analysis)
 
 
 def results(path):
@@ -151,6 +156,46 @@ class WarmStartTest(TempDirTest):
                 self.assertLess(re, 0)
                 self.assertEqual(im, 0)
 
+    def test_boundaries_across_lines_match_a_fine_grid_and_the_transposed_grid(self):
+        # At k~ = 10 and small r_VPP the stable region ends at mu ~ 0.54 by a fold (Fig. 2's
+        # upper edge), a boundary that runs along r_VPP: boundaries = 2 locates it between
+        # the mu lines.
+        mu = np.linspace(0.50, 0.58, 5)
+        rv = [0.03, 0.06]
+        both = self.run_job(tslip_job("model.mu = linspace(0.50, 0.58, 5)\n"
+                                      "model.r_vpp = 0.03, 0.06 m", "boundaries = 2", ""),
+                            "across")
+        self.assertEqual(both["boundary2_offset"].shape, (5, 2))
+        self.assertTrue(np.isnan(both["boundary2_offset"][-1]).all())  # no next line
+        found = np.argwhere(np.isfinite(both["boundary2_offset"]))
+        self.assertEqual(len(found), 2, both["boundary2_offset"])  # one per r_VPP column
+        # The same crossings by the other code path: mu the fastest axis, boundaries = 1.
+        tr = self.run_job(tslip_job("model.r_vpp = 0.03, 0.06 m\n"
+                                    "model.mu = linspace(0.50, 0.58, 5)", "boundaries = 1", ""),
+                          "transposed")
+        for i, j in found:
+            y = mu[i] + both["boundary2_offset"][i, j] * (mu[i + 1] - mu[i])
+            self.assertEqual(int(both["boundary2_type"][i, j]), 1)  # a fold
+            eig = complex(both["boundary2_eig_re"][i, j], both["boundary2_eig_im"][i, j])
+            self.assertAlmostEqual(eig.real, 1.0, delta=1e-6)
+            self.assertAlmostEqual(tr["boundary_offset"][j, i], both["boundary2_offset"][i, j],
+                                   delta=1e-6)
+            self.assertEqual(tr["boundary_type"][j, i], both["boundary2_type"][i, j])
+            # Plain fixed points on a fine line across the cell (no bisection, no warm starts).
+            fine = self.run_job(tslip_job("model.mu = linspace(%r, %r, 101)" % (mu[i], mu[i + 1]),
+                                          model="r_vpp = %r m" % rv[j]), "fine%d" % j)
+            g = fine["lambda_max"] - 1
+            self.assertTrue((fine["status"] == 0).all())
+            cells = np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:]))
+            self.assertEqual(len(cells), 1, g)
+            yf = np.linspace(mu[i], mu[i + 1], 101)
+            self.assertGreaterEqual(y, yf[cells[0]])
+            self.assertLessEqual(y, yf[cells[0] + 1])
+            # Beside the crossing the critical eigenvalue is real and near +1.
+            k = cells[0] + 1 if g[cells[0] + 1] > 0 else cells[0]
+            self.assertEqual(fine["eig_eff_im"][k, 0], 0)
+            self.assertGreater(fine["eig_eff_re"][k, 0], 0.99)
+
     def test_integrator_axis_matches_separate_runs(self):
         grid = "integrator.rtol = 1e-6, 1e-9\nmodel.theta_td = 112, 116 deg"
         both = self.run_job(slip_stability(grid, integrator="atol = 1e-12"), "axis")
@@ -193,6 +238,13 @@ class WarmStartTest(TempDirTest):
         self.refused(slip_stability("model.theta_td = 112, 116 deg\nintegrator.rtol = 1e-6, 1e-8",
                                     "boundaries = 1"),
                      "analysis.boundaries", r"integrator.rtol.*not a numeric")
+        self.refused(slip_stability("model.gamma = 20, 30", "boundaries = 2"),
+                     "analysis.boundaries", r"boundaries = 2 .* one axis")
+        self.refused(slip_stability("integrator.rtol = 1e-6, 1e-8\nmodel.gamma = 20, 30",
+                                    "boundaries = 2"),
+                     "analysis.boundaries", r"second-fastest axis integrator.rtol")
+        self.refused(slip_stability("model.gamma = 20, 30", "boundaries = 3"),
+                     "analysis.boundaries", r"2")
         self.refused(slip_stability("integrator.rtol = 0, 1e-8"), "grid.integrator.rtol",
                      r"\(0, 1\)")
         self.refused(slip_stability("integrator.rtoll = 1e-6"), "grid.integrator.rtoll",

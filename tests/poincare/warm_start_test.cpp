@@ -42,18 +42,25 @@ class Logistic : public models::Model {
 
 double R(std::uint64_t k) { return 2.25 + 0.1 * double(k); }  // 3 between k = 7 and 8
 
-// A line of ten points; AtPosition builds the point's model and [analysis] values afresh, as
-// the job's evaluator does.
+// A grid of `rows` lines of ten points: r = R(j) + 0.3 row at position j of line `row`, the
+// row being the cross axis' value. AtIndex builds the point's model and [analysis] values
+// afresh, as the job's evaluator does.
 class Line : public GridLine {
  public:
-  std::uint64_t k = 0;
+  std::uint64_t k = 0, row = 0, rows = 1;
   int solves = 0;
-  std::uint64_t LineStart() const override { return 100; }
+  double Rate(std::uint64_t j) const { return R(j) + 0.3 * double(row); }
+  std::uint64_t LineStart() const override { return 100 + 10 * row; }
   std::uint64_t Position() const override { return k; }
   std::uint64_t Length() const override { return 10; }
   double Value(std::uint64_t j) const override { return R(j); }
-  Status AtPosition(std::uint64_t j, const PointFn& f) override { return At(R(j), f); }
-  Status AtValue(double v, const PointFn& f) override { return At(v, f); }
+  Status AtIndex(std::uint64_t i, const PointFn& f) override {
+    return At(R((i - 100) % 10) + 0.3 * double((i - 100) / 10), f);
+  }
+  Status AtValue(double v, const PointFn& f) override { return At(v + 0.3 * double(row), f); }
+  bool HasCrossNeighbour() const override { return row + 1 < rows; }
+  double CrossValue(int d) const override { return double(row) + d; }
+  Status AtCrossValue(double v, const PointFn& f) override { return At(R(k) + 0.3 * v, f); }
 
  private:
   Status At(double r, const PointFn& f) {
@@ -78,13 +85,25 @@ LineOptions Warm(std::uint64_t block) {
 // Solves position k of `line` (as the analysis does for the point being evaluated).
 SolvedPoint At(Line& line, std::uint64_t k, const LineOptions& lo) {
   line.k = k;
-  Logistic m(R(k));
+  Logistic m(line.Rate(k));
   ParamSet p;
   p.Set("x", 0.55);
   p.Set("pin", 0);
-  PointContext c{m, p, 100 + k, 0};
+  PointContext c{m, p, line.LineStart() + k, 0};
   c.line = &line;
   return SolveOnLine(c, k, poincare::NewtonOptions{}, lo);
+}
+
+// The boundary from position k of `line` to the same position of the next line.
+poincare::Boundary Across(Line& line, std::uint64_t k, const LineOptions& lo) {
+  const SolvedPoint own = At(line, k, lo);
+  Logistic m(line.Rate(k));
+  ParamSet p;
+  p.Set("x", 0.55);
+  p.Set("pin", 0);
+  PointContext c{m, p, line.LineStart() + k, 0};
+  c.line = &line;
+  return BoundaryAcross(c, own, poincare::NewtonOptions{}, lo);
 }
 
 std::uint64_t Bits(double v) {
@@ -152,15 +171,57 @@ TEST(WarmStart, BoundaryThroughTheLineIsThePeriodDoublingAtThree) {
   p.Set("pin", 0);
   PointContext c{m, p, 107, 0};
   c.line = &line;
-  const poincare::Boundary b = BoundaryToRight(c, poincare::NewtonOptions{}, lo);
+  auto right = [&] {
+    return BoundaryToRight(c, At(line, line.k, lo), poincare::NewtonOptions{}, lo);
+  };
+  const poincare::Boundary b = right();
   EXPECT_NEAR(b.value, 3.0, 1e-7);
   EXPECT_EQ(b.type, poincare::BoundaryType::kPeriodDoubling);
   EXPECT_NEAR(b.critical.real(), -1.0, 1e-6);
   // No crossing between 6 and 7 (both stable), none past the line's end.
   line.k = 6;
-  EXPECT_TRUE(std::isnan(BoundaryToRight(c, poincare::NewtonOptions{}, lo).value));
+  EXPECT_TRUE(std::isnan(right().value));
   line.k = 9;
-  EXPECT_TRUE(std::isnan(BoundaryToRight(c, poincare::NewtonOptions{}, lo).value));
+  EXPECT_TRUE(std::isnan(right().value));
+}
+
+// The logistic map's period doubling at r = 3 (x* = 1 - 1/r, eigenvalue 2 - r) crossed along
+// the cross axis: line 0 has r = 2.25 ... 3.15, line 1 0.3 more, so positions 5, 6, 7 (r =
+// 2.75, 2.85, 2.95) cross it at row (3 - R(k)) / 0.3. The next line's points, solved as the
+// look-ahead, are that line's own: a fresh worker on line 1 finds the same bits, and the
+// worker that looked ahead solves nothing again when it gets there.
+TEST(WarmStart, BoundaryAcrossLinesIsThePeriodDoublingAtThree) {
+  LineOptions lo = Warm(4);
+  lo.boundaries = lo.cross = true;
+  Line line;
+  line.rows = 2;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    const poincare::Boundary b = Across(line, k, lo);
+    if (k >= 5 && k <= 7) {
+      EXPECT_NEAR(b.value, (3.0 - R(k)) / 0.3, 1e-6) << k;
+      EXPECT_EQ(b.type, poincare::BoundaryType::kPeriodDoubling) << k;
+      EXPECT_NEAR(b.critical.real(), -1.0, 1e-6) << k;
+      EXPECT_GT(b.evals, 0) << k;
+    } else {
+      EXPECT_TRUE(std::isnan(b.value)) << k << " " << b.value;
+    }
+  }
+  line.row = 1;
+  const int before = line.solves;
+  Line fresh;
+  fresh.row = 1;
+  fresh.rows = 2;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    const SolvedPoint a = At(line, k, lo), b = At(fresh, k, lo);
+    ASSERT_TRUE(a.status.ok()) << k;
+    EXPECT_NEAR(a.fp.s[0], 1 - 1 / line.Rate(k), 1e-9) << k;
+    EXPECT_EQ(Bits(a.fp.s[0]), Bits(b.fp.s[0])) << k;
+    EXPECT_EQ(Bits(a.spectrum.lambda_max), Bits(b.spectrum.lambda_max)) << k;
+    EXPECT_EQ(a.start, b.start) << k;
+  }
+  EXPECT_EQ(line.solves, before);
+  // The last line has no neighbour across.
+  EXPECT_TRUE(std::isnan(Across(line, 6, lo).value));
 }
 
 }  // namespace
