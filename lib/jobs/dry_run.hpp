@@ -1,9 +1,10 @@
 // `hopstab run --dry-run`: the grid size and a run-time estimate in bounded time.
 //
-// A handful of the points still to do (all of them on a fresh output; the pending ones of an
-// existing one) are timed one after another under a wall-clock budget; each sample runs with
-// the budget left as its deadline (common/cancel.hpp), so one expensive point cannot make the
-// dry run take longer than the budget. Nothing is written.
+// A handful of runs of consecutive points still to do (all of them on a fresh output; the
+// pending ones of an existing one), each up to a scheduling chunk, are timed one after another
+// under a wall-clock budget, each run with an equal share of it; each point runs with the
+// budget left as its deadline (common/cancel.hpp), so one expensive point cannot make the dry
+// run take longer than the budget. Nothing is written.
 #pragma once
 
 #include <cstdint>
@@ -26,9 +27,9 @@ struct DryRunPlan {
   bool restart = false, retry_failed = false;
 };
 
-// Fewer finished samples than this make the estimate "rough".
+// Fewer finished sample points than this make the estimate "rough".
 inline constexpr int kDryRunSamplesForEstimate = 5;
-// At most this many samples are timed.
+// At most this many runs of consecutive points are timed.
 inline constexpr int kDryRunMaxSamples = 12;
 
 // Prints the estimate to `out`; returns the exit code (4 if the output holds another job).

@@ -201,7 +201,10 @@ const ParamTable& JobKeys() {
         ParamSpec::Real("snapshot_seconds", "s", "rewrite the HDF5 snapshot at most this often")
             .Default(d.snapshot_seconds)
             .Above(0));
-    k.push_back(ParamSpec::Real("chunk", "1", "points per scheduling chunk")
+    k.push_back(ParamSpec::Real("chunk", "1",
+                                "points per scheduling chunk (not written: 64, or 8 grid lines "
+                                "for stability's boundaries = 2, yet at most 1/8 of each "
+                                "thread's share of the points)")
                     .Default(double(d.chunk))
                     .AtLeast(1)
                     .AtMost(1e6)

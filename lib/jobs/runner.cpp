@@ -87,6 +87,21 @@ void InstallStopHandlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+std::uint64_t SchedulingChunk(const JobSpec& job, const analyses::Analysis& analysis,
+                              std::uint64_t todo, int threads) {
+  if (job.chunk_given) return job.chunk;  // as written
+  // At least 8 chunks per thread: oneTBB deals out whole chunks, so a job of fewer points
+  // than one chunk (the paper figures' few expensive points) ran on a single thread.
+  const std::uint64_t fair =
+      std::max<std::uint64_t>(1, todo / (8 * std::uint64_t(std::max(1, threads))));
+  std::uint64_t chunk = std::min(job.chunk, fair);
+  // Chunks of whole lines where the analysis reuses its look-ahead to the next line.
+  if (const std::uint64_t lines = analysis.PreferredChunkLines();
+      lines && job.grid.mode == GridMode::kCartesian && !job.grid.axes.empty())
+    chunk = std::max(chunk, std::min(lines * job.grid.axes.back().Count(), fair));
+  return chunk;
+}
+
 std::string OutputPath(const JobSpec& job, const RunOptions& opt) {
   if (!opt.output.empty()) return opt.output;
   if (opt.shard_count == 0) return job.output;
@@ -204,13 +219,7 @@ int RunJob(const JobSpec& job, const RunOptions& opt, std::ostream& out, std::os
   auto last_progress = t_sweep;
   SweepOptions sw;
   sw.threads = threads;
-  sw.chunk = job.chunk;
-  // Chunks of whole lines where the analysis reuses its look-ahead to the next line, yet at
-  // least four per thread (a [job] chunk written in the job is kept as written).
-  if (const std::uint64_t lines = analysis->PreferredChunkLines();
-      lines && !job.chunk_given && job.grid.mode == GridMode::kCartesian && !job.grid.axes.empty())
-    sw.chunk = std::max(sw.chunk, std::min(lines * job.grid.axes.back().Count(),
-                                           todo.size() / (4 * std::uint64_t(threads))));
+  sw.chunk = SchedulingChunk(job, *analysis, todo.size(), threads);
   // Tests: hand-overs of this many points, so that the kill test's short runs store many
   // batches each, as long runs do (tests/cli/test_resume.py).
   if (const char* h = std::getenv("HOPSTAB_TEST_HANDOVER_POINTS"))

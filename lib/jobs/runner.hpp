@@ -6,6 +6,7 @@
 #include <iosfwd>
 #include <string>
 
+#include "analyses/analysis.hpp"
 #include "jobs/job_spec.hpp"
 #include "jobs/progress.hpp"
 
@@ -24,6 +25,12 @@ struct RunOptions {
   std::string resume_command;                      // printed after an interruption
   std::string command_line;                        // for provenance
 };
+
+// Points per scheduling chunk for `todo` points on `threads` threads: [job] chunk as written;
+// else the default (64) or the whole lines the analysis prefers (Analysis::PreferredChunkLines),
+// but no more than makes 8 chunks per thread.
+std::uint64_t SchedulingChunk(const JobSpec& job, const analyses::Analysis& analysis,
+                              std::uint64_t todo, int threads);
 
 // Output path for a job and options (default results/<name>.h5, or .shardI-of-N.h5).
 std::string OutputPath(const JobSpec& job, const RunOptions& opt);

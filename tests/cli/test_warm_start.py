@@ -107,14 +107,21 @@ class WarmStartTest(TempDirTest):
         self.assertTrue(np.all(start[:, 0::16][warm["status"][:, 0::16] == 0] == 0))
         self.assertTrue(np.any(start == 1))
 
-    def test_dry_run_says_a_warm_started_estimate_is_an_upper_bound(self):
+    def test_dry_run_times_runs_of_consecutive_points(self):
+        # A run of consecutive points carries warm starts from point to point as the sweep
+        # does, so a warm-started estimate is no longer an upper bound: here a few runs (each
+        # up to a 64-point chunk, until it meets a point timed before) cover the 18 points.
         grid = "model.theta_td = linspace(112, 120, 9) deg\nmodel.gamma = 20, 30"
-        for name, extra, said in (("dry_cold", "", False),
-                                  ("dry_warm", "warm_start = neighbour", True)):
+        for name, extra in (("dry_cold", ""), ("dry_warm", "warm_start = neighbour")):
             job = write(self.path(name + ".ini"), slip_stability(grid, extra))
             r = run(["run", "--dry-run", job, "--output", self.path(name + ".h5")], timeout=60)
             self.assertEqual(r.returncode, 0, r.stderr)
-            self.assertEqual("upper bound" in r.stdout, said, r.stdout)
+            m = re.search(r"(\d+) of 18 points timed in (\d+) runs? of consecutive", r.stdout)
+            self.assertTrue(m, r.stdout)
+            self.assertEqual(int(m.group(1)), 18)
+            self.assertLessEqual(int(m.group(2)), 3, r.stdout)
+            self.assertNotIn("upper bound", r.stdout)
+            self.assertFalse(os.path.exists(self.path(name + ".h5")))
 
     def test_boundaries_match_a_fine_grid_by_another_route(self):
         coarse = self.run_job(tslip_line("linspace(0.14, 0.17, 7)", "boundaries = 1"), "coarse")
