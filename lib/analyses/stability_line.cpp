@@ -181,9 +181,14 @@ poincare::Boundary BoundaryAcross(const PointContext& ctx, const SolvedPoint& a,
   if (!line.HasCrossNeighbour()) return {kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
   const std::uint64_t k = line.Position();
   // The next line's point by the same rule as when that line is evaluated: its cache keeps
-  // every position, for when the worker gets there.
+  // the positions solved, for when the worker gets there; the latest kLookAheadPoints of them
+  // on a long line (a worker whose chunk ends mid-line never gets there, and memory stays
+  // bounded; a position dropped is solved again by the same rule if needed).
+  constexpr size_t kLookAheadPoints = 4096;
   const std::uint64_t next = line.LineStart() + line.Length();
-  const SolvedPoint& b = SolveAt(line, LineCache(line).lines[next], next, k, opt, lo);
+  auto& ahead = LineCache(line).lines[next];
+  const SolvedPoint b = SolveAt(line, ahead, next, k, opt, lo);
+  while (ahead.size() > kLookAheadPoints) ahead.erase(ahead.begin());
   return Locate(
       a, b, line.CrossValue(0), line.CrossValue(1),
       [&](double v, const GridLine::PointFn& f) { return line.AtCrossValue(v, f); }, opt, lo);
