@@ -51,7 +51,6 @@
 
 #include <algorithm>
 #include <array>
-#include <boost/math/tools/toms748_solve.hpp>
 #include <boost/numeric/odeint/stepper/generation.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <cmath>
@@ -63,6 +62,7 @@
 
 #include "common/cancel.hpp"
 #include "common/status.hpp"
+#include "hybrid/bracket_root.hpp"
 #include "hybrid/options.hpp"
 
 namespace hopstab::hybrid {
@@ -230,12 +230,8 @@ class GuardWatch {
       double fb = gb;
       double tc = tb;
       if (fa != 0.0) {
-        std::uintmax_t iters = static_cast<std::uintmax_t>(opt.event_max_iter);
-        const double tol = opt.event_time_tol;
-        auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
-        auto br = boost::math::tools::toms748_solve(f, ta_g, tb, fa, fb, done, iters);
         // Take the bracket end on the crossed side, so the guard is not armed after a reset.
-        tc = br.second;
+        tc = BracketRoot(f, ta_g, tb, fa, fb, opt.event_time_tol, opt.event_max_iter).second;
       } else {
         tc = ta_g;
       }

@@ -1,12 +1,12 @@
 #include "packages/aslip/aslip.hpp"
 
 #include <algorithm>
-#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
 #include "common/errors.hpp"
+#include "hybrid/bracket_root.hpp"
 #include "packages/aslip/aslip_approx.hpp"
 
 namespace hopstab::models {
@@ -610,9 +610,7 @@ MapResult AslipModel::MapApproximate(const Vec& s, const Vec& u_in) const {
       tau_to = 0.0;
       return true;
     }
-    std::uintmax_t it = static_cast<std::uintmax_t>(max_iter);
-    auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
-    const auto br = boost::math::tools::toms748_solve(f, 0.0, tau_hi, flo, fhi, done, it);
+    const auto br = hybrid::BracketRoot(f, 0.0, tau_hi, flo, fhi, tol, max_iter);
     tau_to = 0.5 * (br.first + br.second);
     return true;
   };

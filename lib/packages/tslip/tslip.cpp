@@ -1,12 +1,12 @@
 #include "packages/tslip/tslip.hpp"
 
 #include <algorithm>
-#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
 #include "common/errors.hpp"
+#include "hybrid/bracket_root.hpp"
 #include "hybrid/sensitivity.hpp"
 
 namespace hopstab::models {
@@ -252,10 +252,8 @@ MapResult TslipModel::MapImpl(const Vec& s, const Vec& u, Trajectory* traj, Mat*
   }
   double t_td = tb;
   if (hb != 0.0) {
-    std::uintmax_t iters = static_cast<std::uintmax_t>(opt_.event_max_iter);
-    const double tol = p_.flight_root_tol;
-    auto done = [tol](double a, double b) { return std::fabs(b - a) <= tol; };
-    auto br = boost::math::tools::toms748_solve(foot_height, ta, tb, ha, hb, done, iters);
+    const auto br =
+        hybrid::BracketRoot(foot_height, ta, tb, ha, hb, p_.flight_root_tol, opt_.event_max_iter);
     t_td = 0.5 * (br.first + br.second);
   }
   // Touch-down state; the foot is placed at hip + l0 O so the leg starts at exactly l0.
