@@ -4,60 +4,38 @@
 
 namespace hopstab::hybrid {
 
+const ParamSpecBinder<IntegratorOptions>& IntegratorOptions::Spec() {
+  using O = IntegratorOptions;
+  static const ParamSpecBinder<O> s = [] {
+    ParamSpecBinder<O> b;
+    b.Real(&O::rtol, "rtol", "1", "relative error tolerance per step").Above(0).Below(1);
+    b.Real(&O::atol, "atol", "1", "absolute error tolerance per step").Above(0);
+    b.Real(&O::initial_step, "initial_step", "s", "first trial step").Above(0);
+    b.Real(&O::max_step, "max_step", "s", "largest step (0 = unlimited)").AtLeast(0);
+    b.Real(&O::event_time_tol, "event_time_tol", "s",
+           "width of the bracket that locates a guard crossing")
+        .Above(0);
+    b.Count(&O::event_max_iter, "event_max_iter", "toms748 iterations per crossing")
+        .AtLeast(1)
+        .AtMost(10000);
+    b.Count(&O::max_steps, "max_steps", "accepted steps per simulation").AtLeast(1).AtMost(1e9);
+    b.Count(&O::max_events, "max_events", "guard events per simulation").AtLeast(1).AtMost(1e9);
+    b.Real(&O::t_max, "t_max", "s", "simulated time cap per simulation").Above(0);
+    b.Real(&O::wall_time_max, "wall_time_max", "s",
+           "wall-clock cap per grid point (inf = none): a point still running then ends as "
+           "wall_time_limit; not part of the job's identity")
+        .Above(0)
+        .AtMost(std::numeric_limits<double>::infinity());
+    return b;
+  }();
+  return s;
+}
+
 const ParamTable& IntegratorOptions::Table() {
-  static const IntegratorOptions d;
-  static const ParamTable t = {
-      ParamSpec::Real("rtol", "1", "relative error tolerance per step")
-          .Default(d.rtol)
-          .Above(0)
-          .Below(1),
-      ParamSpec::Real("atol", "1", "absolute error tolerance per step").Default(d.atol).Above(0),
-      ParamSpec::Real("initial_step", "s", "first trial step").Default(d.initial_step).Above(0),
-      ParamSpec::Real("max_step", "s", "largest step (0 = unlimited)")
-          .Default(d.max_step)
-          .AtLeast(0),
-      ParamSpec::Real("event_time_tol", "s", "width of the bracket that locates a guard crossing")
-          .Default(d.event_time_tol)
-          .Above(0),
-      ParamSpec::Real("event_max_iter", "1", "toms748 iterations per crossing")
-          .Default(double(d.event_max_iter))
-          .AtLeast(1)
-          .AtMost(10000)
-          .Integer(),
-      ParamSpec::Real("max_steps", "1", "accepted steps per simulation")
-          .Default(double(d.max_steps))
-          .AtLeast(1)
-          .AtMost(1e9)
-          .Integer(),
-      ParamSpec::Real("max_events", "1", "guard events per simulation")
-          .Default(double(d.max_events))
-          .AtLeast(1)
-          .AtMost(1e9)
-          .Integer(),
-      ParamSpec::Real("t_max", "s", "simulated time cap per simulation").Default(d.t_max).Above(0),
-      ParamSpec::Real("wall_time_max", "s",
-                      "wall-clock cap per grid point (inf = none): a point still running then "
-                      "ends as wall_time_limit; not part of the job's identity")
-          .Default(d.wall_time_max)
-          .Above(0)
-          .AtMost(std::numeric_limits<double>::infinity()),
-  };
+  static const ParamTable t = Spec().Table();
   return t;
 }
 
-IntegratorOptions IntegratorOptions::FromParams(const ParamSet& p) {
-  IntegratorOptions o;
-  o.rtol = p.Get("rtol");
-  o.atol = p.Get("atol");
-  o.initial_step = p.Get("initial_step");
-  o.max_step = p.Get("max_step");
-  o.event_time_tol = p.Get("event_time_tol");
-  o.event_max_iter = int(p.Get("event_max_iter"));
-  o.max_steps = int(p.Get("max_steps"));
-  o.max_events = int(p.Get("max_events"));
-  o.t_max = p.Get("t_max");
-  o.wall_time_max = p.Get("wall_time_max");
-  return o;
-}
+IntegratorOptions IntegratorOptions::FromParams(const ParamSet& p) { return Spec().Make(p, ""); }
 
 }  // namespace hopstab::hybrid

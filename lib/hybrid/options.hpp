@@ -5,6 +5,7 @@
 
 #include <limits>
 
+#include "common/param_binder.hpp"
 #include "common/params.hpp"
 
 namespace hopstab::hybrid {
@@ -32,7 +33,9 @@ struct IntegratorOptions {
   // common/cancel.hpp, not by the engine itself.
   double wall_time_max = std::numeric_limits<double>::infinity();
 
-  // The [integrator] section's table (key, unit, default, range, doc).
+  // The [integrator] section: each key bound to its member (key, unit, range, doc; the
+  // default is the member's initializer), its table, and the options from resolved values.
+  static const ParamSpecBinder<IntegratorOptions>& Spec();
   static const ParamTable& Table();
   static IntegratorOptions FromParams(const ParamSet& p);
 };

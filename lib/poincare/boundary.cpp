@@ -5,37 +5,34 @@
 
 namespace hopstab::poincare {
 
+const ParamSpecBinder<BoundaryOptions>& BoundaryOptions::Spec() {
+  using O = BoundaryOptions;
+  static const ParamSpecBinder<O> s = [] {
+    ParamSpecBinder<O> b;
+    b.Real(&O::tol, "boundary_tol", "1",
+           "a boundary is located to this fraction of the spacing of its two grid neighbours "
+           "along the fastest axis")
+        .Above(0)
+        .Below(1);
+    b.Count(&O::max_evals, "boundary_max_evals", "fixed-point solves per boundary at most")
+        .AtLeast(1)
+        .AtMost(1000);
+    b.Real(&O::margin, "boundary_margin", "1",
+           "a boundary needs |lambda_max - 1| above this at both neighbours (where lambda_max "
+           "is 1 within the integrator's noise its sign is noise)")
+        .AtLeast(0)
+        .Below(1);
+    return b;
+  }();
+  return s;
+}
+
 const ParamTable& BoundaryOptions::Table() {
-  static const BoundaryOptions d;
-  static const ParamTable t = {
-      ParamSpec::Real("boundary_tol", "1",
-                      "a boundary is located to this fraction of the spacing of its two grid "
-                      "neighbours along the fastest axis")
-          .Default(d.tol)
-          .Above(0)
-          .Below(1),
-      ParamSpec::Real("boundary_max_evals", "1", "fixed-point solves per boundary at most")
-          .Default(double(d.max_evals))
-          .AtLeast(1)
-          .AtMost(1000)
-          .Integer(),
-      ParamSpec::Real("boundary_margin", "1",
-                      "a boundary needs |lambda_max - 1| above this at both neighbours (where "
-                      "lambda_max is 1 within the integrator's noise its sign is noise)")
-          .Default(d.margin)
-          .AtLeast(0)
-          .Below(1),
-  };
+  static const ParamTable t = Spec().Table();
   return t;
 }
 
-BoundaryOptions BoundaryOptions::FromParams(const ParamSet& p) {
-  BoundaryOptions o;
-  o.tol = p.Get("boundary_tol");
-  o.max_evals = int(p.Get("boundary_max_evals"));
-  o.margin = p.Get("boundary_margin");
-  return o;
-}
+BoundaryOptions BoundaryOptions::FromParams(const ParamSet& p) { return Spec().Make(p, ""); }
 
 bool Crosses(const BoundarySample& a, const BoundarySample& b, const BoundaryOptions& opt) {
   return a.ok && b.ok && std::isfinite(a.g) && std::isfinite(b.g) && (a.g < 0) != (b.g < 0) &&

@@ -11,6 +11,7 @@
 #include <complex>
 #include <functional>
 
+#include "common/param_binder.hpp"
 #include "common/params.hpp"
 
 namespace hopstab::poincare {
@@ -38,7 +39,9 @@ struct BoundaryOptions {
   // The critical eigenvalue counts as complex (Neimark-Sacker) when |Im| > this * |lambda|.
   double complex_tol = 1e-6;
 
-  // boundary_tol, boundary_max_evals, boundary_margin (the [analysis] keys)
+  // boundary_tol, boundary_max_evals, boundary_margin (the [analysis] keys), each bound to
+  // its member.
+  static const ParamSpecBinder<BoundaryOptions>& Spec();
   static const ParamTable& Table();
   static BoundaryOptions FromParams(const ParamSet& p);
 };

@@ -2,6 +2,7 @@
 // Settable from the job file's [analysis] section; written to the result file.
 #pragma once
 
+#include "common/param_binder.hpp"
 #include "common/params.hpp"
 
 namespace hopstab::poincare {
@@ -26,6 +27,9 @@ struct NewtonOptions {
   // Jacobians for Newton and for the reported return-map Jacobian.
   JacobianMethod jacobian = JacobianMethod::kAuto;
 
+  // newton_*, fd_step, stability_margin, jacobian_method (the [analysis] keys), each bound
+  // to its member.
+  static const ParamSpecBinder<NewtonOptions>& Spec();
   static const ParamTable& Table();
   static NewtonOptions FromParams(const ParamSet& p);
 };
