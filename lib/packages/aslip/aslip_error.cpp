@@ -38,46 +38,31 @@ double Median(std::vector<double> v) {
 }
 }  // namespace
 
+const ParamSpecBinder<AslipErrorOptions>& AslipErrorOptions::Spec() {
+  using O = AslipErrorOptions;
+  static const ParamSpecBinder<O> s = [] {
+    ParamSpecBinder<O> b;
+    b.Count(&O::samples, "samples", "random initial conditions per point").AtLeast(1).AtMost(1e8);
+    b.Real(&O::y_min, "y_min", "m", "lowest initial apex height").Above(0);
+    b.Real(&O::y_max, "y_max", "m", "highest initial apex height").Above(0);
+    b.Real(&O::xdot_min, "xdot_min", "m/s", "lowest initial apex speed").Above(0);
+    b.Real(&O::xdot_max, "xdot_max", "m/s", "highest initial apex speed").Above(0);
+    b.Real(&O::theta_min, "theta_min", "rad", "lowest touch-down angle").AtLeast(0).AtMost(kPi);
+    b.Real(&O::theta_max, "theta_max", "rad", "highest touch-down angle").AtLeast(0).AtMost(kPi);
+    b.Real(&O::l_c_min, "l_c_min", "m", "lowest l_c1, l_c2").AtMost(kInf);
+    b.Real(&O::l_c_max, "l_c_max", "m", "highest l_c1, l_c2").AtMost(kInf);
+    b.Real(&O::tau, "tau", "s", "time scale of PE_xdot, eq. (13)").Above(0);
+    return b;
+  }();
+  return s;
+}
+
 const ParamTable& AslipErrorOptions::Table() {
-  static const ParamTable t = {
-      ParamSpec::Real("samples", "1", "random initial conditions per point")
-          .Default(1000)
-          .AtLeast(1)
-          .AtMost(1e8)
-          .Integer(),
-      ParamSpec::Real("y_min", "m", "lowest initial apex height").Default(1.0).Above(0),
-      ParamSpec::Real("y_max", "m", "highest initial apex height").Default(2.5).Above(0),
-      ParamSpec::Real("xdot_min", "m/s", "lowest initial apex speed").Default(0.5).Above(0),
-      ParamSpec::Real("xdot_max", "m/s", "highest initial apex speed").Default(3.0).Above(0),
-      ParamSpec::Real("theta_min", "rad", "lowest touch-down angle")
-          .Default(90 * kPi / 180)
-          .AtLeast(0)
-          .AtMost(kPi),
-      ParamSpec::Real("theta_max", "rad", "highest touch-down angle")
-          .Default(150 * kPi / 180)
-          .AtLeast(0)
-          .AtMost(kPi),
-      ParamSpec::Real("l_c_min", "m", "lowest l_c1, l_c2").Default(-0.05).AtMost(kInf),
-      ParamSpec::Real("l_c_max", "m", "highest l_c1, l_c2").Default(0.05).AtMost(kInf),
-      ParamSpec::Real("tau", "s", "time scale of PE_xdot, eq. (13)").Default(1.0).Above(0),
-  };
+  static const ParamTable t = Spec().Table();
   return t;
 }
 
-AslipErrorOptions AslipErrorOptions::FromParams(const ParamSet& p) {
-  AslipErrorOptions o;
-  o.samples = static_cast<int>(p.Get("samples"));
-  o.y_min = p.Get("y_min");
-  o.y_max = p.Get("y_max");
-  o.xdot_min = p.Get("xdot_min");
-  o.xdot_max = p.Get("xdot_max");
-  o.theta_min = p.Get("theta_min");
-  o.theta_max = p.Get("theta_max");
-  o.l_c_min = p.Get("l_c_min");
-  o.l_c_max = p.Get("l_c_max");
-  o.tau = p.Get("tau");
-  return o;
-}
+AslipErrorOptions AslipErrorOptions::FromParams(const ParamSet& p) { return Spec().Make(p, ""); }
 
 AslipErrorAnalysis::AslipErrorAnalysis(const AslipErrorOptions& o) : o_(o) {
   auto f = [this](const std::string& n, const std::string& u, const std::string& d) {

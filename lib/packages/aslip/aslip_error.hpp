@@ -17,17 +17,20 @@
 #pragma once
 
 #include "analyses/analysis.hpp"
+#include "common/param_binder.hpp"
 
 namespace hopstab::analyses {
 
 struct AslipErrorOptions {
   int samples = 1000;
-  double y_min = 1.0, y_max = 2.5;         // [m]
-  double xdot_min = 0.5, xdot_max = 3.0;   // [m/s]
-  double theta_min = 1.5707963267948966;   // [rad] (90 deg)
-  double theta_max = 2.6179938779914944;   // [rad] (150 deg)
-  double l_c_min = -0.05, l_c_max = 0.05;  // [m]
-  double tau = 1.0;                        // time scale of PE_xdot [s]
+  double y_min = 1.0, y_max = 2.5;                        // [m]
+  double xdot_min = 0.5, xdot_max = 3.0;                  // [m/s]
+  double theta_min = 90 * 3.14159265358979323846 / 180;   // [rad]
+  double theta_max = 150 * 3.14159265358979323846 / 180;  // [rad]
+  double l_c_min = -0.05, l_c_max = 0.05;                 // [m]
+  double tau = 1.0;                                       // time scale of PE_xdot [s]
+  // The [analysis] keys, each bound to its member (the default is the member's initializer).
+  static const ParamSpecBinder<AslipErrorOptions>& Spec();
   static const ParamTable& Table();
   static AslipErrorOptions FromParams(const ParamSet& p);
 };

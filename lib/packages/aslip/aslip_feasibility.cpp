@@ -14,49 +14,33 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using models::AslipModel;
 }  // namespace
 
+const ParamSpecBinder<AslipFeasibilityOptions>& AslipFeasibilityOptions::Spec() {
+  using O = AslipFeasibilityOptions;
+  static const ParamSpecBinder<O> s = [] {
+    ParamSpecBinder<O> b;
+    b.Real(&O::l_nl_max, "l_nl_max", "m", "allocation of |l_nl| (Fig. 7a: 0.05 l0)")
+        .Above(0)
+        .AtMost(kInf);
+    b.Real(&O::v_nl_max, "v_nl_max", "m/s", "allocation of |v_nl| (Fig. 7a: 0.5 l0/tau)")
+        .Above(0)
+        .AtMost(kInf);
+    b.Real(&O::theta_lo, "theta_lo", "rad", "scan start for theta_td").Above(0).Below(kPi);
+    b.Real(&O::theta_hi, "theta_hi", "rad", "scan end for theta_td").Above(0).Below(kPi);
+    b.Count(&O::scan, "scan", "scan intervals over [theta_lo, theta_hi]").AtLeast(2).AtMost(1e6);
+    b.Real(&O::theta_tol, "theta_tol", "rad", "bisection bracket tolerance").Above(0);
+    b.Count(&O::max_iter, "max_iter", "bisection iteration cap").AtLeast(1).AtMost(1e6);
+    return b;
+  }();
+  return s;
+}
+
 const ParamTable& AslipFeasibilityOptions::Table() {
-  static const ParamTable t = {
-      ParamSpec::Real("l_nl_max", "m", "allocation of |l_nl| (Fig. 7a: 0.05 l0)")
-          .Default(0.05)
-          .Above(0)
-          .AtMost(kInf),
-      ParamSpec::Real("v_nl_max", "m/s", "allocation of |v_nl| (Fig. 7a: 0.5 l0/tau)")
-          .Default(0.5)
-          .Above(0)
-          .AtMost(kInf),
-      ParamSpec::Real("theta_lo", "rad", "scan start for theta_td")
-          .Default(90.5 * kPi / 180)
-          .Above(0)
-          .Below(kPi),
-      ParamSpec::Real("theta_hi", "rad", "scan end for theta_td")
-          .Default(170 * kPi / 180)
-          .Above(0)
-          .Below(kPi),
-      ParamSpec::Real("scan", "1", "scan intervals over [theta_lo, theta_hi]")
-          .Default(80)
-          .AtLeast(2)
-          .AtMost(1e6)
-          .Integer(),
-      ParamSpec::Real("theta_tol", "rad", "bisection bracket tolerance").Default(1e-10).Above(0),
-      ParamSpec::Real("max_iter", "1", "bisection iteration cap")
-          .Default(80)
-          .AtLeast(1)
-          .AtMost(1e6)
-          .Integer(),
-  };
+  static const ParamTable t = Spec().Table();
   return t;
 }
 
 AslipFeasibilityOptions AslipFeasibilityOptions::FromParams(const ParamSet& p) {
-  AslipFeasibilityOptions o;
-  o.l_nl_max = p.Get("l_nl_max");
-  o.v_nl_max = p.Get("v_nl_max");
-  o.theta_lo = p.Get("theta_lo");
-  o.theta_hi = p.Get("theta_hi");
-  o.scan = static_cast<int>(p.Get("scan"));
-  o.theta_tol = p.Get("theta_tol");
-  o.max_iter = static_cast<int>(p.Get("max_iter"));
-  return o;
+  return Spec().Make(p, "");
 }
 
 AslipFeasibilityAnalysis::AslipFeasibilityAnalysis(const AslipFeasibilityOptions& o) : o_(o) {

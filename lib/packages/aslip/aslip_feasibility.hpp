@@ -15,17 +15,20 @@
 #pragma once
 
 #include "analyses/analysis.hpp"
+#include "common/param_binder.hpp"
 
 namespace hopstab::analyses {
 
 struct AslipFeasibilityOptions {
-  double l_nl_max = 0.05;                // [m]
-  double v_nl_max = 0.5;                 // [m/s]
-  double theta_lo = 1.5795229730548994;  // 90.5 deg
-  double theta_hi = 2.9670597283903604;  // 170 deg
-  int scan = 80;                         // scan intervals
-  double theta_tol = 1e-10;              // bisection stops below this bracket [rad]
+  double l_nl_max = 0.05;                                 // [m]
+  double v_nl_max = 0.5;                                  // [m/s]
+  double theta_lo = 90.5 * 3.14159265358979323846 / 180;  // [rad]
+  double theta_hi = 170 * 3.14159265358979323846 / 180;   // [rad]
+  int scan = 80;                                          // scan intervals
+  double theta_tol = 1e-10;  // bisection stops below this bracket [rad]
   int max_iter = 80;
+  // The [analysis] keys, each bound to its member (the default is the member's initializer).
+  static const ParamSpecBinder<AslipFeasibilityOptions>& Spec();
   static const ParamTable& Table();
   static AslipFeasibilityOptions FromParams(const ParamSet& p);
 };

@@ -22,77 +22,47 @@ bool Flight(int d) { return d == MovingMass::kD1 || d == MovingMass::kD2; }
 bool MoverFree(int d) { return d == MovingMass::kD2 || d == MovingMass::kD3; }
 }  // namespace
 
+const ParamSpecBinder<TrajOptOptions>& TrajOptOptions::Spec() {
+  using O = TrajOptOptions;
+  static const ParamSpecBinder<O> s = [] {
+    ParamSpecBinder<O> b;
+    b.Count(&O::n_flight, "n_flight", "Hermite-Simpson segments per flight phase")
+        .AtLeast(2)
+        .AtMost(1000);
+    b.Count(&O::n_stance, "n_stance", "Hermite-Simpson segments per ground phase")
+        .AtLeast(2)
+        .AtMost(1000);
+    b.Real(&O::tol, "ipopt_tol", "1", "IPOPT tol (scaled NLP error)").Above(0).Below(1);
+    b.Count(&O::max_iter, "ipopt_max_iter", "IPOPT max_iter").AtLeast(1).AtMost(1e6);
+    b.Real(&O::u_scale, "u_scale", "N", "force scaling of the NLP variables").Above(0);
+    b.Real(&O::t_phase_min, "t_phase_min", "s", "shortest phase").Above(0);
+    b.Real(&O::t_phase_max, "t_phase_max", "s", "longest phase").Above(0);
+    b.Count(&O::exact_hessian, "exact_hessian",
+            "1: exact Hessian of the Lagrangian; 0: limited-memory quasi-Newton")
+        .AtLeast(0)
+        .AtMost(1);
+    b.Count(&O::print_level, "ipopt_print_level", "IPOPT print_level").AtLeast(0).AtMost(12);
+    b.Real(&O::y_margin, "y_margin", "m",
+           "the optimal hop keeps the mover this far from the ends of its stroke")
+        .AtLeast(0);
+    b.Real(&O::delta_margin, "delta_margin", "m",
+           "the optimal hop keeps the lower spring this far from its solid length")
+        .AtLeast(0);
+    b.Real(&O::y_guess_frac, "y_guess_frac", "1",
+           "single spring cold start: mover at this fraction of its stroke")
+        .Above(0)
+        .Below(1);
+    return b;
+  }();
+  return s;
+}
+
 const ParamTable& TrajOptOptions::Table() {
-  static const TrajOptOptions d;
-  static const ParamTable t = {
-      ParamSpec::Real("n_flight", "1", "Hermite-Simpson segments per flight phase")
-          .Default(double(d.n_flight))
-          .AtLeast(2)
-          .AtMost(1000)
-          .Integer(),
-      ParamSpec::Real("n_stance", "1", "Hermite-Simpson segments per ground phase")
-          .Default(double(d.n_stance))
-          .AtLeast(2)
-          .AtMost(1000)
-          .Integer(),
-      ParamSpec::Real("ipopt_tol", "1", "IPOPT tol (scaled NLP error)")
-          .Default(d.tol)
-          .Above(0)
-          .Below(1),
-      ParamSpec::Real("ipopt_max_iter", "1", "IPOPT max_iter")
-          .Default(double(d.max_iter))
-          .AtLeast(1)
-          .AtMost(1e6)
-          .Integer(),
-      ParamSpec::Real("u_scale", "N", "force scaling of the NLP variables")
-          .Default(d.u_scale)
-          .Above(0),
-      ParamSpec::Real("t_phase_min", "s", "shortest phase").Default(d.t_phase_min).Above(0),
-      ParamSpec::Real("t_phase_max", "s", "longest phase").Default(d.t_phase_max).Above(0),
-      ParamSpec::Real("exact_hessian", "1",
-                      "1: exact Hessian of the Lagrangian; 0: limited-memory quasi-Newton")
-          .Default(double(d.exact_hessian))
-          .AtLeast(0)
-          .AtMost(1)
-          .Integer(),
-      ParamSpec::Real("ipopt_print_level", "1", "IPOPT print_level")
-          .Default(double(d.print_level))
-          .AtLeast(0)
-          .AtMost(12)
-          .Integer(),
-      ParamSpec::Real("y_margin", "m",
-                      "the optimal hop keeps the mover this far from the ends of its stroke")
-          .Default(d.y_margin)
-          .AtLeast(0),
-      ParamSpec::Real("delta_margin", "m",
-                      "the optimal hop keeps the lower spring this far from its solid length")
-          .Default(d.delta_margin)
-          .AtLeast(0),
-      ParamSpec::Real("y_guess_frac", "1",
-                      "single spring cold start: mover at this fraction of its stroke")
-          .Default(d.y_guess_frac)
-          .Above(0)
-          .Below(1),
-  };
+  static const ParamTable t = Spec().Table();
   return t;
 }
 
-TrajOptOptions TrajOptOptions::FromParams(const ParamSet& p) {
-  TrajOptOptions o;
-  o.n_flight = int(p.Get("n_flight"));
-  o.n_stance = int(p.Get("n_stance"));
-  o.tol = p.Get("ipopt_tol");
-  o.max_iter = int(p.Get("ipopt_max_iter"));
-  o.u_scale = p.Get("u_scale");
-  o.t_phase_min = p.Get("t_phase_min");
-  o.t_phase_max = p.Get("t_phase_max");
-  o.exact_hessian = int(p.Get("exact_hessian"));
-  o.print_level = int(p.Get("ipopt_print_level"));
-  o.y_guess_frac = p.Get("y_guess_frac");
-  o.y_margin = p.Get("y_margin");
-  o.delta_margin = p.Get("delta_margin");
-  return o;
-}
+TrajOptOptions TrajOptOptions::FromParams(const ParamSet& p) { return Spec().Make(p, ""); }
 
 std::vector<int> HopDomains(const models::MovingMassParams& p) {
   if (p.springs == 2) return {MovingMass::kD1, MovingMass::kD3, MovingMass::kD4, MovingMass::kD1};

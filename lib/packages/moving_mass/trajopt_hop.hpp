@@ -25,6 +25,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/param_binder.hpp"
 #include "common/params.hpp"
 #include "common/status.hpp"
 #include "packages/moving_mass/moving_mass.hpp"
@@ -52,6 +53,8 @@ struct TrajOptOptions {
   // Guess for the single spring's mover position (fraction of y_max) when cold-starting.
   double y_guess_frac = 0.5;
 
+  // The [analysis] keys, each bound to its member (the default is the member's initializer).
+  static const ParamSpecBinder<TrajOptOptions>& Spec();
   static const ParamTable& Table();
   static TrajOptOptions FromParams(const ParamSet& p);
 };
