@@ -271,7 +271,9 @@ AnalysisEntry StabilityAnalysis::Entry() {
                                         "(fold, period doubling, Neimark-Sacker): fields "
                                         "boundary_*; 2: also along the second-fastest axis "
                                         "(both axes of a 2-D map): fields boundary2_*, at "
-                                        "about 1/8 more fixed points (chunks of 8 grid lines)")
+                                        "about 1/8 more fixed points (chunks of 8 grid lines; "
+                                        "up to twice as many where 8 lines are more than an "
+                                        "eighth of a thread's points)")
                             .Default(0)
                             .AtLeast(0)
                             .AtMost(2)
