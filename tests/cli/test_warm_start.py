@@ -180,8 +180,16 @@ class WarmStartTest(TempDirTest):
         tr = self.run_job(tslip_job("model.r_vpp = 0.03, 0.06 m\n"
                                     "model.mu = linspace(0.50, 0.58, 5)", "boundaries = 1", ""),
                           "transposed")
+        # What the figures draw (scripts/figlib/boundaries.py) are the same crossings.
+        import boundaries as bd
+        with h5py.File(self.path("across.h5"), "r") as f:
+            drawn = bd.points_across(f, mu)
+        self.assertEqual(sorted(drawn), [1])
         for i, j in found:
             y = mu[i] + both["boundary2_offset"][i, j] * (mu[i + 1] - mu[i])
+            at = np.flatnonzero(drawn[1][1][-1] == j)
+            self.assertEqual(len(at), 1)
+            self.assertAlmostEqual(float(drawn[1][0][at[0]]), y, delta=1e-12)
             self.assertEqual(int(both["boundary2_type"][i, j]), 1)  # a fold
             eig = complex(both["boundary2_eig_re"][i, j], both["boundary2_eig_im"][i, j])
             self.assertAlmostEqual(eig.real, 1.0, delta=1e-6)
