@@ -35,11 +35,12 @@ void RunOptions(Options& o) {
       "set", po::value<std::vector<std::string>>()->composing(),
       "override section.key=value (repeatable)")(
       "dry-run",
-      "print the grid size and a run-time estimate from a few sample points timed within a few "
-      "seconds; write nothing")("progress", po::value<std::string>()->default_value("auto"),
-                                "progress on stderr: auto (bar on a terminal, else lines), bar "
-                                "(one line redrawn), lines (a line every few seconds, for logs), "
-                                "none")("quiet,q", "no progress (--progress none)")(
+      "print the grid size and a run-time estimate from a few runs of consecutive sample points "
+      "timed within a few seconds; write nothing")(
+      "progress", po::value<std::string>()->default_value("auto"),
+      "progress on stderr: auto (bar on a terminal, else lines), bar "
+      "(one line redrawn), lines (a line every few seconds, for logs), "
+      "none")("quiet,q", "no progress (--progress none)")(
       "restart", "discard previous results of this job")("retry-failed", "recompute failed points")(
       "shard", po::value<std::string>(), "compute shard I of N (1-based)");
   o.hidden.add_options()("job", po::value<std::vector<std::string>>(), "job files");
