@@ -83,12 +83,35 @@ void CheckPin(const models::Model& probe, const ParamSet& base, const std::strin
                           probe.Name() + " at the [analysis] state; allowed: default, " +
                           Names(probe, ok));
 }
-// A located boundary between grid values x0 and x1 into the fields <prefix>offset, type,
-// eig_re, eig_im (NaN when none) and solves.
-void WriteBoundary(const poincare::Boundary& b, double x0, double x1, const std::string& prefix,
-                   const PointOutput& out) {
+// The fields of the boundaries along one axis: <prefix>offset, type, eig_re, eig_im, solves.
+// `axis` names the axis, `x` its coordinate in the offset's formula.
+void AddBoundaryFields(std::vector<FieldSpec>& fields, const std::string& prefix,
+                       const std::string& axis, const std::string& x) {
+  fields.push_back({prefix + "offset",
+                    "1",
+                    "stability boundary (lambda_max = 1) between this point and the next along " +
+                        axis + ", as the fraction of the way there (" + x + " + offset d" + x +
+                        "); NaN when lambda_max - 1 keeps its sign or either point failed",
+                    {}});
+  fields.push_back({prefix + "type",
+                    "1",
+                    "the boundary's type: 1 fold (eigenvalue +1), -1 period doubling (-1), 2 "
+                    "Neimark-Sacker (complex pair), 0 a jump (no continuous crossing: another "
+                    "branch, or the solver failed inside the bracket)",
+                    {}});
+  fields.push_back({prefix + "eig_re",
+                    "1",
+                    "the critical (largest effective) eigenvalue at the boundary, real part",
+                    {}});
+  fields.push_back({prefix + "eig_im", "1", "the critical eigenvalue, imaginary part", {}});
+  fields.push_back({prefix + "solves", "1", "fixed-point solves spent locating the boundary", {}});
+}
+
+// A located boundary into the fields <prefix>offset, type, eig_re, eig_im (NaN when none)
+// and solves.
+void WriteBoundary(const poincare::Boundary& b, const std::string& prefix, const PointOutput& out) {
   if (!std::isnan(b.value)) {
-    out[prefix + "offset"].Set((b.value - x0) / (x1 - x0));
+    out[prefix + "offset"].Set(b.offset);
     out[prefix + "type"].Set(double(int(b.type)));
     out[prefix + "eig_re"].Set(b.critical.real());
     out[prefix + "eig_im"].Set(b.critical.imag());
@@ -143,43 +166,10 @@ StabilityAnalysis::StabilityAnalysis(const models::Model& probe, const poincare:
                        "the previous point along the fastest axis, 2 = the job's guess after the "
                        "warm start failed",
                        {}});
-  if (line_.boundaries) {
-    fields_.push_back({"boundary_offset",
-                       "1",
-                       "stability boundary (lambda_max = 1) between this point and the next along "
-                       "the fastest axis, as the fraction of the way there (x + offset dx); NaN "
-                       "when lambda_max - 1 keeps its sign or either point failed",
-                       {}});
-    fields_.push_back({"boundary_type",
-                       "1",
-                       "the boundary's type: 1 fold (eigenvalue +1), -1 period doubling (-1), 2 "
-                       "Neimark-Sacker (complex pair), 0 a jump (no continuous crossing: another "
-                       "branch, or the solver failed inside the bracket)",
-                       {}});
-    fields_.push_back({"boundary_eig_re",
-                       "1",
-                       "the critical (largest effective) eigenvalue at the boundary, real part",
-                       {}});
-    fields_.push_back({"boundary_eig_im", "1", "the critical eigenvalue, imaginary part", {}});
-    fields_.push_back(
-        {"boundary_solves", "1", "fixed-point solves spent locating the boundary", {}});
-  }
-  if (line_.cross) {
-    fields_.push_back({"boundary2_offset",
-                       "1",
-                       "stability boundary (lambda_max = 1) between this point and the next along "
-                       "the second-fastest axis (the grid's second-to-last), as the fraction of "
-                       "the way there (y + offset dy); NaN as boundary_offset",
-                       {}});
-    fields_.push_back({"boundary2_type", "1", "that boundary's type, coded as boundary_type", {}});
-    fields_.push_back({"boundary2_eig_re",
-                       "1",
-                       "the critical (largest effective) eigenvalue at that boundary, real part",
-                       {}});
-    fields_.push_back({"boundary2_eig_im", "1", "the critical eigenvalue, imaginary part", {}});
-    fields_.push_back(
-        {"boundary2_solves", "1", "fixed-point solves spent locating that boundary", {}});
-  }
+  if (line_.boundaries) AddBoundaryFields(fields_, "boundary_", "the fastest axis", "x");
+  if (line_.cross)
+    AddBoundaryFields(fields_, "boundary2_", "the second-fastest axis (the grid's second-to-last)",
+                      "y");
 }
 
 Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& out) const {
@@ -218,16 +208,8 @@ Status StabilityAnalysis::Compute(const PointContext& ctx, const PointOutput& ou
   if (line_.warm) out["newton_start"].Set(double(int(sp.start)));
   if (line_.boundaries && on_line) {
     const SolvedPoint own = sp;  // a copy: solving the neighbours may drop sp from the cache
-    const GridLine& line = *ctx.line;
-    if (line_.cross) {
-      const poincare::Boundary b = BoundaryAcross(ctx, own, opt_, line_);
-      WriteBoundary(b, line.HasCrossNeighbour() ? line.CrossValue(0) : 0.0,
-                    line.HasCrossNeighbour() ? line.CrossValue(1) : 1.0, "boundary2_", out);
-    }
-    const poincare::Boundary b = BoundaryToRight(ctx, own, opt_, line_);
-    const std::uint64_t k = line.Position();
-    WriteBoundary(b, line.Value(k), k + 1 < line.Length() ? line.Value(k + 1) : 1.0, "boundary_",
-                  out);
+    if (line_.cross) WriteBoundary(BoundaryAcross(ctx, own, opt_, line_), "boundary2_", out);
+    WriteBoundary(BoundaryToRight(ctx, own, opt_, line_), "boundary_", out);
   }
   return Status::Ok();
 }

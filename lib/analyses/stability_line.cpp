@@ -79,10 +79,8 @@ const SolvedPoint& SolveAt(GridLine& line, std::map<std::uint64_t, SolvedPoint>&
 poincare::Boundary Locate(const SolvedPoint& a, const SolvedPoint& b, double va, double vb,
                           const std::function<Status(double, const GridLine::PointFn&)>& at,
                           const poincare::NewtonOptions& opt, const LineOptions& lo) {
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const poincare::BoundarySample sa = a.Sample(), sb = b.Sample();
-  if (!poincare::Crosses(sa, sb, lo.boundary))
-    return {kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
+  if (!poincare::Crosses(sa, sb, lo.boundary)) return {};
   models::Vec last = a.fp.s;
   auto solve = [&](double v) {
     SolvedPoint s;
@@ -164,10 +162,9 @@ const SolvedPoint& SolveOnLine(const PointContext& ctx, std::uint64_t k,
 
 poincare::Boundary BoundaryToRight(const PointContext& ctx, const SolvedPoint& a,
                                    const poincare::NewtonOptions& opt, const LineOptions& lo) {
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   GridLine& line = *ctx.line;
   const std::uint64_t k = line.Position();
-  if (k + 1 >= line.Length()) return {kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
+  if (k + 1 >= line.Length()) return {};
   const SolvedPoint& b = SolveOnLine(ctx, k + 1, opt, lo);
   return Locate(
       a, b, line.Value(k), line.Value(k + 1),
@@ -176,9 +173,8 @@ poincare::Boundary BoundaryToRight(const PointContext& ctx, const SolvedPoint& a
 
 poincare::Boundary BoundaryAcross(const PointContext& ctx, const SolvedPoint& a,
                                   const poincare::NewtonOptions& opt, const LineOptions& lo) {
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   GridLine& line = *ctx.line;
-  if (!line.HasCrossNeighbour()) return {kNaN, poincare::BoundaryType::kJump, {kNaN, kNaN}, 0};
+  if (!line.HasCrossNeighbour()) return {};
   const std::uint64_t k = line.Position();
   // The next line's point by the same rule as when that line is evaluated: its cache keeps
   // the positions solved, for when the worker gets there; the latest kLookAheadPoints of them

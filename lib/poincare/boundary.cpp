@@ -48,8 +48,7 @@ BoundaryType TypeOf(std::complex<double> critical, const BoundaryOptions& opt) {
 Boundary LocateBoundary(double pa, const BoundarySample& a, double pb, const BoundarySample& b,
                         const std::function<BoundarySample(double)>& solve,
                         const BoundaryOptions& opt) {
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  Boundary r{kNaN, BoundaryType::kJump, {kNaN, kNaN}, 0};
+  Boundary r;
   if (!Crosses(a, b, opt)) return r;
   // Bracket [x0, x1] (in either order) with g of opposite signs at its ends; w0, w1 are the
   // values regula falsi interpolates (the Illinois rule halves the one of an end kept twice
@@ -102,6 +101,7 @@ Boundary LocateBoundary(double pa, const BoundarySample& a, double pb, const Bou
   }
   // The crossing: the linear zero of lambda_max - 1 on the final bracket (within it).
   r.value = s1.g == s0.g ? 0.5 * (x0 + x1) : x1 - s1.g * (x1 - x0) / (s1.g - s0.g);
+  r.offset = (r.value - pa) / (pb - pa);
   const BoundarySample& near = std::fabs(s0.g) < std::fabs(s1.g) ? s0 : s1;
   r.critical = near.critical;
   r.type =

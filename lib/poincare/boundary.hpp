@@ -10,6 +10,7 @@
 
 #include <complex>
 #include <functional>
+#include <limits>
 
 #include "common/param_binder.hpp"
 #include "common/params.hpp"
@@ -54,11 +55,16 @@ struct BoundarySample {
   std::complex<double> critical;
 };
 
+// Default-constructed: none located.
 struct Boundary {
-  double value;  // the parameter at the crossing (NaN when none was located)
+  // The parameter at the crossing, and as the fraction of the way from pa to pb (NaN when
+  // none was located).
+  double value = std::numeric_limits<double>::quiet_NaN();
+  double offset = std::numeric_limits<double>::quiet_NaN();
   BoundaryType type = BoundaryType::kJump;
-  std::complex<double> critical;  // dominant effective eigenvalue there
-  int evals = 0;                  // solves spent
+  std::complex<double> critical{std::numeric_limits<double>::quiet_NaN(),
+                                std::numeric_limits<double>::quiet_NaN()};  // dominant one there
+  int evals = 0;                                                            // solves spent
 };
 
 // True when a and b are both solved and lambda_max - 1 changes sign between them, by more

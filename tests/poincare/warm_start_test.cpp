@@ -82,8 +82,9 @@ LineOptions Warm(std::uint64_t block) {
   return o;
 }
 
-// Solves position k of `line` (as the analysis does for the point being evaluated).
-SolvedPoint At(Line& line, std::uint64_t k, const LineOptions& lo) {
+// Calls f with the context of position k of `line` as the point being evaluated.
+template <class F>
+auto AtPoint(Line& line, std::uint64_t k, F f) {
   line.k = k;
   Logistic m(line.Rate(k));
   ParamSet p;
@@ -91,19 +92,30 @@ SolvedPoint At(Line& line, std::uint64_t k, const LineOptions& lo) {
   p.Set("pin", 0);
   PointContext c{m, p, line.LineStart() + k, 0};
   c.line = &line;
-  return SolveOnLine(c, k, poincare::NewtonOptions{}, lo);
+  return f(c);
+}
+
+// Solves position k of `line` (as the analysis does for the point being evaluated).
+SolvedPoint At(Line& line, std::uint64_t k, const LineOptions& lo) {
+  return AtPoint(line, k, [&](const PointContext& c) {
+    return SolveOnLine(c, k, poincare::NewtonOptions{}, lo);
+  });
 }
 
 // The boundary from position k of `line` to the same position of the next line.
 poincare::Boundary Across(Line& line, std::uint64_t k, const LineOptions& lo) {
   const SolvedPoint own = At(line, k, lo);
-  Logistic m(line.Rate(k));
-  ParamSet p;
-  p.Set("x", 0.55);
-  p.Set("pin", 0);
-  PointContext c{m, p, line.LineStart() + k, 0};
-  c.line = &line;
-  return BoundaryAcross(c, own, poincare::NewtonOptions{}, lo);
+  return AtPoint(line, k, [&](const PointContext& c) {
+    return BoundaryAcross(c, own, poincare::NewtonOptions{}, lo);
+  });
+}
+
+// The same to the right neighbour.
+poincare::Boundary Right(Line& line, std::uint64_t k, const LineOptions& lo) {
+  const SolvedPoint own = At(line, k, lo);
+  return AtPoint(line, k, [&](const PointContext& c) {
+    return BoundaryToRight(c, own, poincare::NewtonOptions{}, lo);
+  });
 }
 
 std::uint64_t Bits(double v) {
@@ -164,25 +176,14 @@ TEST(WarmStart, BoundaryThroughTheLineIsThePeriodDoublingAtThree) {
   LineOptions lo = Warm(4);
   lo.boundaries = true;
   Line line;
-  line.k = 7;  // r = 2.95; its right neighbour 3.05
-  Logistic m(R(7));
-  ParamSet p;
-  p.Set("x", 0.55);
-  p.Set("pin", 0);
-  PointContext c{m, p, 107, 0};
-  c.line = &line;
-  auto right = [&] {
-    return BoundaryToRight(c, At(line, line.k, lo), poincare::NewtonOptions{}, lo);
-  };
-  const poincare::Boundary b = right();
+  const poincare::Boundary b = Right(line, 7, lo);  // r = 2.95; its right neighbour 3.05
   EXPECT_NEAR(b.value, 3.0, 1e-7);
+  EXPECT_NEAR(b.offset, 0.5, 1e-6);
   EXPECT_EQ(b.type, poincare::BoundaryType::kPeriodDoubling);
   EXPECT_NEAR(b.critical.real(), -1.0, 1e-6);
   // No crossing between 6 and 7 (both stable), none past the line's end.
-  line.k = 6;
-  EXPECT_TRUE(std::isnan(right().value));
-  line.k = 9;
-  EXPECT_TRUE(std::isnan(right().value));
+  EXPECT_TRUE(std::isnan(Right(line, 6, lo).value));
+  EXPECT_TRUE(std::isnan(Right(line, 9, lo).value));
 }
 
 // The logistic map's period doubling at r = 3 (x* = 1 - 1/r, eigenvalue 2 - r) crossed along
@@ -199,6 +200,7 @@ TEST(WarmStart, BoundaryAcrossLinesIsThePeriodDoublingAtThree) {
     const poincare::Boundary b = Across(line, k, lo);
     if (k >= 5 && k <= 7) {
       EXPECT_NEAR(b.value, (3.0 - R(k)) / 0.3, 1e-6) << k;
+      EXPECT_NEAR(b.offset, b.value, 1e-12) << k;  // rows 0 to 1: the offset is the row
       EXPECT_EQ(b.type, poincare::BoundaryType::kPeriodDoubling) << k;
       EXPECT_NEAR(b.critical.real(), -1.0, 1e-6) << k;
       EXPECT_GT(b.evals, 0) << k;
