@@ -23,6 +23,10 @@ foreach(dir ${test_dirs})
   endif()
 endforeach()
 
+# The write fault injector the CLI tests preload (tests/support/fail_pwrite.c).
+add_library(hopstab_fail_pwrite SHARED support/fail_pwrite.c)
+target_link_libraries(hopstab_fail_pwrite PRIVATE ${CMAKE_DL_LIBS})
+
 # CLI-level tests (Python unittest driving the hopstab binary; Debian's python3 has h5py).
 # Each tests/cli/test_*.py is one ctest test; they find the binary via HOPSTAB_BINARY.
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.py)
@@ -31,7 +35,7 @@ foreach(t ${cli_tests})
   add_test(NAME cli_${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
   set_tests_properties(cli_${name} PROPERTIES TIMEOUT 600
-    ENVIRONMENT "HOPSTAB_BINARY=${PROJECT_BINARY_DIR}/apps/hopstab;HOPSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    ENVIRONMENT "HOPSTAB_BINARY=${PROJECT_BINARY_DIR}/apps/hopstab;HOPSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOPSTAB_FAULT_LIB=$<TARGET_FILE:hopstab_fail_pwrite>")
 endforeach()
 
 # Shell-level tests (e.g. the Slurm launcher); exit 77 = skipped (printed, never silent).

@@ -31,13 +31,45 @@ namespace fs = std::filesystem;
 
 constexpr const char* kFormat = "hopstab-result";
 
-// RAII for HDF5 ids.
+// The operating system's reason for the HDF5 call that has just failed, as " (reason)": the
+// POSIX driver records errno's text in the error stack ("... error message = 'No space left
+// on device' ..."). Empty when the failure was HDF5's own.
+std::string SystemCause() {
+  std::string cause;
+  auto find = [](unsigned, const H5E_error2_t* e, void* out) -> herr_t {
+    const std::string desc = e->desc ? e->desc : "";
+    const std::string key = "error message = '";
+    const size_t at = desc.find(key);
+    if (at == std::string::npos) return 0;
+    const size_t end = desc.find('\'', at + key.size());
+    *static_cast<std::string*>(out) = desc.substr(at + key.size(), end - at - key.size());
+    return 1;  // the first (innermost) is the cause
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, find, &cause);
+  return cause.empty() ? "" : " (" + cause + ")";
+}
+
+// The first failed close of a handle on this thread since CloseWritten began its write.
+// Closing a dataset writes the raw data HDF5 still buffers for it (a small dataset's whole
+// data sits in its sieve buffer until then), so a full disk may first show there; a file whose
+// statuses or coordinates were never written must not be sealed and installed.
+thread_local std::string t_close_failure;
+
+// RAII for HDF5 ids. A failed close is kept for CloseWritten (a destructor cannot throw).
 struct Id {
   hid_t id = -1;
   herr_t (*close)(hid_t) = nullptr;
   Id(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
   ~Id() {
-    if (id >= 0 && close) close(id);
+    if (id < 0 || !close) return;
+    std::string name;
+    if (H5Iget_type(id) == H5I_DATASET) {
+      char buf[256] = "";
+      if (H5Iget_name(id, buf, sizeof buf) > 0) name = buf;
+    }
+    if (close(id) < 0 && t_close_failure.empty())
+      t_close_failure = "HDF5 error: close " + (name.empty() ? std::string("an object") : name) +
+                        " (its buffered data could not be written)" + SystemCause();
   }
   Id(const Id&) = delete;
   Id& operator=(const Id&) = delete;
@@ -45,10 +77,10 @@ struct Id {
 };
 
 void Check(herr_t e, const std::string& what) {
-  if (e < 0) throw RuntimeFailure("HDF5 error: " + what);
+  if (e < 0) throw RuntimeFailure("HDF5 error: " + what + SystemCause());
 }
 hid_t CheckId(hid_t id, const std::string& what) {
-  if (id < 0) throw RuntimeFailure("HDF5 error: " + what);
+  if (id < 0) throw RuntimeFailure("HDF5 error: " + what + SystemCause());
   return id;
 }
 
@@ -116,8 +148,9 @@ hid_t WriteDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t me
   hid_t d = CheckId(H5Dcreate2(loc, name.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                     name);
   if (data && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+    const std::string cause = SystemCause();
     H5Dclose(d);
-    throw RuntimeFailure("HDF5 error: write " + name);
+    throw RuntimeFailure("HDF5 error: write " + name + cause);
   }
   return d;
 }
@@ -243,18 +276,21 @@ hid_t FileAccess() {
   return fapl;
 }
 
-// Flushes and closes `f` (after `write` ran on it), keeping the first failure.
+// Flushes and closes `f` (after `write` ran on it, closing every handle it opened), keeping
+// the first failure, a failed close of one of those handles included.
 void CloseWritten(hid_t f, const std::function<void()>& write) {
   std::string failure;
+  t_close_failure.clear();
   try {
     write();
+    if (!t_close_failure.empty()) throw RuntimeFailure(t_close_failure);
     Check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
   } catch (const RuntimeFailure& e) {
     failure = e.what();
   }
   if (H5Fclose(f) < 0) {
     g_hdf5_file_left_open = true;
-    if (failure.empty()) failure = "HDF5 error: close";
+    if (failure.empty()) failure = "HDF5 error: close" + SystemCause();
   }
   if (!failure.empty()) throw RuntimeFailure(failure);
 }

@@ -1,0 +1,109 @@
+"""Every failed write of a result file is reported, and nothing wrong is ever installed.
+
+A fault injector (tests/support/fail_pwrite.c, preloaded) fails one chosen write to the files
+a run writes through HDF5 (its snapshots and the file written beside the sweep, all named
+OUT.h5.tmp*) with ENOSPC, as a full disk would: that write alone (space freed meanwhile),
+every write from then on (the disk stays full), or every later write to the journal. A first run logs the writes; then each in turn
+is failed in a run of its own, each way. (The value blocks' hand-overs depend on timing, so a
+later run's n-th write may be a neighbour of the logged one.) Whatever write fails:
+- the run either completes with the reference's file, or exits 3 (no space) with a resume
+  command, never anything else (no crash, no exit 0 with a wrong file);
+- every point the file and its journal hold as finished is the reference's, status and values;
+- a resume without the fault completes the job to the reference.
+
+Why: HDF5 holds a small dataset's raw data in the dataset's sieve buffer and writes it when the
+dataset is closed, and the close's error was not checked. A snapshot whose status bytes never
+reached a full disk was sealed and installed; read back as 0 ("ok") for points never computed,
+with NaN values (seen in test_resume's test_disk_full, case c, about once in 200 runs under
+load). Failing that one write reproduces it every time; so does failing the status write that
+completes the file beside the sweep, which left a run exiting 0 with every status pending.
+"""
+
+import importlib.machinery
+import importlib.util
+import os
+import subprocess
+import unittest
+
+from hopstab_cli import BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, run
+
+SMOKE_MAP = os.path.join(SOURCE_DIR, "jobs", "smoke", "slip_map.ini")
+FAULT_LIB = os.environ.get("HOPSTAB_FAULT_LIB",
+                           os.path.join(SOURCE_DIR, "build", "tests", "libhopstab_fail_pwrite.so"))
+
+
+def _load_kill_test():
+    path = os.path.join(SOURCE_DIR, "scripts", "kill-test")
+    loader = importlib.machinery.SourceFileLoader("kill_test", path)
+    spec = importlib.util.spec_from_loader("kill_test", loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+persisted_points = _load_kill_test().persisted_points
+
+
+@unittest.skipUnless(binary_available(), "hopstab binary not built")
+class WriteFaultTest(TempDirTest):
+    def setUp(self):
+        super().setUp()
+        self.assertTrue(os.path.exists(FAULT_LIB), "the fault injector is not built: " + FAULT_LIB)
+        self.ref = self.path("ref.h5")
+        r = run(["run", SMOKE_MAP, "--threads", "1", "--quiet", "--output", self.ref])
+        self.assertEqual(r.returncode, 0, r.stderr)
+
+    # How the disk behaves after the chosen write failed: space is freed (the other writes
+    # succeed), it stays full, or it stays full for the journal only (the file being written
+    # finds space, as when the journal's rewrite freed some: how the fault was first seen).
+    MODES = {"alone": {}, "full": {"HOPSTAB_FAULT_STICKY": "1"},
+             "journal full": {"HOPSTAB_FAULT_THEN_PATH": ".journal"}}
+
+    def faulty_run(self, out, nth, log="", mode="alone"):
+        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=".h5.tmp",
+                   HOPSTAB_FAULT_NTH=str(nth), HOPSTAB_FAULT_LOG=log, **self.MODES[mode])
+        return subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
+                               out], capture_output=True, text=True, timeout=120, env=env)
+
+    def test_each_failed_write_is_reported_and_nothing_wrong_is_installed(self):
+        log = self.path("writes.log")
+        r = self.faulty_run(self.path("logged.h5"), 0, log)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(compare(self.ref, self.path("logged.h5")), [])
+        with open(log) as fh:
+            writes = [line.split(" ", 3) for line in fh.read().splitlines()]
+        # The snapshot at the start, the file beside the sweep (its skeleton, the value blocks,
+        # its completion): a few dozen writes each.
+        self.assertGreater(len(writes), 40, "the injector saw too few writes")
+        ref_points = persisted_points(self.ref)
+        exits = {}
+        for n, mode in [(n, m) for n in range(1, len(writes) + 1) for m in self.MODES]:
+            what = "write %d of %d (%s bytes at %s), then %s" % (
+                n, len(writes), writes[n - 1][1], writes[n - 1][2], mode)
+            with self.subTest(write=n, mode=mode):
+                out = self.path("w%d_%s.h5" % (n, mode.replace(" ", "_")))
+                r = self.faulty_run(out, n, mode=mode)
+                exits[r.returncode] = exits.get(r.returncode, 0) + 1
+                self.assertIn(r.returncode, (0, 3), "%s: exit %d: %s" % (what, r.returncode,
+                                                                          r.stderr))
+                self.assertNotIn("internal error", r.stderr, what)
+                if r.returncode == 0:
+                    self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
+                    continue
+                self.assertRegex(r.stderr, r"(?i)no space left|disk full", what)
+                done = persisted_points(out)
+                wrong = [i for i, v in done.items() if v != ref_points[i]]
+                self.assertEqual(wrong[:5], [], "%s: %d persisted points differ from the "
+                                 "reference (first: %s)" % (what, len(wrong), wrong[:5]))
+                if done:
+                    self.assertRegex(r.stderr, r"resume with: hopstab run", what)
+                r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
+                self.assertEqual(r.returncode, 0, what + ": the resume: " + r.stderr)
+                self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
+        # Most writes are the file's own: failing one fails the run.
+        self.assertGreater(exits.get(3, 0), len(writes), exits)
+        print("exit codes over %d faulty runs: %s" % (len(self.MODES) * len(writes), exits))
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,120 @@
+/* A write fault injector for the CLI tests (LD_PRELOAD): fails one chosen pwrite to a file
+ * whose path contains a given text, with ENOSPC, as a full disk would, and lets every other
+ * write through. HDF5's POSIX driver writes through pwrite, and so does hopstab's own I/O, so a
+ * test can fail each write of a run in turn and check that every failure is reported and that
+ * nothing wrong is ever installed (tests/cli/test_write_faults.py).
+ *
+ *   HOPSTAB_FAULT_PATH  the text the file's path must contain (e.g. ".h5.tmp")
+ *   HOPSTAB_FAULT_NTH   fail the n-th such write (1-based); 0: fail none
+ *   HOPSTAB_FAULT_LOG   append one line per such write ("n size offset path") to this file
+ *   HOPSTAB_FAULT_STICKY  1: once that write has failed, so does every later write to any
+ *                       regular file (the disk stays full); else only that one (space freed)
+ *   HOPSTAB_FAULT_THEN_PATH  once that write has failed, so does every later write to a file
+ *                       whose path contains this text (e.g. ".journal": the file being
+ *                       written finds space again, the journal does not)
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/syscall.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+typedef ssize_t (*pwrite_fn)(int, const void*, size_t, off_t);
+
+static pthread_mutex_t g_mu = PTHREAD_MUTEX_INITIALIZER;
+static long g_seen = 0;
+static int g_full = 0;    /* the sticky fault has happened */
+static int g_faulted = 0; /* the chosen write has failed */
+
+static int Sticky(void) {
+  const char* s = getenv("HOPSTAB_FAULT_STICKY");
+  return s && strcmp(s, "1") == 0;
+}
+
+static int RegularFile(int fd) {
+  struct stat st;
+  return fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+/* The path of `fd` into `path` (false if unknown): read from /proc, a syscall per write (this
+ * is a test tool). */
+static int PathOf(int fd, char* path, size_t size) {
+  char link[64];
+  snprintf(link, sizeof link, "/proc/self/fd/%d", fd);
+  const ssize_t len = readlink(link, path, size - 1);
+  if (len <= 0) return 0;
+  path[len] = '\0';
+  return 1;
+}
+
+/* Whether this write is to fail; logs each write to a HOPSTAB_FAULT_PATH file. */
+static int Fault(int fd, size_t n, off_t off) {
+  pthread_mutex_lock(&g_mu);
+  const int full = g_full, faulted = g_faulted;
+  pthread_mutex_unlock(&g_mu);
+  if (full && RegularFile(fd)) return 1;
+  char path[4096];
+  if (!PathOf(fd, path, sizeof path)) return 0;
+  const char* then = getenv("HOPSTAB_FAULT_THEN_PATH");
+  if (faulted && then && *then && strstr(path, then)) return 1;
+  const char* want = getenv("HOPSTAB_FAULT_PATH");
+  if (!want || !*want || !strstr(path, want)) return 0;
+  const char* nth_text = getenv("HOPSTAB_FAULT_NTH");
+  const long nth = nth_text ? atol(nth_text) : 0;
+  pthread_mutex_lock(&g_mu);
+  const long k = ++g_seen;
+  const char* log = getenv("HOPSTAB_FAULT_LOG");
+  if (log && *log) {
+    const int lfd = open(log, O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+    if (lfd >= 0) {
+      char line[4200];
+      const int m = snprintf(line, sizeof line, "%ld %zu %lld %s\n", k, n, (long long)off, path);
+      /* the real write: this file's own takes g_mu */
+      if (m > 0) (void)!syscall(SYS_write, lfd, line, (size_t)m);
+      close(lfd);
+    }
+  }
+  if (k == nth) {
+    g_faulted = 1;
+    if (Sticky()) g_full = 1;
+  }
+  pthread_mutex_unlock(&g_mu);
+  return k == nth;
+}
+
+static ssize_t Call(const char* name, int fd, const void* buf, size_t n, off_t off) {
+  pwrite_fn real = (pwrite_fn)dlsym(RTLD_NEXT, name);
+  if (Fault(fd, n, off)) {
+    errno = ENOSPC;
+    return -1;
+  }
+  return real(fd, buf, n, off);
+}
+
+typedef ssize_t (*write_fn)(int, const void*, size_t);
+
+ssize_t write(int fd, const void* buf, size_t n) {
+  write_fn real = (write_fn)dlsym(RTLD_NEXT, "write");
+  pthread_mutex_lock(&g_mu);
+  const int full = g_full;
+  pthread_mutex_unlock(&g_mu);
+  if (full && RegularFile(fd)) {
+    errno = ENOSPC;
+    return -1;
+  }
+  return real(fd, buf, n);
+}
+
+ssize_t pwrite(int fd, const void* buf, size_t n, off_t off) {
+  return Call("pwrite", fd, buf, n, off);
+}
+ssize_t pwrite64(int fd, const void* buf, size_t n, off_t off) {
+  return Call("pwrite64", fd, buf, n, off);
+}
