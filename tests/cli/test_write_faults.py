@@ -1,8 +1,8 @@
 """Every failed write of a result file is reported, and nothing wrong is ever installed.
 
 A fault injector (tests/support/fail_pwrite.c, preloaded) fails one chosen write to the files
-a run writes through HDF5 (its snapshots and the file written beside the sweep, all named
-OUT.h5.tmp*) with ENOSPC, as a full disk would: that write alone (space freed meanwhile),
+a run writes (OUT.h5 and the files named after it: the snapshots and the file written beside
+the sweep, OUT.h5.tmp*, the journal and the lock) with ENOSPC, as a full disk would: that write alone (space freed meanwhile),
 every write from then on (the disk stays full), or every later write to the journal. A first run logs the writes; then each in turn
 is failed in a run of its own, each way. (The value blocks' hand-overs depend on timing, so a
 later run's n-th write may be a neighbour of the logged one.) Whatever write fails:
@@ -60,7 +60,7 @@ class WriteFaultTest(TempDirTest):
              "journal full": {"HOPSTAB_FAULT_THEN_PATH": ".journal"}}
 
     def faulty_run(self, out, nth, log="", mode="alone"):
-        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=".h5.tmp",
+        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=os.path.basename(out),
                    HOPSTAB_FAULT_NTH=str(nth), HOPSTAB_FAULT_LOG=log, **self.MODES[mode])
         return subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
                                out], capture_output=True, text=True, timeout=120, env=env)
