@@ -2,10 +2,11 @@
 
 A fault injector (tests/support/fail_pwrite.c, preloaded) fails one chosen write to the files
 a run writes (OUT.h5 and the files named after it: the snapshots and the file written beside
-the sweep, OUT.h5.tmp*, the journal and the lock) with ENOSPC, as a full disk would: that write alone (space freed meanwhile),
-every write from then on (the disk stays full), or every later write to the journal. A first run logs the writes; then each in turn
-is failed in a run of its own, each way. (The value blocks' hand-overs depend on timing, so a
-later run's n-th write may be a neighbour of the logged one.) Whatever write fails:
+the sweep, OUT.h5.tmp*, the journal and the lock) with ENOSPC, as a full disk would: that
+write alone (space freed meanwhile), every write from then on (the disk stays full), or every
+later write to the journal. A first run logs the writes; then each in turn is failed in a run
+of its own, each way. (The value blocks' hand-overs depend on timing, so a later run's n-th
+write may be a neighbour of the logged one.) Whatever write fails:
 - the run either completes with the reference's file, or exits 3 (no space) with a resume
   command, never anything else (no crash, no exit 0 with a wrong file);
 - every point the file and its journal hold as finished is the reference's, status and values;
