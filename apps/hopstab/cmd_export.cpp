@@ -6,13 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "commands.hpp"
 #include "common/errors.hpp"
 #include "common/status.hpp"
+#include "io/side_files.hpp"
 #include "jobs/sweep_state.hpp"
 #include "number_text.hpp"
 
@@ -166,17 +166,7 @@ int Export(const std::vector<std::string>& args) {
   }
   const std::string out = vm["output"].as<std::string>();
   if (fs::exists(out)) throw OutputConflict(out + " exists; refusing to overwrite it");
-  // Whole or nothing: OUT.tmp, then a rename.
-  const std::string tmp = out + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text.str();
-    f.flush();
-    if (!f) throw RuntimeFailure("cannot write " + tmp);
-  }
-  std::error_code ec;
-  fs::rename(tmp, out, ec);
-  if (ec) throw RuntimeFailure("cannot rename " + tmp + " to " + out + ": " + ec.message());
+  io::WriteWholeFile(out, text.str());  // whole or nothing, never through a planted name
   std::cerr << "exported " << t.rows.size() << " points of job " << L.job_name << " -> " << out
             << "\n";
   return kExitOk;

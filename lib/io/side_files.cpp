@@ -11,6 +11,7 @@
 #include <random>
 
 #include "common/errors.hpp"
+#include "io/fd_io.hpp"
 
 namespace hopstab::io {
 
@@ -39,6 +40,20 @@ std::string CreateUniqueTemp(const std::string& base) {
   throw CreateError("cannot create a temporary " + base + ".*: " + why +
                         (IsNoSpace(err) ? " (disk full or quota exceeded)" : ""),
                     err);
+}
+
+void WriteWholeFile(const std::string& path, const std::string& bytes) {
+  const std::string tmp = CreateUniqueTemp(path + ".tmp");
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+  const bool ok = fd >= 0 && WriteAll(fd, 0, bytes.data(), bytes.size()) && ::fsync(fd) == 0;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = ok ? errno : err;
+    std::remove(tmp.c_str());
+    throw RuntimeFailure("cannot write " + path + ": " + (e ? std::strerror(e) : "short write") +
+                         (IsNoSpace(e) ? " (disk full or quota exceeded)" : ""));
+  }
 }
 
 int RemoveStaleTemps(const std::string& base) {

@@ -29,6 +29,11 @@ inline bool IsNoSpace(int err) { return err == ENOSPC || err == EDQUOT || err ==
 // and returns its name. Throws CreateError naming `base` if that fails ten times.
 std::string CreateUniqueTemp(const std::string& base);
 
+// Writes `bytes` as the file `path`, whole or not at all: into a CreateUniqueTemp beside it,
+// fsync'd, then renamed over `path`. On failure the temporary is removed and a RuntimeFailure
+// names `path` and the system's reason (CreateError when the temporary cannot be created).
+void WriteWholeFile(const std::string& path, const std::string& bytes);
+
 // Removes what a killed writer left of CreateUniqueTemp(base): names base.<host>.<pid>.<16 hex
 // digits> exactly (nothing else beside it), regular files (never a symlink: lstat), owned by
 // this user. Only for a process that holds the output's lock, so no live writer owns them.

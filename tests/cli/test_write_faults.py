@@ -11,6 +11,8 @@ write may be a neighbour of the logged one.) Whatever write fails:
   command, never anything else (no crash, no exit 0 with a wrong file);
 - every point the file and its journal hold as finished is the reference's, status and values;
 - a resume without the fault completes the job to the reference.
+`merge` and `export` get the same: exit 3 naming the cause and nothing left behind (a lock file
+aside), or a correct file.
 
 Why: HDF5 holds a small dataset's raw data in the dataset's sieve buffer and writes it when the
 dataset is closed, and the close's error was not checked. A snapshot whose status bytes never
@@ -104,6 +106,54 @@ class WriteFaultTest(TempDirTest):
         # Most writes are the file's own: failing one fails the run.
         self.assertGreater(exits.get(3, 0), len(writes), exits)
         print("exit codes over %d faulty runs: %s" % (len(self.MODES) * len(writes), exits))
+
+    def faulty(self, args, path_text, nth, log=""):
+        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=path_text,
+                   HOPSTAB_FAULT_NTH=str(nth), HOPSTAB_FAULT_LOG=log)
+        return subprocess.run([BINARY] + args, capture_output=True, text=True, timeout=120,
+                              env=env)
+
+    def writes_of(self, args, path_text):
+        log = self.path("writes_%d.log" % len(os.listdir(self.dir)))
+        r = self.faulty(args, path_text, 0, log)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(log) as fh:
+            return len(fh.read().splitlines())
+
+    def test_a_failed_merge_writes_nothing(self):
+        shards = []
+        for i in (1, 2):
+            shards.append(self.path("s%d.h5" % i))
+            r = run(["run", SMOKE_MAP, "--quiet", "--shard", "%d/2" % i, "--output", shards[-1]])
+            self.assertEqual(r.returncode, 0, r.stderr)
+        n = self.writes_of(["merge", self.path("probe.h5")] + shards, "probe.h5")
+        self.assertGreater(n, 10)
+        for k in range(1, n + 1):
+            with self.subTest(write=k):
+                out = self.path("m%d.h5" % k)
+                r = self.faulty(["merge", out] + shards, os.path.basename(out), k)
+                self.assertIn(r.returncode, (0, 3), "merge, write %d of %d: %s" % (k, n, r.stderr))
+                if r.returncode == 0:  # the lock's pid (advisory) is the one write it survives
+                    self.assertEqual(compare(self.ref, out), [])
+                    continue
+                self.assertRegex(r.stderr, r"(?i)no space left", r.stderr)
+                # Nothing left but the lock file (kept by design: io/lock.cpp).
+                left = [f for f in os.listdir(self.dir) if f.startswith("m%d." % k)]
+                self.assertEqual([f for f in left if not f.endswith(".lock")], [],
+                                 "merge, write %d: something was left" % k)
+                r = run(["merge", out] + shards)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertEqual(compare(self.ref, out), [])
+
+    def test_a_failed_export_leaves_no_file(self):
+        out = self.path("t.csv")
+        n = self.writes_of(["export", self.ref, "-f", "csv", "-o", self.path("probe.csv")],
+                           "probe.csv")
+        for k in range(1, n + 1):
+            r = self.faulty(["export", self.ref, "-f", "csv", "-o", out], "t.csv", k)
+            self.assertEqual(r.returncode, 3, r.stderr)
+            self.assertRegex(r.stderr, r"cannot write .*t\.csv: No space left on device")
+            self.assertEqual([f for f in os.listdir(self.dir) if f.startswith("t.csv")], [])
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
-/* A write fault injector for the CLI tests (LD_PRELOAD): fails one chosen pwrite to a file
+/* A write fault injector for the CLI tests (LD_PRELOAD): fails one chosen write to a file
  * whose path contains a given text, with ENOSPC, as a full disk would, and lets every other
- * write through. HDF5's POSIX driver writes through pwrite, and so does hopstab's own I/O, so a
+ * write through. HDF5's POSIX driver writes through pwrite, hopstab's own I/O through pwrite,
+ * write and (std::ofstream) writev, so a
  * test can fail each write of a run in turn and check that every failure is reported and that
  * nothing wrong is ever installed (tests/cli/test_write_faults.py).
  *
@@ -24,6 +25,7 @@
 #include <sys/stat.h>
 #include <sys/syscall.h>
 #include <sys/types.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 typedef ssize_t (*pwrite_fn)(int, const void*, size_t, off_t);
@@ -102,14 +104,24 @@ typedef ssize_t (*write_fn)(int, const void*, size_t);
 
 ssize_t write(int fd, const void* buf, size_t n) {
   write_fn real = (write_fn)dlsym(RTLD_NEXT, "write");
-  pthread_mutex_lock(&g_mu);
-  const int full = g_full;
-  pthread_mutex_unlock(&g_mu);
-  if (full && RegularFile(fd)) {
+  if (RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
     errno = ENOSPC;
     return -1;
   }
   return real(fd, buf, n);
+}
+
+typedef ssize_t (*writev_fn)(int, const struct iovec*, int);
+
+ssize_t writev(int fd, const struct iovec* iov, int count) {
+  writev_fn real = (writev_fn)dlsym(RTLD_NEXT, "writev");
+  size_t n = 0;
+  for (int i = 0; i < count; ++i) n += iov[i].iov_len;
+  if (RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
+    errno = ENOSPC;
+    return -1;
+  }
+  return real(fd, iov, count);
 }
 
 ssize_t pwrite(int fd, const void* buf, size_t n, off_t off) {
