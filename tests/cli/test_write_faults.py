@@ -25,6 +25,7 @@ completes the file beside the sweep, which left a run exiting 0 with every statu
 import importlib.machinery
 import importlib.util
 import os
+import shutil
 import subprocess
 import unittest
 
@@ -106,6 +107,54 @@ class WriteFaultTest(TempDirTest):
         # Most writes are the file's own: failing one fails the run.
         self.assertGreater(exits.get(3, 0), len(writes), exits)
         print("exit codes over %d faulty runs: %s" % (len(self.MODES) * len(writes), exits))
+
+    def test_each_failed_write_of_a_resume_keeps_what_was_stored(self):
+        # A killed run's state: an all-pending snapshot, a journal of references and the file
+        # holding their values. A resume reads it back, completes it and installs the file.
+        base = self.path("partial")
+        os.mkdir(base)
+        env = dict(os.environ, HOPSTAB_TEST_HANDOVER_POINTS="256",
+                   HOPSTAB_TEST_KILL_AFTER_POINTS="1000")
+        r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
+                            os.path.join(base, "out.h5")], capture_output=True, text=True,
+                           timeout=120, env=env)
+        self.assertEqual(r.returncode, -9, r.stderr)
+        ref_points = persisted_points(self.ref)
+        before = persisted_points(os.path.join(base, "out.h5"))
+        self.assertGreater(len(before), 0)
+
+        def fresh_copy(name):
+            d = self.path(name)
+            shutil.copytree(base, d)
+            return os.path.join(d, "out.h5")
+
+        log = self.path("resume_writes.log")
+        r = self.faulty_run(fresh_copy("logged"), 0, log)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(log) as fh:
+            n_writes = len(fh.read().splitlines())
+        self.assertGreater(n_writes, 10)
+        for n, mode in [(n, m) for n in range(1, n_writes + 1) for m in self.MODES]:
+            what = "resume, write %d of %d, then %s" % (n, n_writes, mode)
+            with self.subTest(write=n, mode=mode):
+                out = fresh_copy("r%d_%s" % (n, mode.replace(" ", "_")))
+                r = self.faulty_run(out, n, mode=mode)
+                self.assertIn(r.returncode, (0, 3), "%s: exit %d: %s" % (what, r.returncode,
+                                                                          r.stderr))
+                if r.returncode == 0:
+                    self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
+                    continue
+                self.assertRegex(r.stderr, r"(?i)no space left|disk full", what)
+                done = persisted_points(out)
+                wrong = [i for i, v in done.items() if v != ref_points[i]]
+                self.assertEqual(wrong[:5], [], "%s: %d persisted points differ (first: %s)" %
+                                 (what, len(wrong), wrong[:5]))
+                lost = [i for i in before if i not in done]
+                self.assertEqual(lost[:5], [], "%s: %d points stored before were lost" %
+                                 (what, len(lost)))
+                r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
+                self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
+                self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
 
     def faulty(self, args, path_text, nth, log=""):
         env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=path_text,
