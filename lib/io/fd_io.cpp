@@ -11,7 +11,10 @@ bool ReadAll(int fd, std::uint64_t off, void* buf, size_t n) {
   while (n > 0) {
     const ssize_t r = pread(fd, p, n, off_t(off));
     if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) return false;
+    if (r <= 0) {
+      if (r == 0) errno = 0;  // the file ended: not an error of the system's
+      return false;
+    }
     p += r;
     n -= size_t(r);
     off += std::uint64_t(r);

@@ -8,7 +8,7 @@
 
 namespace hopstab::io {
 
-// False on an error (errno set) or an end of file before `n` bytes.
+// False on an error (errno set) or an end of file before `n` bytes (errno 0).
 bool ReadAll(int fd, std::uint64_t off, void* buf, size_t n);
 // False on an error (errno set; 0 when the file took nothing).
 bool WriteAll(int fd, std::uint64_t off, const void* buf, size_t n);

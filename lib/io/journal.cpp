@@ -58,11 +58,20 @@ std::vector<char> EncodeHeader(const JournalHeader& h) {
   return b;
 }
 
+// Reads `n` bytes at `off`; false if the file ends first. A read the system refuses (EIO: a
+// bad sector) throws: taken for a torn journal it would be truncated, or its values file
+// removed as a stale temporary, losing every point it holds.
+bool ReadOrThrow(int fd, const std::string& path, std::uint64_t off, void* buf, size_t n) {
+  if (ReadAll(fd, off, buf, n)) return true;
+  if (errno != 0) throw RuntimeFailure(Errno("cannot read journal", path));
+  return false;
+}
+
 // Reads and checks the header of an open journal; returns its size in bytes, or 0 if it is not
-// a whole, valid header.
-long long ReadHeader(int fd, JournalHeader* h) {
+// a whole, valid header (throws if it cannot be read).
+long long ReadHeader(int fd, const std::string& path, JournalHeader* h) {
   char b[kHeaderSize];
-  if (pread(fd, b, kHeaderSize, 0) != ssize_t(kHeaderSize)) return 0;
+  if (!ReadOrThrow(fd, path, 0, b, kHeaderSize)) return 0;
   const bool refs = std::memcmp(b, kMagicReferences, 8) == 0;
   if (!refs && std::memcmp(b, kMagic, 8) != 0) return 0;
   std::uint32_t crc, nf = 0, nl = 0;
@@ -73,7 +82,7 @@ long long ReadHeader(int fd, JournalHeader* h) {
     std::memcpy(&nl, b + 40, 4);
     if (nf == 0 || nf > kMaxReferenceFields || nl == 0 || nl > kMaxValuesFileName) return 0;
     tail.resize(8 * size_t(nf) + nl);
-    if (pread(fd, tail.data(), tail.size(), kHeaderSize) != ssize_t(tail.size())) return 0;
+    if (!ReadOrThrow(fd, path, kHeaderSize, tail.data(), tail.size())) return 0;
   }
   std::uint32_t want = Journal::Crc32(b, 60);
   if (!tail.empty()) want = Journal::Crc32(tail.data(), tail.size(), want);
@@ -96,8 +105,9 @@ long long ReadHeader(int fd, JournalHeader* h) {
   return static_cast<long long>(kHeaderSize + tail.size());
 }
 
-// Replays records from an open fd; returns the offset after the last valid one.
-long long Replay(int fd, const JournalHeader& h, long long header_size,
+// Replays records from an open fd; returns the offset after the last valid one (throws if a
+// read fails: the records after it are not torn, only unread).
+long long Replay(int fd, const std::string& path, const JournalHeader& h, long long header_size,
                  const std::function<void(const JournalRecord&)>& fn) {
   const size_t rs = RecordSize(h);
   long long off = header_size;
@@ -117,7 +127,8 @@ long long Replay(int fd, const JournalHeader& h, long long header_size,
   while (true) {
     ssize_t n = read(fd, buf.data() + have, buf.size() - have);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
+    if (n < 0) throw RuntimeFailure(Errno("cannot read journal", path));
+    if (n == 0) break;
     have += size_t(n);
     size_t pos = 0;
     for (; pos + rs <= have; pos += rs) {
@@ -209,7 +220,7 @@ void Journal::Open(const std::string& path, const JournalHeader& header,
     header_size_ = end_ = static_cast<long long>(encoded.size());
   } else {
     JournalHeader h;
-    header_size_ = ReadHeader(fd_, &h);
+    header_size_ = ReadHeader(fd_, path, &h);
     if (header_size_ == 0)
       throw OutputConflict("journal " + path + " is not a hopstab journal (bad header)");
     if (h.job_hash != header.job_hash)
@@ -231,7 +242,7 @@ void Journal::Open(const std::string& path, const JournalHeader& header,
                            ", this run " +
                            (header.references() ? "in " + header.values_file : "in its records") +
                            "; move it away to recompute its points, or run with --restart");
-    end_ = Replay(fd_, h, header_size_, on_record);
+    end_ = Replay(fd_, path, h, header_size_, on_record);
     if (end_ != st.st_size && ftruncate(fd_, end_) != 0)  // drop a torn last record
       throw RuntimeFailure(Errno("cannot truncate torn journal record in", path));
   }
@@ -366,11 +377,17 @@ bool ReadJournal(const std::string& path, JournalHeader* header,
     return false;
   }
   JournalHeader h;
-  const long long header_size = ReadHeader(fd, &h);
-  const bool ok = header_size > 0;
-  if (ok) {
-    if (header) *header = h;
-    Replay(fd, h, header_size, on_record);
+  bool ok = false;
+  try {
+    const long long header_size = ReadHeader(fd, path, &h);
+    ok = header_size > 0;
+    if (ok) {
+      if (header) *header = h;
+      Replay(fd, path, h, header_size, on_record);
+    }
+  } catch (...) {
+    ::close(fd);
+    throw;
   }
   ::close(fd);
   return ok;

@@ -6,18 +6,19 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstring>
 #include <filesystem>
 
+#include "common/errors.hpp"
 #include "io/fd_io.hpp"
 
 namespace hopstab::jobs {
 
 ValuesFile::ValuesFile(const std::string& journal_path, const io::JournalHeader& header) {
   if (!header.references()) return;
-  const std::string path =
-      (std::filesystem::path(journal_path).parent_path() / header.values_file).string();
+  path_ = (std::filesystem::path(journal_path).parent_path() / header.values_file).string();
   // O_NONBLOCK: a FIFO planted there cannot block the open.
-  fd_ = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
   struct stat st;
   if (fd_ >= 0 && (fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode))) {
     ::close(fd_);
@@ -72,8 +73,14 @@ std::uint64_t ResolveReferences(
       else if (base <= size && first <= (size - base) / point_bytes)
         avail = std::min(count, (size - base) / point_bytes - first);
       if (avail && point_bytes &&
-          !io::ReadAll(fd, base + first * point_bytes, slab[k].data(), avail * point_bytes))
+          !io::ReadAll(fd, base + first * point_bytes, slab[k].data(), avail * point_bytes)) {
+        // A read the system refuses (EIO) stops the run: taken for missing values, the
+        // points would be dropped from the journal that replaces this one.
+        if (errno != 0)
+          throw RuntimeFailure("cannot read the journal's values in " + file.path() + ": " +
+                               std::strerror(errno));
         avail = 0;
+      }
       have[k] = avail;
     }
     for (; r < records.size() && records[r].index < first + count; ++r) {

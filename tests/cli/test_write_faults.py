@@ -25,6 +25,7 @@ completes the file beside the sweep, which left a run exiting 0 with every statu
 import importlib.machinery
 import importlib.util
 import os
+import re
 import shutil
 import subprocess
 import unittest
@@ -108,10 +109,11 @@ class WriteFaultTest(TempDirTest):
         self.assertGreater(exits.get(3, 0), len(writes), exits)
         print("exit codes over %d faulty runs: %s" % (len(self.MODES) * len(writes), exits))
 
-    def test_each_failed_write_of_a_resume_keeps_what_was_stored(self):
-        # A killed run's state: an all-pending snapshot, a journal of references and the file
-        # holding their values. A resume reads it back, completes it and installs the file.
+    def killed_run(self):
+        """A folder holding a killed run's out.h5 and what beside it holds its points."""
         base = self.path("partial")
+        if os.path.isdir(base):
+            return base
         os.mkdir(base)
         env = dict(os.environ, HOPSTAB_TEST_HANDOVER_POINTS="256",
                    HOPSTAB_TEST_KILL_AFTER_POINTS="1000")
@@ -119,14 +121,23 @@ class WriteFaultTest(TempDirTest):
                             os.path.join(base, "out.h5")], capture_output=True, text=True,
                            timeout=120, env=env)
         self.assertEqual(r.returncode, -9, r.stderr)
+        self.assertGreater(len(persisted_points(os.path.join(base, "out.h5"))), 0)
+        return base
+
+    def copy_of(self, base, name):
+        d = self.path(name)
+        shutil.copytree(base, d)
+        return os.path.join(d, "out.h5")
+
+    def test_each_failed_write_of_a_resume_keeps_what_was_stored(self):
+        # A killed run's state: an all-pending snapshot, a journal of references and the file
+        # holding their values. A resume reads it back, completes it and installs the file.
+        base = self.killed_run()
         ref_points = persisted_points(self.ref)
         before = persisted_points(os.path.join(base, "out.h5"))
-        self.assertGreater(len(before), 0)
 
         def fresh_copy(name):
-            d = self.path(name)
-            shutil.copytree(base, d)
-            return os.path.join(d, "out.h5")
+            return self.copy_of(base, name)
 
         log = self.path("resume_writes.log")
         r = self.faulty_run(fresh_copy("logged"), 0, log)
@@ -154,6 +165,52 @@ class WriteFaultTest(TempDirTest):
                                  (what, len(lost)))
                 r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
                 self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
+                self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
+
+    def test_each_failed_read_of_a_resume_loses_nothing(self):
+        # A read the system refuses (EIO, a bad sector) while a resume reads the killed run's
+        # snapshot, journal and values back: refused (exit 3 or 4) with everything stored
+        # kept, or the right file. A failed read of the journal was taken for a torn end (the
+        # journal truncated there) or a missing header (the values file it points at removed
+        # as a stale temporary).
+        base = self.killed_run()
+        before = persisted_points(os.path.join(base, "out.h5"))
+        ref_points = persisted_points(self.ref)
+        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_READS="1",
+                   HOPSTAB_FAULT_PATH="out.h5")
+        log = self.path("reads.log")
+        out = self.copy_of(base, "logged")
+        r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
+                            out], capture_output=True, text=True, timeout=120,
+                           env=dict(env, HOPSTAB_FAULT_NTH="0", HOPSTAB_FAULT_LOG=log))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(log) as fh:
+            n_reads = len(fh.read().splitlines())
+        self.assertGreater(n_reads, 20)
+        for n in range(1, n_reads + 1):
+            what = "resume, read %d of %d fails" % (n, n_reads)
+            with self.subTest(read=n):
+                out = self.copy_of(base, "read%d" % n)
+                r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet",
+                                    "--output", out], capture_output=True, text=True,
+                                   timeout=120, env=dict(env, HOPSTAB_FAULT_NTH=str(n)))
+                self.assertIn(r.returncode, (0, 3, 4), "%s: exit %d: %s" % (what, r.returncode,
+                                                                             r.stderr))
+                if r.returncode == 0:
+                    self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
+                    continue
+                done = persisted_points(out)
+                wrong = [i for i, v in done.items() if v != ref_points[i]]
+                lost = [i for i in before if i not in done]
+                self.assertEqual((wrong[:5], lost[:5]), ([], []), "%s: %d points wrong, %d "
+                                 "stored before lost: %s" % (what, len(wrong), len(lost),
+                                                             r.stderr))
+                r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
+                self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
+                m = re.search(r"(\d+) computed now", r.stdout)
+                self.assertIsNotNone(m, r.stdout)
+                self.assertLessEqual(int(m.group(1)), 3000 - len(before),
+                                     what + ": the next resume recomputed stored points")
                 self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
 
     def faulty(self, args, path_text, nth, log=""):

@@ -10,6 +10,8 @@
  *   HOPSTAB_FAULT_LOG   append one line per such write ("n size offset path") to this file
  *   HOPSTAB_FAULT_STICKY  1: once that write has failed, so does every later write to any
  *                       regular file (the disk stays full); else only that one (space freed)
+ *   HOPSTAB_FAULT_READS  1: count and fail reads (pread, read) instead, with EIO (a bad
+ *                       sector), the modes above aside
  *   HOPSTAB_FAULT_THEN_PATH  once that write has failed, so does every later write to a file
  *                       whose path contains this text (e.g. ".journal": the file being
  *                       written finds space again, the journal does not)
@@ -37,6 +39,11 @@ static int g_faulted = 0; /* the chosen write has failed */
 
 static int Sticky(void) {
   const char* s = getenv("HOPSTAB_FAULT_STICKY");
+  return s && strcmp(s, "1") == 0;
+}
+
+static int Reads(void) {
+  const char* s = getenv("HOPSTAB_FAULT_READS");
   return s && strcmp(s, "1") == 0;
 }
 
@@ -93,7 +100,7 @@ static int Fault(int fd, size_t n, off_t off) {
 
 static ssize_t Call(const char* name, int fd, const void* buf, size_t n, off_t off) {
   pwrite_fn real = (pwrite_fn)dlsym(RTLD_NEXT, name);
-  if (Fault(fd, n, off)) {
+  if (!Reads() && Fault(fd, n, off)) {
     errno = ENOSPC;
     return -1;
   }
@@ -104,7 +111,7 @@ typedef ssize_t (*write_fn)(int, const void*, size_t);
 
 ssize_t write(int fd, const void* buf, size_t n) {
   write_fn real = (write_fn)dlsym(RTLD_NEXT, "write");
-  if (RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
+  if (!Reads() && RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
     errno = ENOSPC;
     return -1;
   }
@@ -117,11 +124,36 @@ ssize_t writev(int fd, const struct iovec* iov, int count) {
   writev_fn real = (writev_fn)dlsym(RTLD_NEXT, "writev");
   size_t n = 0;
   for (int i = 0; i < count; ++i) n += iov[i].iov_len;
-  if (RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
+  if (!Reads() && RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
     errno = ENOSPC;
     return -1;
   }
   return real(fd, iov, count);
+}
+
+typedef ssize_t (*pread_fn)(int, void*, size_t, off_t);
+typedef ssize_t (*read_fn)(int, void*, size_t);
+
+static ssize_t CallRead(const char* name, int fd, void* buf, size_t n, off_t off) {
+  pread_fn real = (pread_fn)dlsym(RTLD_NEXT, name);
+  if (Reads() && RegularFile(fd) && Fault(fd, n, off)) {
+    errno = EIO;
+    return -1;
+  }
+  return real(fd, buf, n, off);
+}
+
+ssize_t pread(int fd, void* buf, size_t n, off_t off) { return CallRead("pread", fd, buf, n, off); }
+ssize_t pread64(int fd, void* buf, size_t n, off_t off) {
+  return CallRead("pread64", fd, buf, n, off);
+}
+ssize_t read(int fd, void* buf, size_t n) {
+  read_fn real = (read_fn)dlsym(RTLD_NEXT, "read");
+  if (Reads() && RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
+    errno = EIO;
+    return -1;
+  }
+  return real(fd, buf, n);
 }
 
 ssize_t pwrite(int fd, const void* buf, size_t n, off_t off) {
