@@ -50,4 +50,12 @@ class RuntimeFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A read the system refused (EIO: a bad sector, a lost network file system) while reading a
+// file: not evidence that the file is damaged or foreign, so never a reason to refuse it as
+// such (exit 4) or to overwrite it; exit 3 like any I/O failure.
+class ReadError : public RuntimeFailure {
+ public:
+  using RuntimeFailure::RuntimeFailure;
+};
+
 }  // namespace hopstab

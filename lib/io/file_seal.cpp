@@ -47,7 +47,10 @@ std::uint32_t FileCrc(int fd, const std::string& path, const char* block, std::u
   auto read_crc = [&](std::uint64_t off, std::uint64_t end) {
     while (off < end) {
       const size_t n = size_t(std::min<std::uint64_t>(buf.size(), end - off));
-      if (!ReadAll(fd, off, buf.data(), n)) throw RuntimeFailure(Errno("cannot read", path));
+      if (!ReadAll(fd, off, buf.data(), n)) {
+        if (errno != 0) throw ReadError(Errno("cannot read", path));
+        throw RuntimeFailure(Errno("cannot read", path));
+      }
       crc = Journal::Crc32(buf.data(), n, crc);
       off += n;
     }
@@ -114,17 +117,20 @@ SealState VerifySeal(int fd, const std::string& path) {
   if (fstat(fd, &st) != 0) throw RuntimeFailure(Errno("cannot stat", path));
   const std::uint64_t size = std::uint64_t(st.st_size);
   char block[kSealBytes] = {0};
-  if (size < 8 || !ReadAll(fd, 0, block, size_t(std::min<std::uint64_t>(size, kSealBytes))))
+  if (size < 8 || !ReadAll(fd, 0, block, size_t(std::min<std::uint64_t>(size, kSealBytes)))) {
+    if (size >= 8 && errno != 0) throw ReadError(Errno("cannot read", path));
     throw RuntimeFailure(path + " is not a hopstab result file (too short to be HDF5: " +
                          std::to_string(size) + " bytes)");
+  }
   // A file written before seals existed has HDF5's superblock at offset 0.
   if (std::memcmp(block, kHdf5Signature, 8) == 0) return SealState::kUnsealed;
   std::uint64_t declared = 0;
   const size_t at = DigitsAt(block, &declared);
   if (at == std::string::npos) {
     unsigned char sig[8] = {0};
-    const bool hdf5_after = size >= kSealBytes + 8 && ReadAll(fd, kSealBytes, sig, 8) &&
-                            std::memcmp(sig, kHdf5Signature, 8) == 0;
+    const bool read = size >= kSealBytes + 8 && ReadAll(fd, kSealBytes, sig, 8);
+    if (!read && size >= kSealBytes + 8 && errno != 0) throw ReadError(Errno("cannot read", path));
+    const bool hdf5_after = read && std::memcmp(sig, kHdf5Signature, 8) == 0;
     throw RuntimeFailure(hdf5_after ? path + " is damaged: its seal (the first " +
                                           std::to_string(kSealBytes) + " bytes) is unreadable"
                                     : path + " is not a hopstab result file (no HDF5 signature)");

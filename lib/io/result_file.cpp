@@ -23,6 +23,7 @@
 #include "common/errors.hpp"
 #include "common/status.hpp"
 #include "io/file_seal.hpp"
+#include "io/hdf5_cause.hpp"
 #include "io/side_files.hpp"
 
 namespace hopstab::io {
@@ -31,21 +32,9 @@ namespace fs = std::filesystem;
 
 constexpr const char* kFormat = "hopstab-result";
 
-// The operating system's reason for the HDF5 call that has just failed, as " (reason)": the
-// POSIX driver records errno's text in the error stack ("... error message = 'No space left
-// on device' ..."). Empty when the failure was HDF5's own.
+// The system's reason for the HDF5 call that has just failed, as " (reason)", or "".
 std::string SystemCause() {
-  std::string cause;
-  auto find = [](unsigned, const H5E_error2_t* e, void* out) -> herr_t {
-    const std::string desc = e->desc ? e->desc : "";
-    const std::string key = "error message = '";
-    const size_t at = desc.find(key);
-    if (at == std::string::npos) return 0;
-    const size_t end = desc.find('\'', at + key.size());
-    *static_cast<std::string*>(out) = desc.substr(at + key.size(), end - at - key.size());
-    return 1;  // the first (innermost) is the cause
-  };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, find, &cause);
+  const std::string cause = Hdf5SystemCause();
   return cause.empty() ? "" : " (" + cause + ")";
 }
 
@@ -506,8 +495,14 @@ std::string Hdf5Version() {
 bool IsHdf5File(const std::string& path) {
   if (!fs::exists(path)) return false;
   htri_t r;
-  H5E_BEGIN_TRY { r = H5Fis_hdf5(path.c_str()); }
+  std::string cause;
+  H5E_BEGIN_TRY {
+    r = H5Fis_hdf5(path.c_str());
+    if (r < 0) cause = Hdf5SystemCause();
+  }
   H5E_END_TRY;
+  // A read the system refused (EIO) says nothing about what the file is.
+  if (!cause.empty()) throw ReadError("cannot read " + path + ": " + cause);
   return r > 0;
 }
 

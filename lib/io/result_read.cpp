@@ -39,6 +39,7 @@
 
 #include "common/errors.hpp"
 #include "io/file_seal.hpp"
+#include "io/hdf5_cause.hpp"
 #include "io/result_file.hpp"
 
 namespace hopstab::io {
@@ -89,7 +90,10 @@ class Reader {
  public:
   explicit Reader(std::string path) : path_(std::move(path)) {}
 
+  // After a failed HDF5 call: a read the system refused is a ReadError, not damage.
   [[noreturn]] void Fail(const std::string& what) const {
+    const std::string cause = Hdf5SystemCause();
+    if (!cause.empty()) throw ReadError("cannot read " + path_ + ": " + cause);
     throw RuntimeFailure(path_ + " is damaged or not a hopstab result file: " + what);
   }
   hid_t Ok(hid_t id, const std::string& what) const {
@@ -686,13 +690,16 @@ void PreReadInChild(const std::string& path, bool with_data, std::uint64_t bytes
     for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL, SIGINT, SIGTERM})
       signal(sig, SIG_DFL);
     ::close(fds[0]);
-    int code = 0;
+    int code = 0;  // 1: refused, 2: a read the system refused (ReadError)
     std::string msg;
     try {
       ResultLayout L;
       ResultData D;
       Provenance P;
       ReadChecked(path, &L, &D, &P, with_data, nullptr, /*keep_data=*/false);
+    } catch (const ReadError& e) {
+      msg = e.what();
+      code = 2;
     } catch (const std::exception& e) {
       msg = e.what();
       code = 1;
@@ -734,6 +741,7 @@ void PreReadInChild(const std::string& path, bool with_data, std::uint64_t bytes
   if (WIFSIGNALED(status))
     r.Fail("HDF5 crashed reading it (signal " + std::to_string(WTERMSIG(status)) +
            "; the file is damaged or crafted)");
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 2) throw ReadError(msg);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw RuntimeFailure(msg.empty() ? path + " cannot be read" : msg);
 }

@@ -138,6 +138,8 @@ void ResultStore::Open(const std::string& output_as_given, const io::ResultLayou
     io::ResultData old_data;
     try {
       io::ReadResultFile(paths.h5, &old, &old_data, &previous_, !opt.restart);
+    } catch (const ReadError& e) {
+      throw RuntimeFailure(std::string(e.what()) + "; nothing written");  // exit 3, not 4
     } catch (const RuntimeFailure& e) {
       throw OutputConflict(output + " exists but cannot be read as a hopstab result (" + e.what() +
                            "); refusing to overwrite it");

@@ -169,10 +169,11 @@ class WriteFaultTest(TempDirTest):
 
     def test_each_failed_read_of_a_resume_loses_nothing(self):
         # A read the system refuses (EIO, a bad sector) while a resume reads the killed run's
-        # snapshot, journal and values back: refused (exit 3 or 4) with everything stored
-        # kept, or the right file. A failed read of the journal was taken for a torn end (the
-        # journal truncated there) or a missing header (the values file it points at removed
-        # as a stale temporary).
+        # snapshot, journal and values back: exit 3 naming the I/O error with everything
+        # stored kept, or the right file. A failed read of the journal was taken for a torn
+        # end (the journal truncated there) or a missing header (the values file it points at
+        # removed as a stale temporary); one of the result file, for a damaged or foreign
+        # file (exit 4).
         base = self.killed_run()
         before = persisted_points(os.path.join(base, "out.h5"))
         ref_points = persisted_points(self.ref)
@@ -194,11 +195,12 @@ class WriteFaultTest(TempDirTest):
                 r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet",
                                     "--output", out], capture_output=True, text=True,
                                    timeout=120, env=dict(env, HOPSTAB_FAULT_NTH=str(n)))
-                self.assertIn(r.returncode, (0, 3, 4), "%s: exit %d: %s" % (what, r.returncode,
-                                                                             r.stderr))
+                self.assertIn(r.returncode, (0, 3), "%s: exit %d: %s" % (what, r.returncode,
+                                                                          r.stderr))
                 if r.returncode == 0:
                     self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
                     continue
+                self.assertRegex(r.stderr, r"Input/output error", what)
                 done = persisted_points(out)
                 wrong = [i for i, v in done.items() if v != ref_points[i]]
                 lost = [i for i in before if i not in done]
