@@ -337,7 +337,8 @@ void Journal::DropBefore(std::uint64_t first, std::mutex& append_mu) {
     mid = end_;
   }
   const std::string tmp = path_ + ".tmp";
-  const int out = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // Never through a planted name (the store removed a killed run's copy when it opened).
+  const int out = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (out < 0) throw RuntimeFailure(Errno("cannot create", tmp));
   auto fail = [&](const std::string& what) {
     const std::string why = Errno(what, tmp);

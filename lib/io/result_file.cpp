@@ -144,13 +144,6 @@ hid_t WriteDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t me
   return d;
 }
 
-void Fsync(const std::string& path) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0) {
-    fsync(fd);
-    ::close(fd);
-  }
-}
 
 // What WriteContent writes: the whole file, or a ResultImage's skeleton (io/result_image.hpp):
 // every field dataset allocated and left unwritten, its raw-data offset noted in
@@ -599,7 +592,9 @@ void InstallFile(const std::string& tmp, const std::string& path,
     drop();
     throw RuntimeFailure("cannot rename " + tmp + " to " + path + ": " + why);
   }
-  Fsync(fs::absolute(path).parent_path().string());
+  // The rename on disk too: a caller drops the journal once the file holds its points. A
+  // failure here leaves the new file in place and the journal whole (both hold the points).
+  SyncFolderOf(path);
 }
 
 void WriteResultFile(const std::string& path, const ResultLayout& layout, const ResultData& data,

@@ -56,6 +56,15 @@ void WriteWholeFile(const std::string& path, const std::string& bytes) {
   }
 }
 
+void SyncFolderOf(const std::string& path) {
+  const std::string dir = std::filesystem::absolute(path).parent_path().string();
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw RuntimeFailure("cannot sync the folder " + dir + ": " + std::strerror(err));
+}
+
 int RemoveStaleTemps(const std::string& base) {
   namespace fs = std::filesystem;
   const fs::path b(base);

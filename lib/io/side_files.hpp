@@ -34,6 +34,10 @@ std::string CreateUniqueTemp(const std::string& base);
 // names `path` and the system's reason (CreateError when the temporary cannot be created).
 void WriteWholeFile(const std::string& path, const std::string& bytes);
 
+// Makes a rename or a create in the folder holding `path` durable (fsync of the folder).
+// Throws RuntimeFailure naming the folder and the system's reason.
+void SyncFolderOf(const std::string& path);
+
 // Removes what a killed writer left of CreateUniqueTemp(base): names base.<host>.<pid>.<16 hex
 // digits> exactly (nothing else beside it), regular files (never a symlink: lstat), owned by
 // this user. Only for a process that holds the output's lock, so no live writer owns them.

@@ -28,7 +28,7 @@ namespace {
 // yes to root on read-only or virtual file systems). A probe file of a name no one can
 // predict (io::CreateUniqueTemp: O_EXCL|O_NOFOLLOW) gets one byte, written and fsync'd.
 // Not writable (EACCES, EROFS, EPERM, no such folder, ...): an output conflict, exit 4,
-// thrown here. No space (ENOSPC, EDQUOT, EFBIG): returned as the reason, so that the caller
+// thrown here; the device failing (EIO): exit 3, thrown here. No space (ENOSPC, EDQUOT, EFBIG): returned as the reason, so that the caller
 // can still leave a complete result untouched (exit 0) and otherwise fail with exit 3.
 std::string CheckWritableFolder(const std::string& output, const std::string& job_file) {
   const fs::path dir = fs::absolute(output).parent_path();
@@ -63,6 +63,10 @@ std::string CheckWritableFolder(const std::string& output, const std::string& jo
     ::unlink(probe.c_str());
   }
   if (err == 0) return {};
+  // The device failing (EIO) is an I/O failure of the run, not a folder one may not write.
+  if (err == EIO)
+    throw RuntimeFailure(job_file + ": job.output: cannot write in " + dir.string() + " (" +
+                         std::strerror(err) + ")");
   if (io::IsNoSpace(err))
     return job_file + ": job.output: no space left in " + dir.string() + " (" + std::strerror(err) +
            "): free space there or choose another --output or [job] output";
@@ -369,12 +373,7 @@ void ResultStore::ResolveLeftReferences() {
     throw RuntimeFailure("cannot rename " + tmp + " to " + journal_path_ + ": " +
                          std::strerror(errno));
   // The rename on disk too (the journal of references is gone once stale temporaries are).
-  const int dir =
-      ::open(fs::path(journal_path_).parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
+  io::SyncFolderOf(journal_path_);
 }
 
 bool ResultStore::NeedsWork(std::int8_t status) const {

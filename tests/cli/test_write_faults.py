@@ -215,6 +215,52 @@ class WriteFaultTest(TempDirTest):
                                      what + ": the next resume recomputed stored points")
                 self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
 
+    def test_each_failed_sync_loses_nothing(self):
+        # An fsync the device refuses (EIO), of a file or of the folder after a rename, in a
+        # fresh run and in a resume of a killed run: exit 3 naming it, nothing stored lost.
+        ref_points = persisted_points(self.ref)
+        base = self.killed_run()
+        stored = persisted_points(os.path.join(base, "out.h5"))
+        for resume in (False, True):
+            def case(name):
+                if resume:
+                    return self.copy_of(base, name)
+                os.mkdir(self.path(name))
+                return self.path(name, "out.h5")
+
+            def faulty(out, nth, log=""):
+                env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_SYNCS="1",
+                           HOPSTAB_FAULT_PATH=os.path.dirname(out), HOPSTAB_FAULT_NTH=str(nth),
+                           HOPSTAB_FAULT_LOG=log)
+                return subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet",
+                                       "--output", out], capture_output=True, text=True,
+                                      timeout=120, env=env)
+            kind = "resume" if resume else "fresh"
+            log = self.path("syncs_%s.log" % kind)
+            r = faulty(case("syncs_%s" % kind), 0, log)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(log) as fh:
+                n_syncs = len(fh.read().splitlines())
+            self.assertGreaterEqual(n_syncs, 5, kind)
+            before = stored if resume else {}
+            for n in range(1, n_syncs + 1):
+                what = "%s run, sync %d of %d fails" % (kind, n, n_syncs)
+                with self.subTest(kind=kind, sync=n):
+                    out = case("sync_%s_%d" % (kind, n))
+                    r = faulty(out, n)
+                    self.assertIn(r.returncode, (0, 3), "%s: %s" % (what, r.stderr))
+                    if r.returncode == 0:
+                        self.assertEqual(compare(self.ref, out), [], what)
+                        continue
+                    self.assertRegex(r.stderr, r"Input/output error", what)
+                    done = persisted_points(out)
+                    wrong = [i for i, v in done.items() if v != ref_points[i]]
+                    lost = [i for i in before if i not in done]
+                    self.assertEqual((wrong[:5], lost[:5]), ([], []), what)
+                    r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
+                    self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
+                    self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
+
     def faulty(self, args, path_text, nth, log=""):
         env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=path_text,
                    HOPSTAB_FAULT_NTH=str(nth), HOPSTAB_FAULT_LOG=log)

@@ -12,6 +12,8 @@
  *                       regular file (the disk stays full); else only that one (space freed)
  *   HOPSTAB_FAULT_READS  1: count and fail reads (pread, read) instead, with EIO (a bad
  *                       sector), the modes above aside
+ *   HOPSTAB_FAULT_SYNCS  1: count and fail fsync / fdatasync instead (files and folders),
+ *                       with EIO
  *   HOPSTAB_FAULT_THEN_PATH  once that write has failed, so does every later write to a file
  *                       whose path contains this text (e.g. ".journal": the file being
  *                       written finds space again, the journal does not)
@@ -42,10 +44,14 @@ static int Sticky(void) {
   return s && strcmp(s, "1") == 0;
 }
 
-static int Reads(void) {
-  const char* s = getenv("HOPSTAB_FAULT_READS");
+static int Flag(const char* name) {
+  const char* s = getenv(name);
   return s && strcmp(s, "1") == 0;
 }
+static int Reads(void) { return Flag("HOPSTAB_FAULT_READS"); }
+static int Syncs(void) { return Flag("HOPSTAB_FAULT_SYNCS"); }
+/* Only one kind of call is counted and failed at a time. */
+static int Writes(void) { return !Reads() && !Syncs(); }
 
 static int RegularFile(int fd) {
   struct stat st;
@@ -100,7 +106,7 @@ static int Fault(int fd, size_t n, off_t off) {
 
 static ssize_t Call(const char* name, int fd, const void* buf, size_t n, off_t off) {
   pwrite_fn real = (pwrite_fn)dlsym(RTLD_NEXT, name);
-  if (!Reads() && Fault(fd, n, off)) {
+  if (Writes() && Fault(fd, n, off)) {
     errno = ENOSPC;
     return -1;
   }
@@ -111,7 +117,7 @@ typedef ssize_t (*write_fn)(int, const void*, size_t);
 
 ssize_t write(int fd, const void* buf, size_t n) {
   write_fn real = (write_fn)dlsym(RTLD_NEXT, "write");
-  if (!Reads() && RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
+  if (Writes() && RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
     errno = ENOSPC;
     return -1;
   }
@@ -124,7 +130,7 @@ ssize_t writev(int fd, const struct iovec* iov, int count) {
   writev_fn real = (writev_fn)dlsym(RTLD_NEXT, "writev");
   size_t n = 0;
   for (int i = 0; i < count; ++i) n += iov[i].iov_len;
-  if (!Reads() && RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
+  if (Writes() && RegularFile(fd) && Fault(fd, n, lseek(fd, 0, SEEK_CUR))) {
     errno = ENOSPC;
     return -1;
   }
@@ -155,6 +161,20 @@ ssize_t read(int fd, void* buf, size_t n) {
   }
   return real(fd, buf, n);
 }
+
+typedef int (*sync_fn)(int);
+
+static int CallSync(const char* name, int fd) {
+  sync_fn real = (sync_fn)dlsym(RTLD_NEXT, name);
+  if (Syncs() && Fault(fd, 0, 0)) {
+    errno = EIO;
+    return -1;
+  }
+  return real(fd);
+}
+
+int fsync(int fd) { return CallSync("fsync", fd); }
+int fdatasync(int fd) { return CallSync("fdatasync", fd); }
 
 ssize_t pwrite(int fd, const void* buf, size_t n, off_t off) {
   return Call("pwrite", fd, buf, n, off);
