@@ -144,7 +144,6 @@ hid_t WriteDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t me
   return d;
 }
 
-
 // What WriteContent writes: the whole file, or a ResultImage's skeleton (io/result_image.hpp):
 // every field dataset allocated and left unwritten, its raw-data offset noted in
 // `field_offsets`, and no /provenance (CompleteSkeleton adds it).

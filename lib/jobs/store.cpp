@@ -28,8 +28,9 @@ namespace {
 // yes to root on read-only or virtual file systems). A probe file of a name no one can
 // predict (io::CreateUniqueTemp: O_EXCL|O_NOFOLLOW) gets one byte, written and fsync'd.
 // Not writable (EACCES, EROFS, EPERM, no such folder, ...): an output conflict, exit 4,
-// thrown here; the device failing (EIO): exit 3, thrown here. No space (ENOSPC, EDQUOT, EFBIG): returned as the reason, so that the caller
-// can still leave a complete result untouched (exit 0) and otherwise fail with exit 3.
+// thrown here; the device failing (EIO): exit 3, thrown here. No space (ENOSPC, EDQUOT,
+// EFBIG): returned as the reason, so that the caller can still leave a complete result
+// untouched (exit 0) and otherwise fail with exit 3.
 std::string CheckWritableFolder(const std::string& output, const std::string& job_file) {
   const fs::path dir = fs::absolute(output).parent_path();
   std::error_code ec;
