@@ -49,6 +49,23 @@ def _load_kill_test():
 persisted_points = _load_kill_test().persisted_points
 
 
+def fault_env(path_text, nth, log="", **extra):
+    """The environment of a command whose n-th counted call on a file whose path contains
+    `path_text` fails (tests/support/fail_pwrite.c); nth 0 only logs them to `log`."""
+    return dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=path_text,
+                HOPSTAB_FAULT_NTH=str(nth), HOPSTAB_FAULT_LOG=log, **extra)
+
+
+def run_job(out, env=None):
+    return subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out],
+                          capture_output=True, text=True, timeout=120, env=env)
+
+
+def logged_calls(log):
+    with open(log) as fh:
+        return [line.split(" ", 3) for line in fh.read().splitlines()]
+
+
 @unittest.skipUnless(binary_available(), "hopstab binary not built")
 class WriteFaultTest(TempDirTest):
     def setUp(self):
@@ -57,6 +74,7 @@ class WriteFaultTest(TempDirTest):
         self.ref = self.path("ref.h5")
         r = run(["run", SMOKE_MAP, "--threads", "1", "--quiet", "--output", self.ref])
         self.assertEqual(r.returncode, 0, r.stderr)
+        self.ref_points = persisted_points(self.ref)
 
     # How the disk behaves after the chosen write failed: space is freed (the other writes
     # succeed), it stays full, or it stays full for the journal only (the file being written
@@ -64,62 +82,43 @@ class WriteFaultTest(TempDirTest):
     MODES = {"alone": {}, "full": {"HOPSTAB_FAULT_STICKY": "1"},
              "journal full": {"HOPSTAB_FAULT_THEN_PATH": ".journal"}}
 
-    def faulty_run(self, out, nth, log="", mode="alone"):
-        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=os.path.basename(out),
-                   HOPSTAB_FAULT_NTH=str(nth), HOPSTAB_FAULT_LOG=log, **self.MODES[mode])
-        return subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
-                               out], capture_output=True, text=True, timeout=120, env=env)
-
-    def test_each_failed_write_is_reported_and_nothing_wrong_is_installed(self):
-        log = self.path("writes.log")
-        r = self.faulty_run(self.path("logged.h5"), 0, log)
-        self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertEqual(compare(self.ref, self.path("logged.h5")), [])
-        with open(log) as fh:
-            writes = [line.split(" ", 3) for line in fh.read().splitlines()]
-        # The snapshot at the start, the file beside the sweep (its skeleton, the value blocks,
-        # its completion): a few dozen writes each.
-        self.assertGreater(len(writes), 40, "the injector saw too few writes")
-        ref_points = persisted_points(self.ref)
-        exits = {}
-        for n, mode in [(n, m) for n in range(1, len(writes) + 1) for m in self.MODES]:
-            what = "write %d of %d (%s bytes at %s), then %s" % (
-                n, len(writes), writes[n - 1][1], writes[n - 1][2], mode)
-            with self.subTest(write=n, mode=mode):
-                out = self.path("w%d_%s.h5" % (n, mode.replace(" ", "_")))
-                r = self.faulty_run(out, n, mode=mode)
-                exits[r.returncode] = exits.get(r.returncode, 0) + 1
-                self.assertIn(r.returncode, (0, 3), "%s: exit %d: %s" % (what, r.returncode,
-                                                                          r.stderr))
-                self.assertNotIn("internal error", r.stderr, what)
-                if r.returncode == 0:
-                    self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
-                    continue
-                self.assertRegex(r.stderr, r"(?i)no space left|disk full", what)
-                done = persisted_points(out)
-                wrong = [i for i, v in done.items() if v != ref_points[i]]
-                self.assertEqual(wrong[:5], [], "%s: %d persisted points differ from the "
-                                 "reference (first: %s)" % (what, len(wrong), wrong[:5]))
-                if done:
-                    self.assertRegex(r.stderr, r"resume with: hopstab run", what)
-                r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
-                self.assertEqual(r.returncode, 0, what + ": the resume: " + r.stderr)
-                self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
-        # Most writes are the file's own: failing one fails the run.
-        self.assertGreater(exits.get(3, 0), len(writes), exits)
-        print("exit codes over %d faulty runs: %s" % (len(self.MODES) * len(writes), exits))
+    def check_outcome(self, r, out, what, cause, before=(), hint=False):
+        """A faulty run's outcome: exit 0 with the reference's file, or exit 3 naming `cause`
+        with every finished point the reference's, every point of `before` kept, and a resume
+        (no fault) that recomputes none of those and completes the job to the reference.
+        `hint`: a run that leaves finished points prints the resume command."""
+        self.assertIn(r.returncode, (0, 3), "%s: exit %d: %s" % (what, r.returncode, r.stderr))
+        self.assertNotIn("internal error", r.stderr, what)
+        if r.returncode == 0:
+            self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
+            return 0
+        self.assertRegex(r.stderr, cause, what)
+        done = persisted_points(out)
+        wrong = [i for i, v in done.items() if v != self.ref_points[i]]
+        lost = [i for i in before if i not in done]
+        self.assertEqual((wrong[:5], lost[:5]), ([], []), "%s: %d points wrong, %d stored "
+                         "before lost: %s" % (what, len(wrong), len(lost), r.stderr))
+        if hint and done:
+            self.assertRegex(r.stderr, r"resume with: hopstab run", what)
+        r = run_job(out)
+        self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
+        m = re.search(r"(\d+) computed now", r.stdout)
+        self.assertIsNotNone(m, r.stdout)
+        self.assertLessEqual(int(m.group(1)), len(self.ref_points) - len(done),
+                             what + ": the next resume recomputed stored points")
+        self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
+        return 3
 
     def killed_run(self):
-        """A folder holding a killed run's out.h5 and what beside it holds its points."""
+        """A folder holding a killed run's out.h5 and what beside it holds its points: an
+        all-pending snapshot, a journal of references and the file holding their values."""
         base = self.path("partial")
         if os.path.isdir(base):
             return base
         os.mkdir(base)
         env = dict(os.environ, HOPSTAB_TEST_HANDOVER_POINTS="256",
                    HOPSTAB_TEST_KILL_AFTER_POINTS="1000")
-        r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
-                            os.path.join(base, "out.h5")], capture_output=True, text=True,
-                           timeout=120, env=env)
+        r = run_job(os.path.join(base, "out.h5"), env)
         self.assertEqual(r.returncode, -9, r.stderr)
         self.assertGreater(len(persisted_points(os.path.join(base, "out.h5"))), 0)
         return base
@@ -129,150 +128,80 @@ class WriteFaultTest(TempDirTest):
         shutil.copytree(base, d)
         return os.path.join(d, "out.h5")
 
-    def test_each_failed_write_of_a_resume_keeps_what_was_stored(self):
-        # A killed run's state: an all-pending snapshot, a journal of references and the file
-        # holding their values. A resume reads it back, completes it and installs the file.
-        base = self.killed_run()
-        ref_points = persisted_points(self.ref)
-        before = persisted_points(os.path.join(base, "out.h5"))
+    def fresh(self, name):
+        os.mkdir(self.path(name))
+        return self.path(name, "out.h5")
 
-        def fresh_copy(name):
-            return self.copy_of(base, name)
-
-        log = self.path("resume_writes.log")
-        r = self.faulty_run(fresh_copy("logged"), 0, log)
+    def each_fault(self, make_out, kind, extra, cause, before=(), modes=None, least=5,
+                   hint=False):
+        """Fails each counted call of a run of the job (on the files of its output's folder) in
+        turn, in each of `modes`, and checks every outcome; returns the exit codes' counts."""
+        log = self.path("%s.log" % kind)
+        out = make_out("%s_logged" % kind)
+        r = run_job(out, fault_env(os.path.dirname(out), 0, log, **extra))
         self.assertEqual(r.returncode, 0, r.stderr)
-        with open(log) as fh:
-            n_writes = len(fh.read().splitlines())
-        self.assertGreater(n_writes, 10)
-        for n, mode in [(n, m) for n in range(1, n_writes + 1) for m in self.MODES]:
-            what = "resume, write %d of %d, then %s" % (n, n_writes, mode)
-            with self.subTest(write=n, mode=mode):
-                out = fresh_copy("r%d_%s" % (n, mode.replace(" ", "_")))
-                r = self.faulty_run(out, n, mode=mode)
-                self.assertIn(r.returncode, (0, 3), "%s: exit %d: %s" % (what, r.returncode,
-                                                                          r.stderr))
-                if r.returncode == 0:
-                    self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
-                    continue
-                self.assertRegex(r.stderr, r"(?i)no space left|disk full", what)
-                done = persisted_points(out)
-                wrong = [i for i, v in done.items() if v != ref_points[i]]
-                self.assertEqual(wrong[:5], [], "%s: %d persisted points differ (first: %s)" %
-                                 (what, len(wrong), wrong[:5]))
-                lost = [i for i in before if i not in done]
-                self.assertEqual(lost[:5], [], "%s: %d points stored before were lost" %
-                                 (what, len(lost)))
-                r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
-                self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
-                self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
+        self.assertEqual(compare(self.ref, out), [])
+        calls = logged_calls(log)
+        self.assertGreaterEqual(len(calls), least, kind + ": the injector saw too few calls")
+        exits = {}
+        for n, mode in [(n, m) for n in range(1, len(calls) + 1) for m in (modes or [""])]:
+            what = "%s: call %d of %d (%s bytes at %s in %s)%s" % (
+                kind, n, len(calls), calls[n - 1][1], calls[n - 1][2],
+                os.path.basename(calls[n - 1][3]), ", then " + mode if mode else "")
+            with self.subTest(kind=kind, call=n, mode=mode):
+                out = make_out("%s_%d_%s" % (kind, n, mode.replace(" ", "_")))
+                env = fault_env(os.path.dirname(out), n, **extra, **self.MODES.get(mode, {}))
+                code = self.check_outcome(run_job(out, env), out, what, cause, before, hint)
+                exits[code] = exits.get(code, 0) + 1
+        print("%s: exit codes over %d faulty runs: %s" % (kind, sum(exits.values()), exits))
+        return exits, len(calls)
+
+    def test_each_failed_write_is_reported_and_nothing_wrong_is_installed(self):
+        # The snapshot at the start, the file beside the sweep (its skeleton, the value blocks,
+        # its completion), the journal, the lock: well over a hundred writes.
+        exits, n = self.each_fault(self.fresh, "fresh_writes", {}, r"(?i)no space left|disk full",
+                                   modes=list(self.MODES), least=40, hint=True)
+        # Most writes are the file's own: failing one fails the run.
+        self.assertGreater(exits.get(3, 0), n, exits)
+
+    def test_each_failed_write_of_a_resume_keeps_what_was_stored(self):
+        # A resume reads the killed run's state back, completes it and installs the file.
+        base = self.killed_run()
+        self.each_fault(lambda name: self.copy_of(base, name), "resume_writes", {},
+                        r"(?i)no space left|disk full",
+                        before=persisted_points(os.path.join(base, "out.h5")),
+                        modes=list(self.MODES), least=10)
 
     def test_each_failed_read_of_a_resume_loses_nothing(self):
         # A read the system refuses (EIO, a bad sector) while a resume reads the killed run's
-        # snapshot, journal and values back: exit 3 naming the I/O error with everything
-        # stored kept, or the right file. A failed read of the journal was taken for a torn
+        # snapshot, journal and values back. A failed read of the journal was taken for a torn
         # end (the journal truncated there) or a missing header (the values file it points at
         # removed as a stale temporary); one of the result file, for a damaged or foreign
         # file (exit 4).
         base = self.killed_run()
-        before = persisted_points(os.path.join(base, "out.h5"))
-        ref_points = persisted_points(self.ref)
-        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_READS="1",
-                   HOPSTAB_FAULT_PATH="out.h5")
-        log = self.path("reads.log")
-        out = self.copy_of(base, "logged")
-        r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet", "--output",
-                            out], capture_output=True, text=True, timeout=120,
-                           env=dict(env, HOPSTAB_FAULT_NTH="0", HOPSTAB_FAULT_LOG=log))
-        self.assertEqual(r.returncode, 0, r.stderr)
-        with open(log) as fh:
-            n_reads = len(fh.read().splitlines())
-        self.assertGreater(n_reads, 20)
-        for n in range(1, n_reads + 1):
-            what = "resume, read %d of %d fails" % (n, n_reads)
-            with self.subTest(read=n):
-                out = self.copy_of(base, "read%d" % n)
-                r = subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet",
-                                    "--output", out], capture_output=True, text=True,
-                                   timeout=120, env=dict(env, HOPSTAB_FAULT_NTH=str(n)))
-                self.assertIn(r.returncode, (0, 3), "%s: exit %d: %s" % (what, r.returncode,
-                                                                          r.stderr))
-                if r.returncode == 0:
-                    self.assertEqual(compare(self.ref, out), [], what + ": exit 0, wrong file")
-                    continue
-                self.assertRegex(r.stderr, r"Input/output error", what)
-                done = persisted_points(out)
-                wrong = [i for i, v in done.items() if v != ref_points[i]]
-                lost = [i for i in before if i not in done]
-                self.assertEqual((wrong[:5], lost[:5]), ([], []), "%s: %d points wrong, %d "
-                                 "stored before lost: %s" % (what, len(wrong), len(lost),
-                                                             r.stderr))
-                r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
-                self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
-                m = re.search(r"(\d+) computed now", r.stdout)
-                self.assertIsNotNone(m, r.stdout)
-                self.assertLessEqual(int(m.group(1)), 3000 - len(before),
-                                     what + ": the next resume recomputed stored points")
-                self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
+        self.each_fault(lambda name: self.copy_of(base, name), "resume_reads",
+                        {"HOPSTAB_FAULT_READS": "1"}, r"Input/output error",
+                        before=persisted_points(os.path.join(base, "out.h5")), least=20)
 
     def test_each_failed_sync_loses_nothing(self):
         # An fsync the device refuses (EIO), of a file or of the folder after a rename, in a
-        # fresh run and in a resume of a killed run: exit 3 naming it, nothing stored lost.
-        ref_points = persisted_points(self.ref)
+        # fresh run and in a resume of a killed run.
         base = self.killed_run()
-        stored = persisted_points(os.path.join(base, "out.h5"))
-        for resume in (False, True):
-            def case(name):
-                if resume:
-                    return self.copy_of(base, name)
-                os.mkdir(self.path(name))
-                return self.path(name, "out.h5")
-
-            def faulty(out, nth, log=""):
-                env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_SYNCS="1",
-                           HOPSTAB_FAULT_PATH=os.path.dirname(out), HOPSTAB_FAULT_NTH=str(nth),
-                           HOPSTAB_FAULT_LOG=log)
-                return subprocess.run([BINARY, "run", SMOKE_MAP, "--threads", "2", "--quiet",
-                                       "--output", out], capture_output=True, text=True,
-                                      timeout=120, env=env)
-            kind = "resume" if resume else "fresh"
-            log = self.path("syncs_%s.log" % kind)
-            r = faulty(case("syncs_%s" % kind), 0, log)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            with open(log) as fh:
-                n_syncs = len(fh.read().splitlines())
-            self.assertGreaterEqual(n_syncs, 5, kind)
-            before = stored if resume else {}
-            for n in range(1, n_syncs + 1):
-                what = "%s run, sync %d of %d fails" % (kind, n, n_syncs)
-                with self.subTest(kind=kind, sync=n):
-                    out = case("sync_%s_%d" % (kind, n))
-                    r = faulty(out, n)
-                    self.assertIn(r.returncode, (0, 3), "%s: %s" % (what, r.stderr))
-                    if r.returncode == 0:
-                        self.assertEqual(compare(self.ref, out), [], what)
-                        continue
-                    self.assertRegex(r.stderr, r"Input/output error", what)
-                    done = persisted_points(out)
-                    wrong = [i for i, v in done.items() if v != ref_points[i]]
-                    lost = [i for i in before if i not in done]
-                    self.assertEqual((wrong[:5], lost[:5]), ([], []), what)
-                    r = run(["run", SMOKE_MAP, "--threads", "2", "--quiet", "--output", out])
-                    self.assertEqual(r.returncode, 0, what + ": the next resume: " + r.stderr)
-                    self.assertEqual(compare(self.ref, out), [], what + ": the resumed file")
+        self.each_fault(self.fresh, "fresh_syncs", {"HOPSTAB_FAULT_SYNCS": "1"},
+                        r"Input/output error")
+        self.each_fault(lambda name: self.copy_of(base, name), "resume_syncs",
+                        {"HOPSTAB_FAULT_SYNCS": "1"}, r"Input/output error",
+                        before=persisted_points(os.path.join(base, "out.h5")))
 
     def faulty(self, args, path_text, nth, log=""):
-        env = dict(os.environ, LD_PRELOAD=FAULT_LIB, HOPSTAB_FAULT_PATH=path_text,
-                   HOPSTAB_FAULT_NTH=str(nth), HOPSTAB_FAULT_LOG=log)
         return subprocess.run([BINARY] + args, capture_output=True, text=True, timeout=120,
-                              env=env)
+                              env=fault_env(path_text, nth, log))
 
     def writes_of(self, args, path_text):
         log = self.path("writes_%d.log" % len(os.listdir(self.dir)))
         r = self.faulty(args, path_text, 0, log)
         self.assertEqual(r.returncode, 0, r.stderr)
-        with open(log) as fh:
-            return len(fh.read().splitlines())
+        return len(logged_calls(log))
 
     def test_a_failed_merge_writes_nothing(self):
         shards = []
