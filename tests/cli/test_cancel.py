@@ -161,15 +161,16 @@ class CancelTest(TempDirTest):
         self.assertLess(time.monotonic() - t0, 10.0)
 
     def test_sigterm_stops_ipopt_within_two_seconds(self):
-        # One moving-mass hop optimisation with a fine transcription (n_flight = 400,
-        # n_stance = 300): about 10 s, nearly all inside IPOPT, whose intermediate callback
-        # is the only poll there.
+        # One moving-mass hop optimisation with the finest transcription allowed (n_flight =
+        # n_stance = 1000): about 8 s here, nearly all inside IPOPT, whose intermediate
+        # callback is the only poll there. (400 x 300 took 2.5-4 s by 2026-12-25, and the
+        # signal at 2.5 s sometimes found the run finished.)
         out = self.path("mm.h5")
         p = popen(["run", "jobs/moving_mass_table1.ini", "-j", "1", "-o", out, "--progress",
-                   "none", "--set", "analysis.n_clearances=1", "--set", "analysis.n_flight=400",
-                   "--set", "analysis.n_stance=300", "--set", "grid.model.springs=1"],
+                   "none", "--set", "analysis.n_clearances=1", "--set", "analysis.n_flight=1000",
+                   "--set", "analysis.n_stance=1000", "--set", "grid.model.springs=1"],
                   cwd=SOURCE_DIR)
-        time.sleep(2.5)
+        time.sleep(1.5)
         self.assertIsNone(p.poll())
         t0 = time.monotonic()
         p.send_signal(signal.SIGTERM)
