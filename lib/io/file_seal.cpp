@@ -49,7 +49,7 @@ std::uint32_t FileCrc(int fd, const std::string& path, const char* block, std::u
       const size_t n = size_t(std::min<std::uint64_t>(buf.size(), end - off));
       if (!ReadAll(fd, off, buf.data(), n)) {
         if (errno != 0) throw ReadError(Errno("cannot read", path));
-        throw RuntimeFailure(Errno("cannot read", path));
+        throw RuntimeFailure("cannot read " + path + ": it ended early (shortened meanwhile?)");
       }
       crc = Journal::Crc32(buf.data(), n, crc);
       off += n;

@@ -63,7 +63,7 @@ std::vector<char> EncodeHeader(const JournalHeader& h) {
 // removed as a stale temporary, losing every point it holds.
 bool ReadOrThrow(int fd, const std::string& path, std::uint64_t off, void* buf, size_t n) {
   if (ReadAll(fd, off, buf, n)) return true;
-  if (errno != 0) throw RuntimeFailure(Errno("cannot read journal", path));
+  if (errno != 0) throw ReadError(Errno("cannot read journal", path));
   return false;
 }
 
@@ -127,7 +127,7 @@ long long Replay(int fd, const std::string& path, const JournalHeader& h, long l
   while (true) {
     ssize_t n = read(fd, buf.data() + have, buf.size() - have);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw RuntimeFailure(Errno("cannot read journal", path));
+    if (n < 0) throw ReadError(Errno("cannot read journal", path));
     if (n == 0) break;
     have += size_t(n);
     size_t pos = 0;

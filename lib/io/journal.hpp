@@ -96,8 +96,8 @@ class Journal {
 };
 
 // Reads a journal without opening it for writing (for `hopstab status` / `inspect`).
-// Returns false if there is no journal; throws on another job's journal, and RuntimeFailure
-// when a read fails (EIO).
+// Returns false if there is no journal; throws on another job's journal, and ReadError when a
+// read fails (EIO).
 bool ReadJournal(const std::string& path, JournalHeader* header,
                  const std::function<void(const JournalRecord&)>& on_record);
 

@@ -143,7 +143,8 @@ void SetChildReadGuard(bool on);
 void ReadResultFile(const std::string& path, ResultLayout* layout, ResultData* data,
                     Provenance* prov, bool with_data = true);
 
-// True if PATH exists and is an HDF5 file (cheap check).
+// True if PATH exists and is an HDF5 file (cheap check). Throws ReadError when the system
+// refuses the read (EIO): that says nothing about what the file is.
 bool IsHdf5File(const std::string& path);
 
 // "HDF5 1.10.8"

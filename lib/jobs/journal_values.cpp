@@ -77,8 +77,8 @@ std::uint64_t ResolveReferences(
         // A read the system refuses (EIO) stops the run: taken for missing values, the
         // points would be dropped from the journal that replaces this one.
         if (errno != 0)
-          throw RuntimeFailure("cannot read the journal's values in " + file.path() + ": " +
-                               std::strerror(errno));
+          throw ReadError("cannot read the journal's values in " + file.path() + ": " +
+                          std::strerror(errno));
         avail = 0;
       }
       have[k] = avail;

@@ -42,7 +42,7 @@ class ValuesFile {
 // Calls `apply` (index, status, the payload in the layout's order) for each of `records` whose
 // values, read from `file`, match its CRC; points in increasing order, a point's records in
 // journal order. Returns how many matched. Never throws for a missing or damaged file (its
-// records simply do not match); throws RuntimeFailure when a read of it fails (EIO).
+// records simply do not match); throws ReadError when a read of it fails (EIO).
 std::uint64_t ResolveReferences(
     const ValuesFile& file, const io::JournalHeader& header, const io::ResultLayout& layout,
     std::vector<JournalReference> records,

@@ -96,6 +96,18 @@ def snapshot(folder):
     return out
 
 
+def load_kill_test():
+    """scripts/kill-test as a module (its independent journal reader, persisted_points)."""
+    import importlib.machinery
+    import importlib.util
+    path = os.path.join(SOURCE_DIR, "scripts", "kill-test")
+    loader = importlib.machinery.SourceFileLoader("kill_test", path)
+    spec = importlib.util.spec_from_loader("kill_test", loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
 def compare(a, b):
     """Differences between two result files outside /provenance (empty list when equal)."""
     return h5compare.compare(a, b)

@@ -15,8 +15,6 @@
 """
 
 import glob
-import importlib.machinery
-import importlib.util
 import os
 import re
 import resource
@@ -32,21 +30,12 @@ import h5py
 import numpy as np
 
 from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare,
-                         journal_header, journal_records, popen, run, seal, snapshot,
-                         status_counts)
+                         journal_header, journal_records, load_kill_test, popen, run, seal,
+                         snapshot, status_counts)
 from figlib.hopstab_h5 import lock_held  # scripts/ is on the path (hopstab_cli); as report.py checks
 
 
-def _load_kill_test():
-    path = os.path.join(SOURCE_DIR, "scripts", "kill-test")
-    loader = importlib.machinery.SourceFileLoader("kill_test", path)
-    spec = importlib.util.spec_from_loader("kill_test", loader)
-    mod = importlib.util.module_from_spec(spec)
-    loader.exec_module(mod)
-    return mod
-
-
-kill_test = _load_kill_test()
+kill_test = load_kill_test()
 persisted_points = kill_test.persisted_points
 
 SMOKE_MAP = os.path.join(SOURCE_DIR, "jobs", "smoke", "slip_map.ini")

@@ -1,14 +1,14 @@
-"""Every failed write of a result file is reported, and nothing wrong is ever installed.
+"""Every failed write, read or sync of a run is reported, and nothing wrong is ever installed.
 
-A fault injector (tests/support/fail_pwrite.c, preloaded) fails one chosen write to the files
-a run writes (OUT.h5 and the files named after it: the snapshots and the file written beside
-the sweep, OUT.h5.tmp*, the journal and the lock) with ENOSPC, as a full disk would: that
-write alone (space freed meanwhile), every write from then on (the disk stays full), or every
-later write to the journal. A first run logs the writes; then each in turn is failed in a run
-of its own, each way. (The value blocks' hand-overs depend on timing, so a later run's n-th
-write may be a neighbour of the logged one.) Whatever write fails:
-- the run either completes with the reference's file, or exits 3 (no space) with a resume
-  command, never anything else (no crash, no exit 0 with a wrong file);
+A fault injector (tests/support/fail_pwrite.c, preloaded) fails one chosen call on the files
+in the output's folder (the snapshots and the file written beside the sweep, OUT.h5.tmp*, the
+journal, the lock, the folder itself): a write with ENOSPC, as a full disk would (that write
+alone, every write from then on, or every later write to the journal), a read or an fsync
+with EIO, as a failing device would. A first run logs the calls; then each in turn is failed
+in a run of its own, each way. (The value blocks' hand-overs depend on timing, so a later
+run's n-th call may be a neighbour of the logged one.) Whatever call fails:
+- the run either completes with the reference's file, or exits 3 naming the cause, never
+  anything else (no crash, no exit 0 with a wrong file);
 - every point the file and its journal hold as finished is the reference's, status and values;
 - a resume without the fault completes the job to the reference.
 `merge` and `export` get the same: exit 3 naming the cause and nothing left behind (a lock file
@@ -22,31 +22,21 @@ load). Failing that one write reproduces it every time; so does failing the stat
 completes the file beside the sweep, which left a run exiting 0 with every status pending.
 """
 
-import importlib.machinery
-import importlib.util
 import os
 import re
 import shutil
 import subprocess
 import unittest
 
-from hopstab_cli import BINARY, SOURCE_DIR, TempDirTest, binary_available, compare, run
+from hopstab_cli import (BINARY, SOURCE_DIR, TempDirTest, binary_available, compare,
+                         load_kill_test, run)
 
 SMOKE_MAP = os.path.join(SOURCE_DIR, "jobs", "smoke", "slip_map.ini")
 FAULT_LIB = os.environ.get("HOPSTAB_FAULT_LIB",
                            os.path.join(SOURCE_DIR, "build", "tests", "libhopstab_fail_pwrite.so"))
 
 
-def _load_kill_test():
-    path = os.path.join(SOURCE_DIR, "scripts", "kill-test")
-    loader = importlib.machinery.SourceFileLoader("kill_test", path)
-    spec = importlib.util.spec_from_loader("kill_test", loader)
-    mod = importlib.util.module_from_spec(spec)
-    loader.exec_module(mod)
-    return mod
-
-
-persisted_points = _load_kill_test().persisted_points
+persisted_points = load_kill_test().persisted_points
 
 
 def fault_env(path_text, nth, log="", **extra):

@@ -1,9 +1,9 @@
-/* A write fault injector for the CLI tests (LD_PRELOAD): fails one chosen write to a file
- * whose path contains a given text, with ENOSPC, as a full disk would, and lets every other
- * write through. HDF5's POSIX driver writes through pwrite, hopstab's own I/O through pwrite,
- * write and (std::ofstream) writev, so a
- * test can fail each write of a run in turn and check that every failure is reported and that
- * nothing wrong is ever installed (tests/cli/test_write_faults.py).
+/* A fault injector for the CLI tests (LD_PRELOAD): fails one chosen write (ENOSPC, as a full
+ * disk would), read or fsync (EIO, as a failing device would) on a file whose path contains a
+ * given text, and lets every other call through. HDF5's POSIX driver writes through pwrite,
+ * hopstab's own I/O through pwrite, write and (std::ofstream) writev, so a test can fail each
+ * call of a run in turn and check that every failure is reported and that nothing wrong is
+ * ever installed (tests/cli/test_write_faults.py).
  *
  *   HOPSTAB_FAULT_PATH  the text the file's path must contain (e.g. ".h5.tmp")
  *   HOPSTAB_FAULT_NTH   fail the n-th such write (1-based); 0: fail none
